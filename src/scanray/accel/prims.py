@@ -1,0 +1,95 @@
+"""One primitive, by global id: the intersection routine its kind needs, counted."""
+
+import math
+
+from scanray._jit import jit
+from scanray.geometry.aabb import intersect_box
+from scanray.geometry.plane import intersect_plane
+from scanray.geometry.polygon import intersect_polygon
+from scanray.geometry.sphere import intersect_sphere
+from scanray.geometry.triangle import intersect_triangle
+from scanray.scene import layout as L
+from scanray.stats import CULLED, TEST_HITS, TESTS
+
+
+@jit
+def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
+    """``(t, u, v)`` of ray (o, d) with primitive ``pid``; t = inf where missed.
+
+    ``cull``: skip back faces (d.n >= 0) of triangles and polygons that belong to closed
+    surfaces (FLAG_CLOSED); used for primary rays only, counted in CULLED.
+    """
+    kind = S[L.S_PRIM_KIND][pid]
+    ref = S[L.S_PRIM_REF][pid]
+    cnt[TESTS] += 1
+    u = 0.0
+    v = 0.0
+    if kind == L.TRIANGLE:
+        if cull and (S[L.S_PRIM_FLAGS][pid] & L.FLAG_CLOSED) != 0:
+            tri = S[L.S_TRI]
+            e1x = tri[ref, 3] - tri[ref, 0]
+            e1y = tri[ref, 4] - tri[ref, 1]
+            e1z = tri[ref, 5] - tri[ref, 2]
+            e2x = tri[ref, 6] - tri[ref, 0]
+            e2y = tri[ref, 7] - tri[ref, 1]
+            e2z = tri[ref, 8] - tri[ref, 2]
+            nx = e1y * e2z - e1z * e2y
+            ny = e1z * e2x - e1x * e2z
+            nz = e1x * e2y - e1y * e2x
+            if d[0] * nx + d[1] * ny + d[2] * nz >= 0.0:
+                cnt[CULLED] += 1
+                return math.inf, 0.0, 0.0
+        t, u, v = intersect_triangle(S[L.S_TRI], ref, o, d, tmin, tmax)
+    elif kind == L.SPHERE:
+        s = S[L.S_SPH]
+        t = intersect_sphere(s[ref, 0], s[ref, 1], s[ref, 2], s[ref, 3], o, d, tmin, tmax)
+    elif kind == L.PLANE:
+        p = S[L.S_PLN]
+        t = intersect_plane(p[ref, 0], p[ref, 1], p[ref, 2], p[ref, 3], p[ref, 4], p[ref, 5],
+                            o, d, tmin, tmax)
+    elif kind == L.POLYGON:
+        t = intersect_polygon(S[L.S_POLY_VERTS], S[L.S_POLY_INFO], S[L.S_POLY_PLANE], ref,
+                              o, d, tmin, tmax)
+    else:
+        t = intersect_box(S[L.S_BOX], ref, o, d, tmin, tmax)
+    if t < math.inf:
+        cnt[TEST_HITS] += 1
+    return t, u, v
+
+
+@jit
+def is_opaque(S, pid):
+    """A blocker for shadow rays: its material transmits nothing (kt == 0)."""
+    return S[L.S_MAT][S[L.S_PRIM_MAT][pid], L.MAT_KT] <= 0.0
+
+
+@jit
+def closer(t, pid, best_t, best_pid):
+    """The tie rule: smaller t, or equal t and smaller pid."""
+    return t < best_t or (t == best_t and pid < best_pid)
+
+
+@jit
+def closest_unbounded(S, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u, best_v):
+    """Fold the unbounded primitives (planes) into a running closest hit."""
+    unb = S[L.S_UNBOUNDED]
+    for k in range(unb.shape[0]):
+        pid = unb[k]
+        t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
+        if t < math.inf and closer(t, pid, best_t, best_pid):
+            best_t, best_pid, best_u, best_v = t, pid, u, v
+    return best_t, best_pid, best_u, best_v
+
+
+@jit
+def any_unbounded(S, o, d, tmin, tmax, opaque_only, cnt):
+    """pid of an unbounded primitive blocking (o, d) in (tmin, tmax), else -1."""
+    unb = S[L.S_UNBOUNDED]
+    for k in range(unb.shape[0]):
+        pid = unb[k]
+        if opaque_only and not is_opaque(S, pid):
+            continue
+        t, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
+        if t < math.inf:
+            return pid
+    return -1

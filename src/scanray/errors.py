@@ -1,0 +1,12 @@
+"""The user-facing error: one line naming the file, the field and what was expected."""
+
+
+class SceneError(ValueError):
+    """Bad input. ``str(err)`` is the one line the CLI prints before exiting with code 2."""
+
+    def __init__(self, message: str, source: str | None = None, field: str | None = None):
+        self.source = source
+        self.field = field
+        self.detail = message
+        parts = [p for p in (source, field) if p]
+        super().__init__(": ".join(parts + [message]))

@@ -1,0 +1,55 @@
+"""Ray-triangle intersection, Moller & Trumbore (1997), "Fast, minimum storage ray/triangle
+intersection", J. Graphics Tools 2(1).
+
+Solves o + t d = (1-u-v) v0 + u v1 + v v2 by Cramer's rule with two cross products.
+Edges are inclusive (u >= 0, v >= 0, u+v <= 1) so a ray through a shared edge of a mesh
+hits at least one of the two triangles. Degenerate (zero-area) triangles give det == 0
+for every ray and never hit.
+"""
+
+import math
+
+from scanray._jit import jit
+from scanray.tolerances import PARALLEL_EPS
+
+
+@jit
+def intersect_triangle(tri, i, o, d, tmin, tmax):
+    """Hit of ray (o, d) with triangle row ``i`` of ``tri`` ((n, 9) float64: v0, v1, v2).
+
+    Returns ``(t, u, v)``: t = inf where missed; (u, v) the barycentrics of v1 and v2.
+    """
+    v0x = tri[i, 0]
+    v0y = tri[i, 1]
+    v0z = tri[i, 2]
+    e1x = tri[i, 3] - v0x
+    e1y = tri[i, 4] - v0y
+    e1z = tri[i, 5] - v0z
+    e2x = tri[i, 6] - v0x
+    e2y = tri[i, 7] - v0y
+    e2z = tri[i, 8] - v0z
+    # p = d x e2
+    px = d[1] * e2z - d[2] * e2y
+    py = d[2] * e2x - d[0] * e2z
+    pz = d[0] * e2y - d[1] * e2x
+    det = e1x * px + e1y * py + e1z * pz
+    if abs(det) < PARALLEL_EPS:
+        return math.inf, 0.0, 0.0
+    inv = 1.0 / det
+    sx = o[0] - v0x
+    sy = o[1] - v0y
+    sz = o[2] - v0z
+    u = (sx * px + sy * py + sz * pz) * inv
+    if u < 0.0 or u > 1.0:
+        return math.inf, 0.0, 0.0
+    # q = s x e1
+    qx = sy * e1z - sz * e1y
+    qy = sz * e1x - sx * e1z
+    qz = sx * e1y - sy * e1x
+    v = (d[0] * qx + d[1] * qy + d[2] * qz) * inv
+    if v < 0.0 or u + v > 1.0:
+        return math.inf, 0.0, 0.0
+    t = (e2x * qx + e2y * qy + e2z * qz) * inv
+    if t > tmin and t < tmax:
+        return t, u, v
+    return math.inf, 0.0, 0.0

@@ -1,0 +1,1 @@
+"""Scenes: the plain model, loading with validation, the built-in scenes and packing."""

@@ -1,0 +1,429 @@
+"""Scene files (TOML, JSON) and plain dicts to a validated :class:`Scene`.
+
+Every problem raises :class:`SceneError` naming the source, the field path and what was
+expected, e.g. ``scene.toml: objects[2].radius: must be > 0, got -1``. Unknown keys are
+errors: a typo must never be silently ignored.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from scanray.errors import SceneError
+from scanray.scene import model as m
+from scanray.tolerances import PLANARITY_REL
+
+#: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
+#: RGB. Beyond it an allocation fails in a way the user cannot read.
+MAX_PIXELS = 16384 * 16384
+MAX_SIDE = 65536
+MAX_DEPTH = 64
+MAX_SPP = 4096
+
+
+class _Ctx:
+    """Where we are: the source name, for every message."""
+
+    def __init__(self, source: str, base: Path | None):
+        self.source = source
+        self.base = base
+
+    def fail(self, where: str, msg: str) -> SceneError:
+        return SceneError(msg, self.source, where)
+
+
+def _num(ctx, where, v, lo=-math.inf, hi=math.inf, lo_open=False, integer=False):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        kind = "an integer" if integer else "a number"
+        raise ctx.fail(where, f"expected {kind}, got {v!r}")
+    if integer and not (isinstance(v, int) or float(v).is_integer()):
+        raise ctx.fail(where, f"expected an integer, got {v!r}")
+    if not math.isfinite(v):
+        raise ctx.fail(where, f"must be finite, got {v!r}")
+    if lo_open and not v > lo:
+        raise ctx.fail(where, f"must be > {lo:g}, got {v:g}")
+    if not lo_open and v < lo:
+        raise ctx.fail(where, f"must be >= {lo:g}, got {v:g}")
+    if v > hi:
+        raise ctx.fail(where, f"must be <= {hi:g}, got {v:g}")
+    return int(v) if integer else float(v)
+
+
+def _vec(ctx, where, v, n=3, nonzero=False, lo=-math.inf):
+    if not isinstance(v, (list, tuple)) or len(v) != n:
+        raise ctx.fail(where, f"expected a list of {n} numbers, got {v!r}")
+    out = tuple(_num(ctx, f"{where}[{i}]", x, lo=lo) for i, x in enumerate(v))
+    if nonzero and all(x == 0.0 for x in out):
+        raise ctx.fail(where, "must not be the zero vector")
+    return out
+
+
+def _str(ctx, where, v, choices=None):
+    if not isinstance(v, str):
+        raise ctx.fail(where, f"expected a string, got {v!r}")
+    if choices is not None and v not in choices:
+        raise ctx.fail(where, f"expected one of {', '.join(choices)}, got {v!r}")
+    return v
+
+
+def _bool(ctx, where, v):
+    if not isinstance(v, bool):
+        raise ctx.fail(where, f"expected true or false, got {v!r}")
+    return v
+
+
+def _table(ctx, where, v, allowed):
+    if not isinstance(v, dict):
+        raise ctx.fail(where, f"expected a table, got {v!r}")
+    for k in v:
+        if k not in allowed:
+            near = ", ".join(sorted(allowed))
+            raise ctx.fail(f"{where}.{k}" if where else k, f"unknown key (expected one of: {near})")
+    return v
+
+
+def _array(ctx, where, v, cols, dtype):
+    try:
+        a = np.asarray(v, dtype=dtype)
+    except (TypeError, ValueError, OverflowError):
+        raise ctx.fail(where, f"expected a list of [{cols} numbers]") from None
+    if a.ndim != 2 or a.shape[1] != cols or len(a) == 0:
+        raise ctx.fail(where, f"expected a non-empty list of [{cols} numbers], got shape {a.shape}")
+    if dtype is float and not np.isfinite(a).all():
+        raise ctx.fail(where, "must be finite (found NaN or inf)")
+    return a
+
+
+CAMERA_KEYS = {"position", "look_at", "up", "fov", "width", "height"}
+RENDER_KEYS = {"max_depth", "background", "ambient", "spp", "aa", "aa_threshold",
+               "weight_cutoff", "cull"}
+LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name"}
+MATERIAL_KEYS = {"color", "color2", "pattern", "scale", "ka", "kd", "ks", "shininess", "kr",
+                 "kt", "ior", "texture", "two_sided"}
+COMMON_KEYS = {"kind", "material", "name", "transform"}
+OBJECT_KEYS = {
+    "sphere": {"center", "radius"},
+    "plane": {"point", "normal"},
+    "polygon": {"vertices"},
+    "box": {"min", "max"},
+    "mesh": {"vertices", "faces", "normals", "uvs", "file", "smooth"},
+}
+TOP_KEYS = {"camera", "render", "lights", "materials", "objects", "animation"}
+
+
+def _camera(ctx, d) -> m.Camera:
+    _table(ctx, "camera", d, CAMERA_KEYS)
+    c = m.Camera()
+    if "position" in d:
+        c.position = _vec(ctx, "camera.position", d["position"])
+    if "look_at" in d:
+        c.look_at = _vec(ctx, "camera.look_at", d["look_at"])
+    if "up" in d:
+        c.up = _vec(ctx, "camera.up", d["up"], nonzero=True)
+    if "fov" in d:
+        c.fov = _num(ctx, "camera.fov", d["fov"], 0.0, 179.0, lo_open=True)
+    if "width" in d:
+        c.width = _num(ctx, "camera.width", d["width"], 1, MAX_SIDE, integer=True)
+    if "height" in d:
+        c.height = _num(ctx, "camera.height", d["height"], 1, MAX_SIDE, integer=True)
+    check_camera(c, ctx)
+    return c
+
+
+def check_camera(c: m.Camera, ctx: _Ctx | None = None) -> None:
+    """Geometry of the camera and the image size, also after command-line overrides."""
+    ctx = ctx or _Ctx("<options>", None)
+    f = np.subtract(c.look_at, c.position)
+    if not np.any(f):
+        raise ctx.fail("camera.look_at", "must differ from camera.position")
+    if np.linalg.norm(np.cross(f, c.up)) <= 1e-9 * np.linalg.norm(f) * np.linalg.norm(c.up):
+        raise ctx.fail("camera.up", "must not be parallel to the viewing direction")
+    if c.width * c.height > MAX_PIXELS:
+        raise ctx.fail("camera.width", f"width*height = {c.width * c.height} exceeds the limit "
+                       f"of {MAX_PIXELS} pixels")
+
+
+def _render(ctx, d) -> m.RenderSettings:
+    _table(ctx, "render", d, RENDER_KEYS)
+    r = m.RenderSettings()
+    if "max_depth" in d:
+        r.max_depth = _num(ctx, "render.max_depth", d["max_depth"], 0, MAX_DEPTH, integer=True)
+    if "background" in d:
+        r.background = _vec(ctx, "render.background", d["background"], lo=0.0)
+    if "ambient" in d:
+        r.ambient = _vec(ctx, "render.ambient", d["ambient"], lo=0.0)
+    if "spp" in d:
+        r.spp = _num(ctx, "render.spp", d["spp"], 1, MAX_SPP, integer=True)
+    if "aa" in d:
+        r.aa = _str(ctx, "render.aa", d["aa"], ("none", "stratified", "adaptive"))
+    if "aa_threshold" in d:
+        r.aa_threshold = _num(ctx, "render.aa_threshold", d["aa_threshold"], 0.0)
+    if "weight_cutoff" in d:
+        r.weight_cutoff = _num(ctx, "render.weight_cutoff", d["weight_cutoff"], 0.0, 1.0)
+    if "cull" in d:
+        r.cull = _bool(ctx, "render.cull", d["cull"])
+    return r
+
+
+def _light(ctx, i, d) -> m.Light:
+    w = f"lights[{i}]"
+    _table(ctx, w, d, LIGHT_KEYS)
+    lt = m.Light()
+    lt.kind = _str(ctx, f"{w}.kind", d.get("kind", "point"), ("point", "directional"))
+    if lt.kind == "point":
+        if "direction" in d:
+            raise ctx.fail(f"{w}.direction", "a point light has no direction (use position)")
+        if "position" not in d:
+            raise ctx.fail(f"{w}.position", "missing (a point light needs a position)")
+        lt.position = _vec(ctx, f"{w}.position", d["position"])
+    else:
+        if "position" in d:
+            raise ctx.fail(f"{w}.position", "a directional light has no position")
+        if "direction" not in d:
+            raise ctx.fail(f"{w}.direction", "missing (a directional light needs a direction)")
+        lt.direction = _vec(ctx, f"{w}.direction", d["direction"], nonzero=True)
+    if "color" in d:
+        lt.color = _vec(ctx, f"{w}.color", d["color"], lo=0.0)
+    if "falloff" in d:
+        lt.falloff = _str(ctx, f"{w}.falloff", d["falloff"], ("none", "inverse_square"))
+    return lt
+
+
+def _material(ctx, name, d) -> m.Material:
+    w = f"materials.{name}"
+    _table(ctx, w, d, MATERIAL_KEYS)
+    mt = m.Material()
+    for k in ("color", "color2"):
+        if k in d:
+            setattr(mt, k, _vec(ctx, f"{w}.{k}", d[k], lo=0.0))
+    if "pattern" in d:
+        mt.pattern = _str(ctx, f"{w}.pattern", d["pattern"], ("solid", "checker", "texture"))
+    if "scale" in d:
+        mt.scale = _num(ctx, f"{w}.scale", d["scale"], 0.0, lo_open=True)
+    for k in ("ka", "kd", "ks", "kr", "kt"):
+        if k in d:
+            setattr(mt, k, _num(ctx, f"{w}.{k}", d[k], 0.0))
+    if "shininess" in d:
+        mt.shininess = _num(ctx, f"{w}.shininess", d["shininess"], 0.0)
+    if "ior" in d:
+        mt.ior = _num(ctx, f"{w}.ior", d["ior"], 0.0, 10.0, lo_open=True)
+    if "texture" in d:
+        tex = _str(ctx, f"{w}.texture", d["texture"])
+        mt.texture = str(ctx.base / tex) if ctx.base is not None else tex
+    if "two_sided" in d:
+        mt.two_sided = _bool(ctx, f"{w}.two_sided", d["two_sided"])
+    if mt.pattern == "texture" and mt.texture is None:
+        raise ctx.fail(f"{w}.texture", "missing (pattern = \"texture\" needs a texture file)")
+    return mt
+
+
+def _transform(ctx, w, d) -> m.Transform:
+    _table(ctx, w, d, {"scale", "rotate", "translate"})
+    t = m.Transform()
+    if "scale" in d:
+        s = d["scale"]
+        if isinstance(s, (int, float)) and not isinstance(s, bool):
+            s = [s, s, s]
+        t.scale = _vec(ctx, f"{w}.scale", s)
+        if any(x == 0.0 for x in t.scale):
+            raise ctx.fail(f"{w}.scale", f"must not be zero, got {list(t.scale)}")
+    if "rotate" in d:
+        t.rotate = _vec(ctx, f"{w}.rotate", d["rotate"])
+    if "translate" in d:
+        t.translate = _vec(ctx, f"{w}.translate", d["translate"])
+    return t
+
+
+def _polygon_vertices(ctx, w, v) -> np.ndarray:
+    verts = _array(ctx, w, v, 3, float)
+    if len(verts) < 3:
+        raise ctx.fail(w, f"a polygon needs at least 3 vertices, got {len(verts)}")
+    from scanray.scene.pack import newell_normal
+
+    n = newell_normal(verts)
+    size = float(np.ptp(verts, axis=0).max())
+    if np.linalg.norm(n) <= 1e-12 * size * size:
+        raise ctx.fail(w, "degenerate polygon (zero area)")
+    n = n / np.linalg.norm(n)
+    off = np.abs((verts - verts.mean(axis=0)) @ n).max()
+    if off > PLANARITY_REL * size:
+        raise ctx.fail(w, f"polygon is not planar (a vertex is {off:.3g} off its plane)")
+    return verts
+
+
+def _object(ctx, i, d, materials) -> m.Object:
+    w = f"objects[{i}]"
+    if not isinstance(d, dict):
+        raise ctx.fail(w, f"expected a table, got {d!r}")
+    kind = _str(ctx, f"{w}.kind", d.get("kind", None) if "kind" in d else None,
+                tuple(OBJECT_KEYS)) if "kind" in d else None
+    if kind is None:
+        raise ctx.fail(f"{w}.kind", f"missing (expected one of {', '.join(OBJECT_KEYS)})")
+    _table(ctx, w, d, COMMON_KEYS | OBJECT_KEYS[kind])
+    mat = _str(ctx, f"{w}.material", d.get("material", "default"))
+    if mat not in materials and mat != "default":
+        raise ctx.fail(f"{w}.material", f"unknown material {mat!r} (defined: "
+                       f"{', '.join(sorted(materials)) or 'none'})")
+    common = {"material": mat, "name": d.get("name")}
+    if common["name"] is not None:
+        _str(ctx, f"{w}.name", common["name"])
+    if "transform" in d:
+        common["transform"] = _transform(ctx, f"{w}.transform", d["transform"])
+    if kind == "sphere":
+        o = m.Sphere("sphere", **common)
+        if "center" in d:
+            o.center = _vec(ctx, f"{w}.center", d["center"])
+        if "radius" in d:
+            o.radius = _num(ctx, f"{w}.radius", d["radius"], 0.0, lo_open=True)
+        tr = o.transform
+        if tr is not None and len(set(abs(s) for s in tr.scale)) != 1:
+            raise ctx.fail(f"{w}.transform.scale", "a sphere takes a uniform scale only")
+    elif kind == "plane":
+        o = m.Plane("plane", **common)
+        if "point" in d:
+            o.point = _vec(ctx, f"{w}.point", d["point"])
+        if "normal" in d:
+            o.normal = _vec(ctx, f"{w}.normal", d["normal"], nonzero=True)
+    elif kind == "polygon":
+        if "vertices" not in d:
+            raise ctx.fail(f"{w}.vertices", "missing")
+        o = m.Polygon("polygon", **common, vertices=_polygon_vertices(ctx, f"{w}.vertices",
+                                                                       d["vertices"]))
+    elif kind == "box":
+        o = m.Box("box", **common)
+        if "min" in d:
+            o.min = _vec(ctx, f"{w}.min", d["min"])
+        if "max" in d:
+            o.max = _vec(ctx, f"{w}.max", d["max"])
+        if any(a >= b for a, b in zip(o.min, o.max)):
+            raise ctx.fail(f"{w}.max", f"must exceed min on every axis, got min {list(o.min)}"
+                           f" max {list(o.max)}")
+    else:
+        o = _mesh(ctx, w, d, common)
+    return o
+
+
+def _mesh(ctx, w, d, common) -> m.Mesh:
+    from scanray.scene import meshes
+
+    smooth = _bool(ctx, f"{w}.smooth", d["smooth"]) if "smooth" in d else False
+    if "file" in d:
+        if "vertices" in d or "faces" in d:
+            raise ctx.fail(f"{w}.file", "give either file or vertices + faces, not both")
+        f = _str(ctx, f"{w}.file", d["file"])
+        path = (ctx.base / f) if ctx.base is not None else Path(f)
+        o = meshes.load_mesh(path, where=f"{ctx.source}: {w}.file")
+        o.material = common["material"] if common["material"] != "default" else o.material
+        o.name = common.get("name") or o.name
+        o.transform = common.get("transform")
+        o.file = str(path)
+    else:
+        if "vertices" not in d or "faces" not in d:
+            raise ctx.fail(w, "a mesh needs file, or vertices and faces")
+        o = m.Mesh("mesh", **common)
+        o.vertices = _array(ctx, f"{w}.vertices", d["vertices"], 3, float)
+        faces = d["faces"]
+        if not isinstance(faces, list) or not all(isinstance(f, list) for f in faces):
+            raise ctx.fail(f"{w}.faces", "expected a list of [i, j, k] index lists")
+        try:
+            o.faces = meshes.triangulate_faces(faces, len(o.vertices))
+        except ValueError as e:
+            raise ctx.fail(f"{w}.faces", str(e)) from None
+        if "normals" in d:
+            o.normals = _array(ctx, f"{w}.normals", d["normals"], 3, float)
+            if len(o.normals) != len(o.vertices):
+                raise ctx.fail(f"{w}.normals", "needs one normal per vertex")
+        if "uvs" in d:
+            o.uvs = _array(ctx, f"{w}.uvs", d["uvs"], 2, float)
+            if len(o.uvs) != len(o.vertices):
+                raise ctx.fail(f"{w}.uvs", "needs one uv per vertex")
+    o.smooth = smooth or o.smooth
+    return o
+
+
+def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None = None) -> m.Scene:
+    """Validate a scene given as a plain dict (the TOML/JSON schema) and build it."""
+    ctx = _Ctx(source, base)
+    _table(ctx, "", d, TOP_KEYS)
+    sc = m.Scene(source=source)
+    if "camera" in d:
+        sc.camera = _camera(ctx, d["camera"])
+    if "render" in d:
+        sc.render = _render(ctx, d["render"])
+    lights = d.get("lights", [])
+    if not isinstance(lights, list):
+        raise ctx.fail("lights", "expected a list of light tables")
+    sc.lights = [_light(ctx, i, x) for i, x in enumerate(lights)]
+    mats = d.get("materials", {})
+    if not isinstance(mats, dict):
+        raise ctx.fail("materials", "expected a table of named materials")
+    sc.materials = {"default": m.Material()}
+    for name, md in mats.items():
+        sc.materials[name] = _material(ctx, name, md)
+    objs = d.get("objects", [])
+    if not isinstance(objs, list):
+        raise ctx.fail("objects", "expected a list of object tables")
+    sc.objects = [_object(ctx, i, x, sc.materials) for i, x in enumerate(objs)]
+    if "animation" in d:
+        sc.animation = d["animation"]  # validated by the animation module
+    return sc
+
+
+def read_scene_file(path: str | Path) -> dict[str, Any]:
+    """Parse a TOML or JSON file into a dict; parse errors name the file and line."""
+    p = Path(path)
+    src = str(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SceneError("no such file", src) from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise SceneError(f"cannot read: {e}", src) from None
+    suffix = p.suffix.lower()
+    if suffix == ".json":
+        try:
+            d = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise SceneError(f"invalid JSON at line {e.lineno} column {e.colno}: {e.msg}",
+                             src) from None
+    elif suffix == ".toml":
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # Python 3.10
+            import tomli as tomllib
+        try:
+            d = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            raise SceneError(f"invalid TOML: {e}", src) from None
+    else:
+        raise SceneError(f"unknown scene format {suffix!r} (expected .toml or .json)", src)
+    if not isinstance(d, dict):
+        raise SceneError("expected a table at the top level", src)
+    return d
+
+
+MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")
+
+
+def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
+    """A scene from a TOML/JSON file, a mesh file, a dict, or (None) the built-in default."""
+    if source is None:
+        from scanray.scene.builtin import default_scene
+
+        return default_scene()
+    if isinstance(source, m.Scene):
+        return source
+    if isinstance(source, dict):
+        return scene_from_dict(source)
+    path = Path(source)
+    if path.suffix.lower() in MESH_SUFFIXES:
+        from scanray.scene.meshes import scene_for_mesh_file
+
+        return scene_for_mesh_file(path)
+    d = read_scene_file(path)
+    return scene_from_dict(d, source=str(source), base=path.parent)

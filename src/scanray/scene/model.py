@@ -1,0 +1,138 @@
+"""The scene as plain dataclasses: what a scene file says, after validation.
+
+Conventions (docs/scene-format.md): right-handed world, y up; the camera's right vector is
+forward x up; lengths in scene units; colours linear RGB; angles in degrees.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass
+class Camera:
+    position: Vec3 = (0.0, 1.2, -6.0)
+    look_at: Vec3 = (0.0, 1.0, 0.0)
+    up: Vec3 = (0.0, 1.0, 0.0)
+    fov: float = 45.0  # vertical field of view, degrees
+    width: int = 640
+    height: int = 480
+
+
+@dataclass
+class RenderSettings:
+    max_depth: int = 5
+    background: Vec3 = (0.35, 0.6, 1.0)
+    ambient: Vec3 = (1.0, 1.0, 1.0)  # Ia
+    spp: int = 1
+    aa: str = "none"  # none | stratified | adaptive
+    aa_threshold: float = 0.1  # adaptive: corner difference that subdivides a pixel
+    weight_cutoff: float | None = None  # None: tolerances.WEIGHT_CUTOFF
+    cull: bool = False  # back-face culling of primary rays on closed objects
+
+
+@dataclass
+class Light:
+    kind: str = "point"  # point | directional
+    position: Vec3 = (0.0, 10.0, 0.0)
+    direction: Vec3 = (0.0, -1.0, 0.0)  # the way a directional light's light travels
+    color: Vec3 = (1.0, 1.0, 1.0)  # Il
+    falloff: str = "none"  # none | inverse_square
+
+
+@dataclass
+class Material:
+    color: Vec3 = (1.0, 1.0, 1.0)
+    color2: Vec3 = (0.0, 0.0, 0.0)
+    pattern: str = "solid"  # solid | checker | texture
+    scale: float = 1.0
+    ka: float = 0.1
+    kd: float = 0.9
+    ks: float = 0.0
+    shininess: float = 32.0
+    kr: float = 0.0
+    kt: float = 0.0
+    ior: float = 1.0
+    texture: str | None = None  # image file for pattern = "texture"
+    two_sided: bool = True
+
+
+@dataclass
+class Transform:
+    scale: Vec3 = (1.0, 1.0, 1.0)
+    rotate: Vec3 = (0.0, 0.0, 0.0)  # degrees about x, then y, then z
+    translate: Vec3 = (0.0, 0.0, 0.0)
+
+    def matrix(self) -> np.ndarray:
+        """4x4 world_from_object: translate @ rz @ ry @ rx @ scale."""
+        ax, ay, az = np.radians(self.rotate)
+        cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
+        rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+        ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+        rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+        m = np.eye(4)
+        m[:3, :3] = rz @ ry @ rx @ np.diag(self.scale)
+        m[:3, 3] = self.translate
+        return m
+
+    @property
+    def is_identity(self) -> bool:
+        return self.scale == (1.0, 1.0, 1.0) and self.rotate == (0.0, 0.0, 0.0) and \
+            self.translate == (0.0, 0.0, 0.0)
+
+
+@dataclass
+class Object:
+    kind: str
+    material: str = "default"
+    name: str | None = None
+    transform: Transform | None = None
+
+
+@dataclass
+class Sphere(Object):
+    center: Vec3 = (0.0, 0.0, 0.0)
+    radius: float = 1.0
+
+
+@dataclass
+class Plane(Object):
+    point: Vec3 = (0.0, 0.0, 0.0)
+    normal: Vec3 = (0.0, 1.0, 0.0)
+
+
+@dataclass
+class Polygon(Object):
+    vertices: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+
+@dataclass
+class Box(Object):
+    min: Vec3 = (-0.5, -0.5, -0.5)
+    max: Vec3 = (0.5, 0.5, 0.5)
+
+
+@dataclass
+class Mesh(Object):
+    vertices: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    faces: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
+    normals: np.ndarray | None = None  # (nv, 3) per-vertex shading normals
+    uvs: np.ndarray | None = None  # (nv, 2) texture coordinates
+    file: str | None = None
+    smooth: bool = False
+    closed: bool = False  # watertight: back-face culling is allowed
+
+
+@dataclass
+class Scene:
+    camera: Camera = field(default_factory=Camera)
+    render: RenderSettings = field(default_factory=RenderSettings)
+    lights: list[Light] = field(default_factory=list)
+    materials: dict[str, Material] = field(default_factory=dict)
+    objects: list[Object] = field(default_factory=list)
+    source: str = "<scene>"  # file name for messages
+    animation: dict | None = None  # raw [animation] table, read by the animation module

@@ -1,0 +1,305 @@
+"""Flatten a :class:`Scene` once into numeric arrays (struct of arrays) for the kernels."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from scanray.errors import SceneError
+from scanray.scene import layout as L
+from scanray.scene import model as m
+
+
+def newell_normal(verts: np.ndarray) -> np.ndarray:
+    """Newell's area-weighted normal of a (possibly concave) polygon (unnormalised)."""
+    nxt = np.roll(verts, -1, axis=0)
+    return np.array([
+        np.sum((verts[:, 1] - nxt[:, 1]) * (verts[:, 2] + nxt[:, 2])),
+        np.sum((verts[:, 2] - nxt[:, 2]) * (verts[:, 0] + nxt[:, 0])),
+        np.sum((verts[:, 0] - nxt[:, 0]) * (verts[:, 1] + nxt[:, 1])),
+    ])
+
+
+@dataclass
+class PackedScene:
+    """The scene as arrays. ``arrays`` is the tuple ``S`` every kernel takes."""
+
+    arrays: tuple
+    material_names: list[str]
+    object_names: list[str]
+    background: np.ndarray
+    ambient: np.ndarray
+    bounds: np.ndarray  # (2, 3) of the bounded primitives (zeros if none)
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n_prims(self) -> int:
+        return len(self.arrays[L.S_PRIM_KIND])
+
+    def prim_bounds(self) -> np.ndarray:
+        """(n_bounded, 6) float64 min/max box of every bounded primitive, in S_BOUNDED order."""
+        return prim_bounds(self.arrays)
+
+    @property
+    def nbytes(self) -> int:
+        return int(sum(a.nbytes for a in self.arrays))
+
+
+def prim_bounds(S: tuple) -> np.ndarray:
+    """Boxes of the bounded primitives (rows in the order of ``S[S_BOUNDED]``)."""
+    bounded = S[L.S_BOUNDED]
+    kind = S[L.S_PRIM_KIND][bounded]
+    ref = S[L.S_PRIM_REF][bounded]
+    out = np.empty((len(bounded), 6))
+    sel = kind == L.SPHERE
+    if sel.any():
+        s = S[L.S_SPH][ref[sel]]
+        out[sel, :3] = s[:, :3] - s[:, 3:4]
+        out[sel, 3:] = s[:, :3] + s[:, 3:4]
+    sel = kind == L.TRIANGLE
+    if sel.any():
+        t = S[L.S_TRI][ref[sel]].reshape(-1, 3, 3)
+        out[sel, :3] = t.min(axis=1)
+        out[sel, 3:] = t.max(axis=1)
+    sel = kind == L.BOX
+    if sel.any():
+        out[sel] = S[L.S_BOX][ref[sel]]
+    sel = np.flatnonzero(kind == L.POLYGON)
+    if len(sel):
+        info = S[L.S_POLY_INFO]
+        verts = S[L.S_POLY_VERTS]
+        for k in sel:
+            a, n = info[ref[k]]
+            out[k, :3] = verts[a:a + n].min(axis=0)
+            out[k, 3:] = verts[a:a + n].max(axis=0)
+    return out
+
+
+def _material_row(mt: m.Material, tex_index: int) -> np.ndarray:
+    row = np.zeros(L.MAT_N)
+    row[L.MAT_COLOR:L.MAT_COLOR + 3] = mt.color
+    row[L.MAT_COLOR2:L.MAT_COLOR2 + 3] = mt.color2
+    row[L.MAT_PATTERN] = {"solid": L.PATTERN_SOLID, "checker": L.PATTERN_CHECKER,
+                          "texture": L.PATTERN_TEXTURE}[mt.pattern]
+    row[L.MAT_SCALE] = mt.scale
+    row[L.MAT_KA], row[L.MAT_KD], row[L.MAT_KS] = mt.ka, mt.kd, mt.ks
+    row[L.MAT_SHININESS] = mt.shininess
+    row[L.MAT_KR], row[L.MAT_KT], row[L.MAT_IOR] = mt.kr, mt.kt, mt.ior
+    row[L.MAT_TEXTURE] = tex_index
+    row[L.MAT_TWO_SIDED] = 1.0 if mt.two_sided else 0.0
+    return row
+
+
+def _xform_points(mat: np.ndarray | None, p: np.ndarray) -> np.ndarray:
+    if mat is None:
+        return p
+    return p @ mat[:3, :3].T + mat[:3, 3]
+
+
+def _xform_normals(mat: np.ndarray | None, n: np.ndarray) -> np.ndarray:
+    if mat is None:
+        return n
+    out = n @ np.linalg.inv(mat[:3, :3])  # inverse transpose, applied to row vectors
+    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+
+
+def _box_triangles(lo, hi) -> np.ndarray:
+    """12 outward-wound triangles of an axis-aligned box, (12, 3, 3)."""
+    c = np.array([[lo[0] if i & 1 == 0 else hi[0], lo[1] if i & 2 == 0 else hi[1],
+                   lo[2] if i & 4 == 0 else hi[2]] for i in range(8)])
+    quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    tris = []
+    for a, b, cc, d in quads:
+        tris += [(a, b, cc), (a, cc, d)]
+    return c[np.array(tris)]
+
+
+def load_texture(path: str) -> np.ndarray:
+    """An image file as (h, w, 3) linear float RGB (sRGB decoded)."""
+    from PIL import Image
+
+    from scanray.image.tonemap import srgb_to_linear
+
+    with Image.open(path) as im:
+        a = np.asarray(im.convert("RGB"), dtype=np.float64) / 255.0
+    return srgb_to_linear(a)
+
+
+def pack(scene: m.Scene) -> PackedScene:
+    """Flatten ``scene``: one row per primitive, meshes split into their triangles."""
+    mat_names = list(scene.materials)
+    mat_index = {n: i for i, n in enumerate(mat_names)}
+    textures: list[np.ndarray] = []
+    tex_of: dict[str, int] = {}
+    mat_rows = []
+    for name in mat_names:
+        mt = scene.materials[name]
+        ti = -1
+        if mt.pattern == "texture" and mt.texture:
+            if mt.texture not in tex_of:
+                try:
+                    textures.append(load_texture(mt.texture))
+                except (OSError, ValueError) as e:
+                    raise SceneError(f"cannot read texture {mt.texture!r}: {e}", scene.source,
+                                     f"materials.{name}.texture") from None
+                tex_of[mt.texture] = len(textures) - 1
+            ti = tex_of[mt.texture]
+        mat_rows.append(_material_row(mt, ti))
+
+    sph, pln, tri, tri_n, tri_uv, boxes = [], [], [], [], [], []
+    poly_verts, poly_info, poly_plane = [], [], []
+    kinds, refs, mats, objs, flags = [], [], [], [], []
+    n_poly_verts = 0
+
+    def add(kind, ref, mat, obj, flag=0, count=1):
+        kinds.append(np.full(count, kind))
+        refs.append(np.arange(ref, ref + count))
+        mats.append(np.full(count, mat))
+        objs.append(np.full(count, obj))
+        flags.append(np.full(count, flag) if np.isscalar(flag) else flag)
+
+    names = []
+    for oi, o in enumerate(scene.objects):
+        names.append(o.name or f"{o.kind}[{oi}]")
+        mi = mat_index[o.material]
+        xf = o.transform.matrix() if o.transform is not None and not o.transform.is_identity \
+            else None
+        if isinstance(o, m.Sphere):
+            c = _xform_points(xf, np.array([o.center]))[0]
+            r = o.radius * (abs(o.transform.scale[0]) if xf is not None else 1.0)
+            add(L.SPHERE, len(sph), mi, oi, L.FLAG_CLOSED)
+            sph.append([*c, r])
+        elif isinstance(o, m.Plane):
+            p = _xform_points(xf, np.array([o.point]))[0]
+            n = _xform_normals(xf, np.array([o.normal], dtype=float))[0]
+            n = n / np.linalg.norm(n)
+            add(L.PLANE, len(pln), mi, oi)
+            pln.append([*p, *n])
+        elif isinstance(o, m.Polygon):
+            v = _xform_points(xf, o.vertices)
+            n = newell_normal(v)
+            n = n / np.linalg.norm(n)
+            add(L.POLYGON, len(poly_info), mi, oi)
+            poly_info.append([n_poly_verts, len(v)])
+            poly_plane.append([*n, float(n @ v[0])])
+            poly_verts.append(v)
+            n_poly_verts += len(v)
+        elif isinstance(o, m.Box) and xf is None:
+            add(L.BOX, len(boxes), mi, oi, L.FLAG_CLOSED)
+            boxes.append([*o.min, *o.max])
+        else:
+            # meshes, and boxes under a transform (no longer axis-aligned): triangles
+            if isinstance(o, m.Box):
+                t = _xform_points(xf, _box_triangles(o.min, o.max).reshape(-1, 3))
+                t = t.reshape(-1, 9)
+                nrm = np.zeros_like(t)
+                uv = np.zeros((len(t), 6))
+                fl = L.FLAG_CLOSED
+            else:
+                v = _xform_points(xf, o.vertices)
+                t = v[o.faces].reshape(-1, 9)
+                fl = L.FLAG_CLOSED if o.closed else 0
+                vn = o.normals
+                if vn is None and o.smooth:
+                    vn = vertex_normals(o.vertices, o.faces)
+                if vn is not None:
+                    vn = _xform_normals(xf, vn)
+                    nrm = vn[o.faces].reshape(-1, 9)
+                    fl |= L.FLAG_SMOOTH
+                else:
+                    nrm = np.zeros_like(t)
+                if o.uvs is not None:
+                    uv = o.uvs[o.faces].reshape(-1, 6)
+                    fl |= L.FLAG_UV
+                else:
+                    uv = np.zeros((len(t), 6))
+            base = sum(len(x) for x in tri)
+            add(L.TRIANGLE, base, mi, oi, fl, count=len(t))
+            tri.append(t)
+            tri_n.append(nrm)
+            tri_uv.append(uv)
+
+    def cat(rows, cols, dtype=np.float64):
+        if not rows:
+            return np.zeros((0, cols), dtype=dtype)
+        if isinstance(rows[0], np.ndarray) and rows[0].ndim == 2:
+            return np.ascontiguousarray(np.concatenate(rows), dtype=dtype)
+        return np.ascontiguousarray(np.asarray(rows, dtype=dtype).reshape(-1, cols))
+
+    def cat1(parts):
+        return np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, np.int64)
+
+    prim_kind = cat1(kinds)
+    tex_info = np.zeros((len(textures), 4), np.int64)
+    off = 0
+    for i, t in enumerate(textures):
+        tex_info[i] = (off, t.shape[1], t.shape[0], 0)
+        off += t.shape[0] * t.shape[1]
+    texels = np.concatenate([t.reshape(-1, 3) for t in textures]) if textures else \
+        np.zeros((0, 3))
+    light_rows = np.zeros((len(scene.lights), L.LIGHT_N))
+    for i, lt in enumerate(scene.lights):
+        light_rows[i, L.LIGHT_KIND] = L.LIGHT_POINT if lt.kind == "point" else L.LIGHT_DIRECTIONAL
+        light_rows[i, L.LIGHT_POS:L.LIGHT_POS + 3] = lt.position
+        dvec = np.asarray(lt.direction, dtype=float)
+        light_rows[i, L.LIGHT_DIR:L.LIGHT_DIR + 3] = dvec / np.linalg.norm(dvec)
+        light_rows[i, L.LIGHT_COLOR:L.LIGHT_COLOR + 3] = lt.color
+        light_rows[i, L.LIGHT_FALLOFF] = 1.0 if lt.falloff == "inverse_square" else 0.0
+
+    S = [None] * L.S_N
+    S[L.S_SPH] = cat(sph, 4)
+    S[L.S_PLN] = cat(pln, 6)
+    S[L.S_TRI] = cat(tri, 9)
+    S[L.S_POLY_VERTS] = cat(poly_verts, 3)
+    S[L.S_POLY_INFO] = cat(poly_info, 2, np.int64)
+    S[L.S_POLY_PLANE] = cat(poly_plane, 4)
+    S[L.S_BOX] = cat(boxes, 6)
+    S[L.S_PRIM_KIND] = prim_kind
+    S[L.S_PRIM_REF] = cat1(refs)
+    S[L.S_PRIM_MAT] = cat1(mats)
+    S[L.S_PRIM_OBJ] = cat1(objs)
+    S[L.S_PRIM_FLAGS] = cat1(flags)
+    S[L.S_UNBOUNDED] = np.flatnonzero(prim_kind == L.PLANE).astype(np.int64)
+    S[L.S_BOUNDED] = np.flatnonzero(prim_kind != L.PLANE).astype(np.int64)
+    S[L.S_MAT] = cat(mat_rows, L.MAT_N)
+    S[L.S_LIGHTS] = np.ascontiguousarray(light_rows)
+    S[L.S_TRI_NORMALS] = cat(tri_n, 9)
+    S[L.S_TRI_UV] = cat(tri_uv, 6)
+    S[L.S_TEX_INFO] = tex_info
+    S[L.S_TEX_TEXELS] = np.ascontiguousarray(texels, dtype=np.float64)
+    S = tuple(S)
+    check_degenerate(S, scene.source)
+    pb = prim_bounds(S)
+    bounds = np.array([pb[:, :3].min(axis=0), pb[:, 3:].max(axis=0)]) if len(pb) else \
+        np.zeros((2, 3))
+    return PackedScene(arrays=S, material_names=mat_names, object_names=names,
+                       background=np.asarray(scene.render.background, dtype=np.float64),
+                       ambient=np.asarray(scene.render.ambient, dtype=np.float64),
+                       bounds=bounds)
+
+
+def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals (the cross product's length is twice the area)."""
+    fn = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    vn = np.zeros_like(v)
+    for k in range(3):
+        np.add.at(vn, f[:, k], fn)
+    ln = np.linalg.norm(vn, axis=1, keepdims=True)
+    return np.where(ln > 0, vn / np.where(ln > 0, ln, 1.0), 0.0)
+
+
+def check_degenerate(S: tuple, source: str) -> None:
+    """Refuse NaN/inf anywhere in the geometry (zero-area triangles are allowed: never hit)."""
+    for k, name in ((L.S_SPH, "spheres"), (L.S_PLN, "planes"), (L.S_TRI, "triangles"),
+                    (L.S_POLY_VERTS, "polygons"), (L.S_BOX, "boxes")):
+        if not np.isfinite(S[k]).all():
+            raise SceneError(f"non-finite coordinates in {name} after transforms", source)
+
+
+def single_mesh(vertices: np.ndarray, faces: np.ndarray) -> PackedScene:
+    """A packed scene of one triangle mesh, pid == face index (for RayCaster)."""
+    mesh = m.Mesh("mesh", vertices=np.asarray(vertices, dtype=np.float64),
+                  faces=np.asarray(faces, dtype=np.int64))
+    sc = m.Scene(materials={"default": m.Material()}, objects=[mesh])
+    return pack(sc)

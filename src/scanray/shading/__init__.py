@@ -1,0 +1,1 @@
+"""Shading shared by both pipelines: optics, surface patterns, Whitted's local model."""
