@@ -1,0 +1,18 @@
+"""``bvh``: PLACEHOLDER delegating to brute force until the real structure lands."""
+
+from scanray._jit import jit
+from scanray.accel import BVH, brute
+
+
+def build(packed, **options) -> tuple:
+    return brute.empty_accel(BVH)
+
+
+@jit
+def closest(A, S, o, d, tmin, tmax, cull, cnt):
+    return brute.closest(A, S, o, d, tmin, tmax, cull, cnt)
+
+
+@jit
+def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
+    return brute.any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt)
