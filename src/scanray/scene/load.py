@@ -304,11 +304,11 @@ def _object(ctx, i, d, materials) -> m.Object:
             raise ctx.fail(f"{w}.max", f"must exceed min on every axis, got min {list(o.min)}"
                            f" max {list(o.max)}")
     else:
-        o = _mesh(ctx, w, d, common)
+        o = _mesh(ctx, w, d, common, materials)  # a list for multi-material files
     return o
 
 
-def _mesh(ctx, w, d, common) -> m.Mesh:
+def _mesh(ctx, w, d, common, materials) -> m.Mesh | list[m.Mesh]:
     from scanray.scene import meshes
 
     smooth = _bool(ctx, f"{w}.smooth", d["smooth"]) if "smooth" in d else False
@@ -317,11 +317,20 @@ def _mesh(ctx, w, d, common) -> m.Mesh:
             raise ctx.fail(f"{w}.file", "give either file or vertices + faces, not both")
         f = _str(ctx, f"{w}.file", d["file"])
         path = (ctx.base / f) if ctx.base is not None else Path(f)
-        o = meshes.load_mesh(path, where=f"{ctx.source}: {w}.file")
-        o.material = common["material"] if common["material"] != "default" else o.material
-        o.name = common.get("name") or o.name
-        o.transform = common.get("transform")
-        o.file = str(path)
+        # one Mesh per material of the file; the file's materials join the scene's as
+        # "<stem>/<name>" unless the object names a material, which then covers every part
+        mf = meshes.load_mesh_file(path, where=f"{ctx.source}: {w}.file")
+        rename = meshes.add_file_materials(mf, materials, path.stem) \
+            if common["material"] == "default" else {}
+        parts = mf.meshes
+        for k, o in enumerate(parts):
+            o.material = rename.get(o.material, common["material"])
+            if common.get("name"):
+                o.name = common["name"] if len(parts) == 1 else f"{common['name']}[{k}]"
+            o.transform = common.get("transform")
+            o.file = str(path)
+            o.smooth = smooth or o.smooth
+        return parts if len(parts) > 1 else parts[0]
     else:
         if "vertices" not in d or "faces" not in d:
             raise ctx.fail(w, "a mesh needs file, or vertices and faces")
@@ -368,7 +377,10 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None
     objs = d.get("objects", [])
     if not isinstance(objs, list):
         raise ctx.fail("objects", "expected a list of object tables")
-    sc.objects = [_object(ctx, i, x, sc.materials) for i, x in enumerate(objs)]
+    sc.objects = []
+    for i, x in enumerate(objs):
+        o = _object(ctx, i, x, sc.materials)
+        sc.objects.extend(o if isinstance(o, list) else [o])
     if "animation" in d:
         sc.animation = d["animation"]  # validated by the animation module
     return sc
