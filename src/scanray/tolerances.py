@@ -19,3 +19,9 @@ DEGENERATE_REL = 1e-12
 #: Accelerator cells are filled with primitive boxes grown by this fraction of the scene
 #: size, so a hit exactly on a cell face is found in either cell.
 CELL_PAD_REL = 1e-9
+
+# --- mesh framing -----------------------------------------------------------------------------
+#: An automatic floor (``--floor``) lies this fraction of the model's size below its lowest
+#: point: a model whose base is flat and exactly on the floor would otherwise be coplanar with
+#: it and the two surfaces would fight pixel by pixel; 1e-4 is far below a pixel at any framing.
+FLOOR_GAP_REL = 1e-4

@@ -16,6 +16,7 @@ import numpy as np
 
 from scanray.scene import model as m
 from scanray.scene.meshes import MeshFile, add_file_materials, load_mesh_file
+from scanray.tolerances import FLOOR_GAP_REL
 
 #: Unit direction from the model's centre to the camera: front (+z), 20 degrees to the
 #: right, 15 degrees up.
@@ -61,12 +62,13 @@ def key_light(lo, hi) -> m.Light:
 
 
 def floor_plane(lo, hi) -> tuple[m.Plane, m.Material]:
-    """A grey checker plane touching the model's lowest point, squares ~1/4 of its size."""
+    """A grey checker plane just under the model's lowest point, squares ~1/4 of its size."""
     lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     size = float(np.max(hi - lo)) or 1.0
     mat = m.Material(pattern="checker", color=(0.75, 0.75, 0.75), color2=(0.35, 0.35, 0.35),
                      scale=nice_step(size / 4), ka=0.1, kd=0.8)
-    return m.Plane("plane", material="floor", name="floor", point=(0.0, float(lo[1]), 0.0)), mat
+    y = float(lo[1]) - FLOOR_GAP_REL * size
+    return m.Plane("plane", material="floor", name="floor", point=(0.0, y, 0.0)), mat
 
 
 def scene_from_mesh_file(mf: MeshFile, floor: bool = False,

@@ -326,7 +326,7 @@ def material_from_pbr(r: _Reader, i: int, mat: dict) -> m.Material:
                 warn(f"{r.where}: {w} ({name}): base colour texture image not found; "
                      "using baseColorFactor alone")
             else:
-                mt.pattern, mt.texture = "texture", str(p)
+                mt.pattern, mt.texture = "texture", str(p.resolve())
     return mt
 
 

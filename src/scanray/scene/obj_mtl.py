@@ -225,7 +225,7 @@ def material_from_mtl(rec: dict, base: Path, where: str, name: str) -> m.Materia
             warn(f"{where}: material {name!r}: texture {rec['map_kd']!r} not found; "
                  "using its Kd colour alone")
         else:
-            mt.pattern, mt.texture = "texture", str(p)
+            mt.pattern, mt.texture = "texture", str(p.resolve())
             if "-clamp" in rec.get("map_kd_opts", {}):
                 warn(f"{where}: material {name!r}: map_Kd -clamp is not supported; the "
                      "texture repeats")
