@@ -35,3 +35,51 @@ def default_scene() -> m.Scene:
     from scanray.scene.load import scene_from_dict
 
     return scene_from_dict(copy.deepcopy(DEFAULT_SCENE), source="<default scene>")
+
+
+def _quad(*corners) -> list[list[float]]:
+    return [list(map(float, c)) for c in corners]
+
+
+#: The Cornell box, squared off to 555 units (examples/cornell.toml is the same scene).
+CORNELL_BOX = {
+    "camera": {"position": [278.0, 273.0, -800.0], "look_at": [278.0, 273.0, 0.0],
+               "up": [0.0, 1.0, 0.0], "fov": 39.3, "width": 512, "height": 512},
+    "render": {"max_depth": 4, "background": [0.0, 0.0, 0.0], "ambient": [1.0, 1.0, 1.0]},
+    "lights": [{"kind": "point", "position": [278.0, 540.0, 279.5], "color": [1.0, 0.95, 0.85]}],
+    "materials": {
+        "white": {"color": [0.73, 0.73, 0.73], "ka": 0.15, "kd": 0.8},
+        "red": {"color": [0.63, 0.06, 0.05], "ka": 0.15, "kd": 0.8},
+        "green": {"color": [0.14, 0.45, 0.09], "ka": 0.15, "kd": 0.8},
+        "lamp": {"color": [1.0, 0.95, 0.85], "ka": 1.0, "kd": 0.0},
+    },
+    "objects": [
+        {"kind": "polygon", "name": "floor", "material": "white",
+         "vertices": _quad((0, 0, 0), (0, 0, 555), (555, 0, 555), (555, 0, 0))},
+        {"kind": "polygon", "name": "ceiling", "material": "white",
+         "vertices": _quad((0, 555, 0), (555, 555, 0), (555, 555, 555), (0, 555, 555))},
+        {"kind": "polygon", "name": "back wall", "material": "white",
+         "vertices": _quad((0, 0, 555), (0, 555, 555), (555, 555, 555), (555, 0, 555))},
+        {"kind": "polygon", "name": "red wall", "material": "red",
+         "vertices": _quad((555, 0, 0), (555, 0, 555), (555, 555, 555), (555, 555, 0))},
+        {"kind": "polygon", "name": "green wall", "material": "green",
+         "vertices": _quad((0, 0, 0), (0, 555, 0), (0, 555, 555), (0, 0, 555))},
+        {"kind": "polygon", "name": "lamp", "material": "lamp",
+         "vertices": _quad((213, 554, 227), (343, 554, 227), (343, 554, 332), (213, 554, 332))},
+        {"kind": "box", "name": "short block", "material": "white", "min": [-82.5, 0.0, -82.5],
+         "max": [82.5, 165.0, 82.5],
+         "transform": {"rotate": [0.0, -17.0, 0.0], "translate": [185.0, 0.0, 169.0]}},
+        {"kind": "box", "name": "tall block", "material": "white", "min": [-82.5, 0.0, -82.5],
+         "max": [82.5, 330.0, 82.5],
+         "transform": {"rotate": [0.0, 17.0, 0.0], "translate": [368.0, 0.0, 351.0]}},
+    ],
+}
+
+
+def cornell_box() -> m.Scene:
+    """The Cornell box (Goral et al. 1984) with a point lamp, as a fresh :class:`Scene`."""
+    import copy
+
+    from scanray.scene.load import scene_from_dict
+
+    return scene_from_dict(copy.deepcopy(CORNELL_BOX), source="<cornell box>")
