@@ -19,6 +19,39 @@ DEGENERATE_REL = 1e-12
 #: Accelerator cells are filled with primitive boxes grown by this fraction of the scene
 #: size, so a hit exactly on a cell face is found in either cell.
 CELL_PAD_REL = 1e-9
+#: BVH node boxes are the primitives' boxes grown by this fraction of the scene's largest
+#: coordinate magnitude. The intersection routines round (Moller-Trumbore accepts u = -1e-17
+#: as 0, a sphere root lands an ulp off the surface), so a reported hit may lie a few ulps
+#: of |o - v0| outside its exact box; the margin keeps such hits inside the box, so the BVH
+#: finds every hit brute force finds (rays starting within ~1e6 scene sizes of the scene).
+BVH_PAD_REL = 1e-9
+#: Slab exits are scaled by 1 + 2 gamma(3) (Ize 2013, "Robust BVH Ray Traversal", JCGT 2(2)):
+#: the rounding of (bound - o) * inv can then never cut off a ray that exactly grazes a box.
+SLAB_ROBUST = 2.0 * (3 * 2.0**-53) / (1.0 - 3 * 2.0**-53)
+#: Bounding spheres (accel ``bsphere``) are grown, in the ray test, by this fraction of
+#: (radius + distance from the ray origin to the centre): it covers the rounding of the
+#: ray-sphere test (errors ~ eps |c - o|) and hits that the primitive routine reports a few
+#: ulps outside the primitive, so the bound never rejects a hit brute force finds.
+BSPHERE_PAD_REL = 1e-9
+
+# --- rasteriser -----------------------------------------------------------------------------
+#: Planes are drawn as squares of this many scene sizes on a side (then clipped): at 1e4 the
+#: quad's far edge lies within a pixel of the horizon for eye heights down to 1e-4 scene sizes
+#: at 4k resolution, so the plane looks infinite, like the ray tracer's.
+RASTER_PLANE_EXTENT = 1e4
+#: The camera's near plane, as a fraction of the scene size (eye included). Depth is stored as
+#: float32 1/w (reversed, see raster/rasterize.py), whose relative precision does not depend on
+#: the near plane, so it can sit this close; it only hides geometry nearer than this to the eye.
+RASTER_NEAR_REL = 1e-6
+#: Sub-pixel precision of the scan converter: vertices snap to 1/256 pixel (8 bits), so
+#: edge functions are exact int64 products and shared edges are watertight.
+RASTER_SUBPIXEL_BITS = 8
+#: Shadow-map slope bias uses tan(angle to the light) clamped here (grazing light, cos < 0.05):
+#: beyond it the bias would push the shadow off its caster (peter-panning).
+SHADOW_MAX_SLOPE = 20.0
+#: Cross-checks of raster against ray-traced depth: relative difference allowed, from the
+#: icosphere's sagitta (2e-4 r at level 5) and float32 depth (6e-8), with margin.
+RASTER_DEPTH_REL = 2e-3
 
 # --- mesh framing -----------------------------------------------------------------------------
 #: An automatic floor (``--floor``) lies this fraction of the model's size below its lowest

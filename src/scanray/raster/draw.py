@@ -1,0 +1,99 @@
+"""One rasterisation pass: transform -> classify -> clip/setup/cull -> bin -> scan-convert.
+
+Used for the camera's view and, depth only, for every shadow-map face (a shadow map is a
+camera attached to the light, drawn by the same rasteriser).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from scanray.raster import painter
+from scanray.raster.binning import bin_triangles
+from scanray.raster.clip import clip_planes
+from scanray.raster.rasterize import raster_tiles
+from scanray.raster.setup import EXTRA_SLOTS, setup
+from scanray.raster.transform import CLIP, to_clip
+
+
+@dataclass
+class Pass:
+    """What a pass leaves: the buffers and the setup triangles they index."""
+
+    zbuf: np.ndarray  # (H, W) float32 depth key, -inf = empty
+    tri: np.ndarray  # (H, W) int64 setup triangle, -1 = empty (dummy when depth only)
+    l1: np.ndarray  # (H, W) float32 screen barycentric of setup vertex 1
+    l2: np.ndarray
+    IW: np.ndarray  # (n, 3) float64 setup 1/w
+    B: np.ndarray  # (n, 3, 3) float64 setup barycentrics in the soup triangle
+    FL: np.ndarray  # (n,) int8 setup flags
+    SRC: np.ndarray  # (n,) int64 soup triangle of each setup triangle
+    stats: dict = field(default_factory=dict)
+
+
+def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
+         cull: bool = True, tile: int = 64, hidden_surface: str = "zbuffer",
+         depth_only: bool = False) -> Pass:
+    """Rasterise ``soup`` through ``M`` (clip_from_world) into a W x H buffer."""
+    t0 = time.perf_counter()
+    nt = soup.n
+    planes = clip_planes()
+    C = np.empty((nt, 3, 4))
+    cls = np.empty(nt, np.int8)
+    to_clip(soup.P, M, planes, active, C, cls)
+    t1 = time.perf_counter()
+    is_clip = cls == CLIP
+    n_clip = int(np.count_nonzero(is_clip))
+    extra = nt + EXTRA_SLOTS * (np.cumsum(is_clip) - is_clip)
+    n = nt + EXTRA_SLOTS * n_clip
+    X = np.empty((n, 3), np.int64)
+    Y = np.empty((n, 3), np.int64)
+    K = np.empty((n, 3))
+    IW = np.empty((n, 3))
+    B = np.empty((n, 3, 3))
+    FL = np.zeros(n, np.int8)
+    SRC = np.zeros(n, np.int64)
+    BB = np.empty((n, 4), np.int64)
+    st = np.empty((nt, 3), np.int64)
+    pix = np.array([[W / 2, 0, W / 2], [0, -H / 2, H / 2], [0, 0, 1]], dtype=np.float64)
+    setup(C, cls, extra.astype(np.int64), planes, soup.CULL, cull, pix, persp, W, H,
+          X, Y, K, IW, B, FL, SRC, BB, st)
+    t2 = time.perf_counter()
+    if hidden_surface == "painter":
+        order = painter.back_to_front(K, BB)
+    else:
+        order = np.arange(n, dtype=np.int64)
+    tile_start, tile_tris = bin_triangles(BB, order, W, H, tile)
+    t3 = time.perf_counter()
+    zbuf = np.empty((H, W), np.float32)
+    if depth_only:
+        tri = np.empty((1, 1), np.int64)
+        l1 = np.empty((1, 1), np.float32)
+        l2 = l1
+    else:
+        tri = np.empty((H, W), np.int64)
+        l1 = np.empty((H, W), np.float32)
+        l2 = np.empty((H, W), np.float32)
+    frag = np.zeros((len(tile_start) - 1, 2), np.int64)
+    raster_tiles(X, Y, K, BB, tile_start, tile_tris, W, H, tile,
+                 hidden_surface != "painter", depth_only, zbuf, tri, l1, l2, frag)
+    t4 = time.perf_counter()
+    drawn = int(np.count_nonzero(BB[:, 0] <= BB[:, 1]))
+    stot = st.sum(axis=0)
+    stats = {
+        "triangles_in": int(np.count_nonzero(active)),
+        "triangles_rejected": int(np.count_nonzero((cls == 0) & (active != 0))),
+        "triangles_clipped": n_clip,
+        "triangles_setup": int(stot[2]),
+        "triangles_culled": int(stot[0]),
+        "triangles_degenerate": int(stot[1]),
+        "triangles_drawn": drawn,
+        "tile_entries": int(len(tile_tris)),
+        "fragments": int(frag[:, 0].sum()),
+        "fragments_passed": int(frag[:, 1].sum()),
+        "t_transform": t1 - t0, "t_setup": t2 - t1, "t_bin": t3 - t2, "t_raster": t4 - t3,
+    }
+    return Pass(zbuf, tri, l1, l2, IW, B, FL, SRC, stats)

@@ -1,0 +1,122 @@
+"""The rasteriser's entry point: ``render_raster(scene, packed, options)``.
+
+    tessellate (once per scene and eye) -> per light: shadow map(s), depth only
+    -> view pass: transform, clip, setup/cull, bin, scan-convert into the z-buffer
+    -> deferred Whitted local shading with the shadow maps -> image + AOVs + stats
+
+:func:`prepare` and :func:`draw_frame` split the once-per-scene work from the per-frame work
+(an interactive preview re-runs only :func:`draw_frame`, like a GL program that keeps its
+vertex buffers).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from scanray import camera as cm
+from scanray.raster.draw import draw
+from scanray.raster.options import resolve
+from scanray.raster.shade import GOURAUD, PHONG, shade, vertex_terms
+from scanray.raster.shadowmap import ShadowMaps, build_shadow_maps, scene_extent
+from scanray.raster.tessellate import TriSoup, tessellate
+from scanray.raster.transform import clip_from_world
+from scanray.scene import layout as L
+from scanray.tolerances import RASTER_NEAR_REL
+
+
+@dataclass
+class Prepared:
+    """Once-per-scene state: the triangle soup and the depth range it needs."""
+
+    packed: object
+    soup: TriSoup
+    options: dict
+    near: float
+    far: float
+    stats: dict
+
+
+def prepare(scene, packed, options: dict | None = None) -> Prepared:
+    """Validate options and tessellate ``packed`` for the scene's camera position."""
+    opts = resolve(options)
+    t0 = time.perf_counter()
+    eye = np.asarray(scene.camera.position, dtype=np.float64)
+    soup = tessellate(packed, eye, opts["sphere_subdiv"], opts["cull"])
+    centre, radius = scene_extent(packed.bounds, eye)
+    size = radius + float(np.linalg.norm(eye - centre))
+    if soup.n:
+        lights = packed.arrays[L.S_LIGHTS]
+        reach = float(np.sqrt(((soup.P.reshape(-1, 3) - eye) ** 2).sum(axis=1).max()))
+        if len(lights):
+            reach += float(np.abs(lights[:, L.LIGHT_POS:L.LIGHT_POS + 3] - eye).sum(1).max())
+    else:
+        reach = size
+    far = 1.01 * reach + size
+    stats = {"triangles_tessellated": soup.n, "t_tessellate": time.perf_counter() - t0}
+    return Prepared(packed, soup, opts, RASTER_NEAR_REL * size, far, stats)
+
+
+def draw_frame(prep: Prepared, camera) -> tuple[np.ndarray, dict, dict]:
+    """Render one frame of the prepared scene from ``camera`` (a scene.model.Camera)."""
+    opts = prep.options
+    soup = prep.soup
+    S = prep.packed.arrays
+    W, H = int(camera.width), int(camera.height)
+    eye = np.asarray(camera.position, dtype=np.float64)
+    stats: dict = {}
+    t0 = time.perf_counter()
+    sm: ShadowMaps = build_shadow_maps(soup, prep.packed, eye, opts["shadow_map_size"],
+                                       opts["shadows"], opts["cull"], opts["tile_size"],
+                                       prep.far)
+    t1 = time.perf_counter()
+    M = clip_from_world(cm.camera_from_world(camera),
+                        cm.clip_from_camera(camera, prep.near, prep.far))
+    view = draw(soup, M, W, H, True, np.ones(soup.n, np.int8), cull=opts["cull"],
+                tile=opts["tile_size"], hidden_surface=opts["hidden_surface"])
+    t2 = time.perf_counter()
+    nl = len(S[L.S_LIGHTS])
+    camarr = cm.pack_camera(camera)
+    ambient = np.ascontiguousarray(prep.packed.ambient, dtype=np.float64)
+    background = np.ascontiguousarray(prep.packed.background, dtype=np.float64)
+    mode = GOURAUD if opts["shading"] == "gouraud" else PHONG
+    if mode == GOURAUD:
+        G = np.empty((soup.n, 3, 1 + nl, 3), np.float32)
+        vertex_terms(S, soup.P, soup.N, soup.UV, soup.PID, eye, ambient, G)
+    else:
+        G = np.zeros((1, 1, 1, 1), np.float32)
+    img = np.empty((H, W, 3), np.float32)
+    depth = np.empty((H, W), np.float32)
+    normal = np.empty((H, W, 3), np.float32)
+    ids = np.empty((H, W), np.float32)
+    vis = np.empty((H, W, nl), np.float32)
+    shade(S, camarr, soup.P, soup.N, soup.UV, soup.PID, view.zbuf, view.tri, view.l1, view.l2,
+          view.IW, view.B, view.FL, view.SRC, ambient, background, sm.maps, sm.mats, sm.info,
+          float(opts["shadow_bias"]), float(opts["shadow_slope_bias"]), opts["pcf"] // 2, mode,
+          G, img, depth, normal, ids, vis)
+    t3 = time.perf_counter()
+    stats.update(view.stats)
+    stats.update(sm.stats)
+    stats.update({"pixels": W * H, "pixels_covered": int(np.count_nonzero(view.tri >= 0)),
+                  "t_shadow": t1 - t0, "t_view": t2 - t1, "t_shade": t3 - t2,
+                  "t_frame": t3 - t0})
+    aovs = {"depth": depth, "normal": normal, "id": ids, "visibility": vis}
+    return img, aovs, stats
+
+
+def render_raster(scene, packed, options: dict | None = None):
+    """Render ``scene`` (a Scene; ``packed`` = scene.pack.pack(scene)) with the rasteriser.
+
+    Returns ``(image, aovs, stats)``: image (H, W, 3) float32 linear RGB, row 0 at the top;
+    aovs 'depth' (H, W) float32 Euclidean distance from the eye (inf where empty), 'normal'
+    (H, W, 3) float32 unit shading normal facing the eye (0 where empty), 'id' (H, W)
+    float32 object index or -1, 'visibility' (H, W, n_lights) float32 shadow-map visibility;
+    stats: counters and per-stage seconds.
+    """
+    prep = prepare(scene, packed, options)
+    img, aovs, stats = draw_frame(prep, scene.camera)
+    stats.update(prep.stats)
+    stats["renderer"] = "raster"
+    return img, aovs, stats

@@ -1,0 +1,129 @@
+"""Scan conversion with edge functions over each triangle's bounding box (Pineda 1988),
+the top-left fill rule, and a z-buffer; parallel over screen tiles.
+
+Edge function of the directed edge a -> b at point p, on snapped integer coordinates:
+
+    E_ab(p) = (bx - ax)(py - ay) - (by - ay)(px - ax)       (exact in int64)
+
+For a setup triangle (area A > 0) the point is inside when E_12, E_20, E_01 >= 0, and
+(E_12, E_20, E_01) / A are its screen-space barycentrics (l0, l1, l2). A pixel centre exactly
+on an edge belongs to the triangle only if the edge is a *top* edge (horizontal, dy = 0,
+dx > 0) or a *left* edge (dy < 0) -- Direct3D's rule. The two triangles sharing an edge walk it
+in opposite directions, so exactly one of them owns each such centre: a mesh that covers the
+screen colours every pixel exactly once (watertight).
+
+Depth: the key interpolated linearly in screen space is 1/w for perspective views (the
+classic perspective-correct quantity) and -z_ndc for orthographic ones; larger is nearer
+("reversed" depth, Upchurch & Desbrun 2012; Reed 2015). It is stored as float32, whose
+relative precision (6e-8) is the same at every distance, so the near plane can be tiny.
+Ties keep the first triangle drawn (strict test, drawing order kept by binning).
+
+Each tile is one prange task and writes only its own pixels: no races on the z-buffer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import prange
+
+from scanray._jit import jit
+from scanray.raster.setup import SUB
+
+
+@jit
+def _top_left(dx, dy):
+    return dy < 0 or (dy == 0 and dx > 0)
+
+
+@jit(parallel=True)
+def raster_tiles(X, Y, K, BB, tile_start, tile_tris, W, H, T, ztest, depth_only,
+                 zbuf, tri, l1, l2, frag):
+    """Draw the binned setup triangles.
+
+    X, Y, K, BB : setup arrays (raster/setup.py)
+    tile_start, tile_tris : from binning.bin_triangles
+    ztest      : False draws in list order without a depth test (painter's algorithm)
+    depth_only : write zbuf only (shadow maps); tri, l1, l2 may then be (1, 1) dummies
+    zbuf : (H, W) float32 out, depth key, -inf where nothing was drawn
+    tri  : (H, W) int64 out, setup triangle index, -1 where nothing was drawn
+    l1, l2 : (H, W) float32 out, screen-space barycentrics of setup vertices 1 and 2
+    frag : (ntiles, 2) int64 out, fragments inside triangles, fragments that passed
+    """
+    ntx = (W + T - 1) // T
+    ntiles = tile_start.shape[0] - 1
+    half = SUB // 2
+    for tile in prange(ntiles):
+        tx0 = (tile % ntx) * T
+        ty0 = (tile // ntx) * T
+        tx1 = min(tx0 + T, W) - 1
+        ty1 = min(ty0 + T, H) - 1
+        for y in range(ty0, ty1 + 1):
+            for x in range(tx0, tx1 + 1):
+                zbuf[y, x] = -np.inf
+                if not depth_only:
+                    tri[y, x] = -1
+        n_in = 0
+        n_pass = 0
+        for j in range(tile_start[tile], tile_start[tile + 1]):
+            t = tile_tris[j]
+            x0 = max(BB[t, 0], tx0)
+            x1 = min(BB[t, 1], tx1)
+            y0 = max(BB[t, 2], ty0)
+            y1 = min(BB[t, 3], ty1)
+            if x0 > x1 or y0 > y1:
+                continue
+            ax = X[t, 0]
+            ay = Y[t, 0]
+            bx = X[t, 1]
+            by = Y[t, 1]
+            cx = X[t, 2]
+            cy = Y[t, 2]
+            area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+            # edges opposite vertices 0, 1, 2 and their top-left thresholds
+            d0x, d0y = cx - bx, cy - by
+            d1x, d1y = ax - cx, ay - cy
+            d2x, d2y = bx - ax, by - ay
+            o0 = 0 if _top_left(d0x, d0y) else 1
+            o1 = 0 if _top_left(d1x, d1y) else 1
+            o2 = 0 if _top_left(d2x, d2y) else 1
+            px = x0 * SUB + half
+            py = y0 * SUB + half
+            # G = E - threshold at the box's first pixel centre; inside iff all G >= 0
+            g0r = d0x * (py - by) - d0y * (px - bx) - o0
+            g1r = d1x * (py - cy) - d1y * (px - cx) - o1
+            g2r = d2x * (py - ay) - d2y * (px - ax) - o2
+            sx0 = -d0y * SUB
+            sx1 = -d1y * SUB
+            sx2 = -d2y * SUB
+            sy0 = d0x * SUB
+            sy1 = d1x * SUB
+            sy2 = d2x * SUB
+            inv = 1.0 / area
+            k0 = K[t, 0]
+            dk1 = (K[t, 1] - k0) * inv
+            dk2 = (K[t, 2] - k0) * inv
+            for y in range(y0, y1 + 1):
+                g0 = g0r
+                g1 = g1r
+                g2 = g2r
+                for x in range(x0, x1 + 1):
+                    if (g0 | g1 | g2) >= 0:
+                        n_in += 1
+                        e1 = g1 + o1
+                        e2 = g2 + o2
+                        z = np.float32(k0 + e1 * dk1 + e2 * dk2)
+                        if (not ztest) or z > zbuf[y, x]:
+                            n_pass += 1
+                            zbuf[y, x] = z
+                            if not depth_only:
+                                tri[y, x] = t
+                                l1[y, x] = e1 * inv
+                                l2[y, x] = e2 * inv
+                    g0 += sx0
+                    g1 += sx1
+                    g2 += sx2
+                g0r += sy0
+                g1r += sy1
+                g2r += sy2
+        frag[tile, 0] = n_in
+        frag[tile, 1] = n_pass

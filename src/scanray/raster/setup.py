@@ -1,0 +1,152 @@
+"""Triangle setup: clip, divide by w, map to pixels, snap to the sub-pixel grid, cull, and
+find each triangle's pixel bounding box. Parallel over soup triangles.
+
+Output is one *setup triangle* per slot (struct of arrays, ``n = nt + 6 * n_clipped`` slots):
+slot ``t`` holds soup triangle ``t`` (or the first piece of its clipped polygon), and a
+clipped triangle owns 6 more slots ``extra[t] .. extra[t] + 5`` for its other fan pieces, so
+every thread writes only its own slots.
+
+    X, Y : (n, 3) int64    snapped image coordinates (units of 1/2^RASTER_SUBPIXEL_BITS px)
+    K    : (n, 3) float64  depth key, larger = nearer: 1/w (perspective), -z_ndc (orthographic)
+    IW   : (n, 3) float64  1/w, for perspective-correct interpolation (1 when orthographic)
+    B    : (n, 3, 3) float64  barycentrics of each vertex in the soup triangle (clipped only)
+    FL   : (n,) int8       bit 0: vertices 1, 2 swapped; bit 1: clipped (B is valid)
+    SRC  : (n,) int64      soup triangle index
+    BB   : (n, 4) int64    inclusive pixel box x0, x1, y0, y1; empty (x0 > x1) = not drawn
+
+Every drawn setup triangle is wound with area > 0 in image coordinates (front faces are
+swapped), so the scan converter needs one orientation only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from scanray._jit import jit
+from scanray.raster.clip import MAX_CLIP_VERTS, clip_triangle
+from scanray.raster.cull import is_back_face, signed_area
+from scanray.raster.transform import CLIP, INSIDE
+from scanray.tolerances import RASTER_SUBPIXEL_BITS
+
+SUB = 1 << RASTER_SUBPIXEL_BITS
+EXTRA_SLOTS = MAX_CLIP_VERTS - 3  # fan pieces beyond the first
+OK = 0
+CULLED = 1
+DEGENERATE = 2  # zero area after snapping, or no pixel centre in its box
+
+
+@jit
+def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL, SRC, BB):
+    """Set up slot ``s`` from clip-space vertices ``cv`` ((3, 4)) with barycentrics ``cb``
+    ((3, 3), used if ``clipped``). Returns OK, CULLED or DEGENERATE."""
+    BB[s, 0] = 1
+    BB[s, 1] = 0
+    for k in range(3):
+        iw = 1.0 / cv[k, 3]
+        px = pix[0, 0] * (cv[k, 0] * iw) + pix[0, 2]
+        py = pix[1, 1] * (cv[k, 1] * iw) + pix[1, 2]
+        X[s, k] = np.int64(math.floor(px * SUB + 0.5))
+        Y[s, k] = np.int64(math.floor(py * SUB + 0.5))
+        K[s, k] = iw if persp else -cv[k, 2] * iw
+        IW[s, k] = iw
+        if clipped:
+            for r in range(3):
+                B[s, k, r] = cb[k, r]
+    area = signed_area(X[s, 0], Y[s, 0], X[s, 1], Y[s, 1], X[s, 2], Y[s, 2])
+    if area == 0:
+        return DEGENERATE
+    if is_back_face(area):
+        if cullable:
+            return CULLED
+        fl = 0
+    else:
+        # front face: swap vertices 1 and 2 so that every triangle has area > 0
+        fl = 1
+        X[s, 1], X[s, 2] = X[s, 2], X[s, 1]
+        Y[s, 1], Y[s, 2] = Y[s, 2], Y[s, 1]
+        K[s, 1], K[s, 2] = K[s, 2], K[s, 1]
+        IW[s, 1], IW[s, 2] = IW[s, 2], IW[s, 1]
+        if clipped:
+            for r in range(3):
+                B[s, 1, r], B[s, 2, r] = B[s, 2, r], B[s, 1, r]
+    FL[s] = fl | (2 if clipped else 0)
+    SRC[s] = src
+    # pixel i has its centre at i * SUB + SUB / 2: the box of centres inside the bounds
+    half = SUB // 2
+    xmin = min(X[s, 0], min(X[s, 1], X[s, 2]))
+    xmax = max(X[s, 0], max(X[s, 1], X[s, 2]))
+    ymin = min(Y[s, 0], min(Y[s, 1], Y[s, 2]))
+    ymax = max(Y[s, 0], max(Y[s, 1], Y[s, 2]))
+    x0 = max(-((half - xmin) // SUB), 0)
+    x1 = min((xmax - half) // SUB, W - 1)
+    y0 = max(-((half - ymin) // SUB), 0)
+    y1 = min((ymax - half) // SUB, H - 1)
+    if x0 > x1 or y0 > y1:
+        return DEGENERATE
+    BB[s, 0] = x0
+    BB[s, 1] = x1
+    BB[s, 2] = y0
+    BB[s, 3] = y1
+    return OK
+
+
+@jit(parallel=True)
+def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
+          X, Y, K, IW, B, FL, SRC, BB, st):
+    """Set up every soup triangle (see the module docstring for the outputs).
+
+    C     : (nt, 3, 4) float64 clip coordinates;  cls : (nt,) int8 from transform.to_clip
+    extra : (nt,) int64 first extra slot of each clipped triangle
+    cullm : (nt,) int8 1 where back faces may be culled;  cull_on : bool
+    pix   : (3, 3) float64 pixel_from_ndc;  persp : bool (perspective or orthographic)
+    st    : (nt, 3) int64 out: pieces culled, pieces degenerate, pieces emitted
+    """
+    dummy = np.zeros((3, 3))
+    for tp in prange(C.shape[0]):
+        t = np.int64(tp)  # prange's index may be unsigned: keep slot arithmetic in int64
+        st[t, 0] = 0
+        st[t, 1] = 0
+        st[t, 2] = 0
+        BB[t, 0] = 1
+        BB[t, 1] = 0
+        c = cls[t]
+        cullable = cull_on and cullm[t] != 0
+        if c == INSIDE:
+            r = emit(t, C[t], dummy, False, t, cullable, pix, persp, W, H,
+                     X, Y, K, IW, B, FL, SRC, BB)
+            st[t, 2] = 1
+            if r == 1:
+                st[t, 0] += 1
+            elif r == 2:
+                st[t, 1] += 1
+        elif c == CLIP:
+            base = extra[t]
+            for k in range(EXTRA_SLOTS):
+                BB[base + k, 0] = 1
+                BB[base + k, 1] = 0
+            vout = np.empty((MAX_CLIP_VERTS, 4))
+            bout = np.empty((MAX_CLIP_VERTS, 3))
+            tv = np.empty((3, 4))
+            tb = np.empty((3, 3))
+            n = clip_triangle(planes, C[t], vout, bout)
+            for k in range(n - 2):
+                # fan (0, k + 1, k + 2) of the convex clipped polygon
+                for r in range(4):
+                    tv[0, r] = vout[0, r]
+                    tv[1, r] = vout[k + 1, r]
+                    tv[2, r] = vout[k + 2, r]
+                for r in range(3):
+                    tb[0, r] = bout[0, r]
+                    tb[1, r] = bout[k + 1, r]
+                    tb[2, r] = bout[k + 2, r]
+                slot = t if k == 0 else base + k - 1
+                r = emit(slot, tv, tb, True, t, cullable, pix, persp, W, H,
+                         X, Y, K, IW, B, FL, SRC, BB)
+                st[t, 2] += 1
+                if r == 1:
+                    st[t, 0] += 1
+                elif r == 2:
+                    st[t, 1] += 1

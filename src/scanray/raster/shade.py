@@ -1,0 +1,207 @@
+"""Deferred shading of the visibility buffer with Whitted's local model (shading/whitted.py),
+the same terms the ray tracer uses:
+
+    I = ka C Ia + sum over lights  vis * (kd C (L.N) Il + ks (R.V)^n Il)
+
+No reflection or refraction rays (kr, kt are ignored: this is the local model only).
+The scan converter leaves, per pixel, the nearest triangle and its screen barycentrics;
+shading runs once per pixel, after visibility is known (a "visibility buffer", Burns & Hunt
+2013), so overdraw costs no lighting. The visible point is rebuilt from the depth along the
+pixel's primary ray (camera.primary_ray), the normal and uv from the triangle's vertices with
+perspective-correct barycentrics b_k = (l_k / w_k) / sum_j (l_j / w_j).
+
+Phong (default): normal interpolated and lit per pixel. Gouraud: the lighting of each light
+is computed at the vertices (vertex_terms) and interpolated; the shadow test stays per pixel
+and scales each light's interpolated term.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from scanray._jit import jit
+from scanray.camera import CAM_EYE, CAM_FORWARD, primary_ray
+from scanray.raster.shadowmap import visibility
+from scanray.scene import layout as L
+from scanray.shading.pattern import surface_color
+from scanray.shading.whitted import light_terms
+
+PHONG = 0
+GOURAUD = 1
+
+
+@jit
+def light_at(light, p):
+    """(unit vector to the light, its colour Il at p) for a point or directional light."""
+    if int(light[L.LIGHT_KIND]) == L.LIGHT_DIRECTIONAL:
+        return ((-light[L.LIGHT_DIR], -light[L.LIGHT_DIR + 1], -light[L.LIGHT_DIR + 2]),
+                (light[L.LIGHT_COLOR], light[L.LIGHT_COLOR + 1], light[L.LIGHT_COLOR + 2]))
+    dx = light[L.LIGHT_POS] - p[0]
+    dy = light[L.LIGHT_POS + 1] - p[1]
+    dz = light[L.LIGHT_POS + 2] - p[2]
+    d2 = dx * dx + dy * dy + dz * dz
+    d = math.sqrt(d2)
+    f = 1.0 / d2 if light[L.LIGHT_FALLOFF] > 0.0 else 1.0
+    return ((dx / d, dy / d, dz / d),
+            (f * light[L.LIGHT_COLOR], f * light[L.LIGHT_COLOR + 1], f * light[L.LIGHT_COLOR + 2]))
+
+
+@jit
+def _unit(x, y, z):
+    ln = math.sqrt(x * x + y * y + z * z)
+    if ln == 0.0:
+        return 0.0, 0.0, 0.0
+    return x / ln, y / ln, z / ln
+
+
+@jit
+def geometric_normal(P, s):
+    """Unit (v1 - v0) x (v2 - v0) of soup triangle s."""
+    e1x = P[s, 3] - P[s, 0]
+    e1y = P[s, 4] - P[s, 1]
+    e1z = P[s, 5] - P[s, 2]
+    e2x = P[s, 6] - P[s, 0]
+    e2y = P[s, 7] - P[s, 1]
+    e2z = P[s, 8] - P[s, 2]
+    return _unit(e1y * e2z - e1z * e2y, e1z * e2x - e1x * e2z, e1x * e2y - e1y * e2x)
+
+
+@jit(parallel=True)
+def vertex_terms(S, P, N, UV, PID, eye, ambient, G):
+    """Gouraud: per soup vertex, G[s, k, 0] = ambient, G[s, k, 1 + l] = light l's diffuse +
+    specular term (unshadowed). G : (nt, 3, 1 + nl, 3) float32 out."""
+    lights = S[L.S_LIGHTS]
+    M = S[L.S_MAT]
+    for s in prange(P.shape[0]):
+        mi = S[L.S_PRIM_MAT][PID[s]]
+        gn = geometric_normal(P, s)
+        for k in range(3):
+            p = (P[s, 3 * k], P[s, 3 * k + 1], P[s, 3 * k + 2])
+            v = _unit(eye[0] - p[0], eye[1] - p[1], eye[2] - p[2])
+            n = (N[s, 3 * k], N[s, 3 * k + 1], N[s, 3 * k + 2])
+            if gn[0] * v[0] + gn[1] * v[1] + gn[2] * v[2] < 0.0:
+                n = (-n[0], -n[1], -n[2])
+            c = surface_color(S, mi, p, (UV[s, 2 * k], UV[s, 2 * k + 1]))
+            ka = M[mi, L.MAT_KA]
+            for q in range(3):
+                G[s, k, 0, q] = ka * c[q] * ambient[q]
+            for li in range(lights.shape[0]):
+                lv, il = light_at(lights[li], p)
+                dif, spe = light_terms(n, v, lv, c, M[mi, L.MAT_KD], M[mi, L.MAT_KS],
+                                       M[mi, L.MAT_SHININESS], il)
+                for q in range(3):
+                    G[s, k, 1 + li, q] = dif[q] + spe[q]
+
+
+@jit(parallel=True)
+def shade(S, cam, P, N, UV, PID, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, background,
+          maps, mats, info, bias, slope, r, mode, G, img, depth, normal, ids, vis):
+    """Shade every pixel of the visibility buffer.
+
+    cam : packed camera (camera.pack_camera); P, N, UV, PID : the soup; zbuf .. SRC : the
+    view pass (raster/draw.py); maps, mats, info : shadow maps; mode : PHONG | GOURAUD;
+    G : vertex_terms output ((1, 1, 1, 1) dummy for Phong).
+    img (H, W, 3), depth (H, W), normal (H, W, 3), ids (H, W), vis (H, W, nl): float32 out;
+    depth is the Euclidean distance from the eye (inf where empty), vis each light's
+    shadow-map visibility (1 lit .. 0 shadowed; 0 where the light faces away).
+    """
+    H, W = tri.shape
+    lights = S[L.S_LIGHTS]
+    nl = lights.shape[0]
+    M = S[L.S_MAT]
+    fx, fy, fz = cam[CAM_FORWARD], cam[CAM_FORWARD + 1], cam[CAM_FORWARD + 2]
+    for y in prange(H):
+        for x in range(W):
+            t = tri[y, x]
+            if t < 0:
+                for q in range(3):
+                    img[y, x, q] = background[q]
+                    normal[y, x, q] = 0.0
+                depth[y, x] = np.inf
+                ids[y, x] = -1.0
+                for li in range(nl):
+                    vis[y, x, li] = 0.0
+                continue
+            # the visible point, on the pixel's primary ray at view depth 1 / key
+            o, d = primary_ray(cam, x + 0.5, y + 0.5)
+            te = (1.0 / zbuf[y, x]) / (d[0] * fx + d[1] * fy + d[2] * fz)
+            p = (o[0] + te * d[0], o[1] + te * d[1], o[2] + te * d[2])
+            # perspective-correct barycentrics in the soup triangle
+            a1 = l1[y, x]
+            a2 = l2[y, x]
+            w0 = (1.0 - a1 - a2) * IW[t, 0]
+            w1 = a1 * IW[t, 1]
+            w2 = a2 * IW[t, 2]
+            sw = w0 + w1 + w2
+            w0 /= sw
+            w1 /= sw
+            w2 /= sw
+            if FL[t] & 2:
+                b0 = w0 * B[t, 0, 0] + w1 * B[t, 1, 0] + w2 * B[t, 2, 0]
+                b1 = w0 * B[t, 0, 1] + w1 * B[t, 1, 1] + w2 * B[t, 2, 1]
+                b2 = w0 * B[t, 0, 2] + w1 * B[t, 1, 2] + w2 * B[t, 2, 2]
+            elif FL[t] & 1:
+                b0, b1, b2 = w0, w2, w1
+            else:
+                b0, b1, b2 = w0, w1, w2
+            s = SRC[t]
+            pid = PID[s]
+            mi = S[L.S_PRIM_MAT][pid]
+            n = _unit(b0 * N[s, 0] + b1 * N[s, 3] + b2 * N[s, 6],
+                      b0 * N[s, 1] + b1 * N[s, 4] + b2 * N[s, 7],
+                      b0 * N[s, 2] + b1 * N[s, 5] + b2 * N[s, 8])
+            ng = geometric_normal(P, s)
+            v = (-d[0], -d[1], -d[2])
+            if ng[0] * v[0] + ng[1] * v[1] + ng[2] * v[2] < 0.0:
+                # seen from behind: both normals face the viewer
+                ng = (-ng[0], -ng[1], -ng[2])
+                n = (-n[0], -n[1], -n[2])
+            uv = (b0 * UV[s, 0] + b1 * UV[s, 2] + b2 * UV[s, 4],
+                  b0 * UV[s, 1] + b1 * UV[s, 3] + b2 * UV[s, 5])
+            c = (0.0, 0.0, 0.0)
+            if mode == PHONG:
+                c = surface_color(S, mi, p, uv)
+                ka = M[mi, L.MAT_KA]
+                cr = ka * c[0] * ambient[0]
+                cg = ka * c[1] * ambient[1]
+                cb = ka * c[2] * ambient[2]
+            else:
+                cr = b0 * G[s, 0, 0, 0] + b1 * G[s, 1, 0, 0] + b2 * G[s, 2, 0, 0]
+                cg = b0 * G[s, 0, 0, 1] + b1 * G[s, 1, 0, 1] + b2 * G[s, 2, 0, 1]
+                cb = b0 * G[s, 0, 0, 2] + b1 * G[s, 1, 0, 2] + b2 * G[s, 2, 0, 2]
+            for li in range(nl):
+                lv, il = light_at(lights[li], p)
+                ndl = n[0] * lv[0] + n[1] * lv[1] + n[2] * lv[2]
+                f = 0.0
+                if ndl > 0.0:
+                    f = visibility(maps, mats, info, li, lights[li], p, ng, bias, slope, r)
+                vis[y, x, li] = f
+                if f <= 0.0:
+                    continue
+                if mode == PHONG:
+                    dif, spe = light_terms(n, v, lv, c, M[mi, L.MAT_KD], M[mi, L.MAT_KS],
+                                           M[mi, L.MAT_SHININESS],
+                                           (f * il[0], f * il[1], f * il[2]))
+                    cr += dif[0] + spe[0]
+                    cg += dif[1] + spe[1]
+                    cb += dif[2] + spe[2]
+                else:
+                    j = 1 + li
+                    cr += f * (b0 * G[s, 0, j, 0] + b1 * G[s, 1, j, 0] + b2 * G[s, 2, j, 0])
+                    cg += f * (b0 * G[s, 0, j, 1] + b1 * G[s, 1, j, 1] + b2 * G[s, 2, j, 1])
+                    cb += f * (b0 * G[s, 0, j, 2] + b1 * G[s, 1, j, 2] + b2 * G[s, 2, j, 2])
+            img[y, x, 0] = cr
+            img[y, x, 1] = cg
+            img[y, x, 2] = cb
+            depth[y, x] = te
+            normal[y, x, 0] = n[0]
+            normal[y, x, 1] = n[1]
+            normal[y, x, 2] = n[2]
+            ids[y, x] = S[L.S_PRIM_OBJ][pid]
+
+
+def eye_of(cam: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(cam[CAM_EYE:CAM_EYE + 3])

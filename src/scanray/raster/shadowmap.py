@@ -1,0 +1,231 @@
+"""Shadow z-buffers (Williams 1978, "Casting curved shadows on curved surfaces").
+
+A shadow map is a camera attached to the light, drawn by the same depth-only rasteriser as
+the view (raster/draw.py): a directional light gets one orthographic map fitted to the
+bounds of the scene's bounded objects (anything that can cast onto a receiver projects into
+it along the light), a point light a cube of six 90-degree perspective faces. Only opaque
+primitives (kt == 0) are drawn into the maps: transmissive ones cast no shadow here.
+
+The shading pass maps each visible point p into the light's view and compares its distance
+along the light's view axis, d_p, with the stored one, d_s:
+
+    lit  iff  d_p - bias <= d_s,
+    bias = texel * (shadow_bias + shadow_slope_bias * tan(a) * (1 + r))
+
+``texel`` is the world size of one map texel at p, ``a`` the angle between the geometric
+normal and the light, ``r`` the PCF radius. Acne -- a surface shadowing itself because
+each texel stores one depth for a patch that slopes away from it by up to one texel times
+tan(a) -- is what the slope term cures; the constant term covers float32 depth rounding and
+the tessellation. Too much bias detaches shadows from their casters (peter-panning).
+Percentage-closer filtering (Reeves, Salesin & Cook 1987) averages the comparison over a
+pcf x pcf block of texels, which softens the texel staircase on shadow edges.
+
+Cube faces are filtered within their face (the block is clamped at a face's border).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from scanray import camera as cm
+from scanray._jit import jit
+from scanray.raster.draw import draw
+from scanray.raster.transform import clip_from_world, orthographic
+from scanray.scene import layout as L
+from scanray.scene.model import Camera
+from scanray.tolerances import RASTER_NEAR_REL, SHADOW_MAX_SLOPE
+
+# columns of the per-light info row
+SI_KIND = 0  # -1: no map (shadows off), else LIGHT_POINT | LIGHT_DIRECTIONAL
+SI_FACE = 1  # first face in the map stack
+SI_NEAR = 2  # orthographic near and far distances along the light (directional)
+SI_FAR = 3
+SI_TEXEL = 4  # directional: world size of a texel
+SI_N = 5
+
+# cube faces: major axis and sign, in the order +x, -x, +y, -y, +z, -z
+_CUBE_AXES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]],
+                      dtype=np.float64)
+_CUBE_UPS = np.array([[0, 1, 0], [0, 1, 0], [0, 0, 1], [0, 0, -1], [0, 1, 0], [0, 1, 0]],
+                     dtype=np.float64)
+
+
+@dataclass
+class ShadowMaps:
+    """Every light's maps as one stack, for the kernels.
+
+    maps : (nf, N, N) float32 depth keys (1/w for cube faces, -z_ndc for orthographic maps),
+           -inf where no caster was drawn
+    mats : (nf, 4, 4) float64 clip_from_world of each face
+    info : (nl, SI_N) float64 per light (SI_* columns)
+    """
+
+    maps: np.ndarray
+    mats: np.ndarray
+    info: np.ndarray
+    stats: dict
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.maps.nbytes)
+
+
+def scene_extent(bounds: np.ndarray, eye: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre and radius of the bounded objects (the eye when there are none)."""
+    lo, hi = bounds
+    if not np.any(hi > lo):
+        return np.asarray(eye, dtype=np.float64), 1.0
+    c = (lo + hi) / 2
+    return c, max(float(np.linalg.norm(hi - lo)) / 2, 1e-9)
+
+
+def _directional_matrix(d: np.ndarray, centre: np.ndarray, radius: float):
+    """clip_from_world of the orthographic map looking along d, fitted to the sphere
+    (centre, radius); its depth range reaches 4 radii towards the light, so planes above
+    the objects are caught as casters too. Returns (matrix, near, far, half-size)."""
+    up = (0.0, 1.0, 0.0) if abs(d[1]) < 0.9 else (1.0, 0.0, 0.0)
+    back = 5.0 * radius
+    eye = centre - back * d
+    cam = Camera(position=tuple(eye), look_at=tuple(centre), up=up, width=1, height=1)
+    near, far = back - 4.0 * radius, back + radius
+    m = clip_from_world(cm.camera_from_world(cam), orthographic(radius, radius, near, far))
+    return m, near, far, radius
+
+
+def _cube_matrices(p: np.ndarray, near: float, far: float, n: int) -> np.ndarray:
+    mats = np.empty((6, 4, 4))
+    for f in range(6):
+        cam = Camera(position=tuple(p), look_at=tuple(p + _CUBE_AXES[f]),
+                     up=tuple(_CUBE_UPS[f]), fov=90.0, width=n, height=n)
+        mats[f] = clip_from_world(cm.camera_from_world(cam), cm.clip_from_camera(cam, near, far))
+    return mats
+
+
+def build_shadow_maps(soup, packed, eye: np.ndarray, size: int, enabled: bool,
+                      cull: bool, tile: int, far: float) -> ShadowMaps:
+    """Draw every light's shadow map(s) (depth only, opaque casters)."""
+    S = packed.arrays
+    lights = S[L.S_LIGHTS]
+    nl = len(lights)
+    info = np.zeros((max(nl, 1), SI_N))
+    info[:, SI_KIND] = -1
+    mats, maps = [], []
+    stats = {"shadow_maps": 0, "shadow_fragments": 0, "shadow_triangles_drawn": 0,
+             "t_shadow_raster": 0.0}
+    centre, radius = scene_extent(packed.bounds, eye)
+    size_all = max(radius, float(np.linalg.norm(np.asarray(eye) - centre)))
+    cast = soup.CAST
+    for i in range(nl if enabled else 0):
+        kind = int(lights[i, L.LIGHT_KIND])
+        info[i, SI_KIND] = kind
+        info[i, SI_FACE] = len(mats)
+        if kind == L.LIGHT_DIRECTIONAL:
+            d = lights[i, L.LIGHT_DIR:L.LIGHT_DIR + 3]
+            m, near, fr, half = _directional_matrix(d, centre, radius)
+            info[i, SI_NEAR], info[i, SI_FAR] = near, fr
+            info[i, SI_TEXEL] = 2.0 * half / size
+            faces = [(m, False)]
+        else:
+            p = lights[i, L.LIGHT_POS:L.LIGHT_POS + 3]
+            near = RASTER_NEAR_REL * (size_all + float(np.linalg.norm(p - centre)))
+            faces = [(m, True) for m in _cube_matrices(p, near, far, size)]
+        for m, persp in faces:
+            ps = draw(soup, m, size, size, persp, cast, cull=cull, tile=tile, depth_only=True)
+            mats.append(m)
+            maps.append(ps.zbuf)
+            stats["shadow_maps"] += 1
+            stats["shadow_fragments"] += ps.stats["fragments"]
+            stats["shadow_triangles_drawn"] += ps.stats["triangles_drawn"]
+            stats["t_shadow_raster"] += sum(ps.stats[k] for k in
+                                            ("t_transform", "t_setup", "t_bin", "t_raster"))
+    if maps:
+        stack = np.stack(maps)
+        mstack = np.ascontiguousarray(np.stack(mats))
+    else:
+        stack = np.full((1, 1, 1), -np.inf, np.float32)
+        mstack = np.zeros((1, 4, 4))
+    sm = ShadowMaps(stack, mstack, info, stats)
+    stats["shadow_map_bytes"] = sm.nbytes if maps else 0
+    return sm
+
+
+@jit
+def cube_face(dx, dy, dz):
+    """Face (0..5: +x, -x, +y, -y, +z, -z) of direction (dx, dy, dz) and |major component|."""
+    ax, ay, az = abs(dx), abs(dy), abs(dz)
+    if ax >= ay and ax >= az:
+        return (0 if dx > 0 else 1), ax
+    if ay >= az:
+        return (2 if dy > 0 else 3), ay
+    return (4 if dz > 0 else 5), az
+
+
+@jit
+def visibility(maps, mats, info, li, light, p, ng, bias, slope, r):
+    """Fraction in [0, 1] of the PCF block that sees light ``li`` from world point p.
+
+    light : (LIGHT_N,) float64 light row;  ng : unit geometric normal at p;
+    bias, slope : shadow_bias, shadow_slope_bias in texels;  r : PCF radius (pcf // 2).
+    """
+    kind = int(info[li, 0])
+    if kind < 0:
+        return 1.0
+    N = maps.shape[1]
+    if kind == L.LIGHT_DIRECTIONAL:
+        lx = -light[L.LIGHT_DIR]
+        ly = -light[L.LIGHT_DIR + 1]
+        lz = -light[L.LIGHT_DIR + 2]
+        face = int(info[li, 1])
+    else:
+        dx = p[0] - light[L.LIGHT_POS]
+        dy = p[1] - light[L.LIGHT_POS + 1]
+        dz = p[2] - light[L.LIGHT_POS + 2]
+        f, dmaj = cube_face(dx, dy, dz)
+        face = int(info[li, 1]) + f
+        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+        lx = -dx / dist
+        ly = -dy / dist
+        lz = -dz / dist
+    m = mats[face]
+    cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
+    cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
+    cz = m[2, 0] * p[0] + m[2, 1] * p[1] + m[2, 2] * p[2] + m[2, 3]
+    cw = m[3, 0] * p[0] + m[3, 1] * p[1] + m[3, 2] * p[2] + m[3, 3]
+    u = (cx / cw + 1.0) * 0.5 * N
+    v = (1.0 - cy / cw) * 0.5 * N
+    if not (u >= 0.0 and u < N and v >= 0.0 and v < N):
+        return 1.0  # outside the map: nothing drawn there casts onto p
+    if kind == L.LIGHT_DIRECTIONAL:
+        near = info[li, 2]
+        far = info[li, 3]
+        dp = near + (cz / cw + 1.0) * 0.5 * (far - near)
+        texel = info[li, 4]
+    else:
+        dp = dmaj
+        texel = 2.0 * dmaj / N  # a 90-degree face spans 2 d at distance d
+    cosa = abs(ng[0] * lx + ng[1] * ly + ng[2] * lz)
+    tana = SHADOW_MAX_SLOPE
+    if cosa * SHADOW_MAX_SLOPE > 1.0:
+        tana = min(math.sqrt(max(1.0 - cosa * cosa, 0.0)) / cosa, SHADOW_MAX_SLOPE)
+    b = texel * (bias + slope * tana * (1.0 + r))
+    iu = int(u)
+    iv = int(v)
+    lit = 0
+    for ky in range(iv - r, iv + r + 1):
+        y = min(max(ky, 0), N - 1)
+        for kx in range(iu - r, iu + r + 1):
+            x = min(max(kx, 0), N - 1)
+            key = maps[face, y, x]
+            if key == -np.inf:
+                lit += 1
+                continue
+            if kind == L.LIGHT_DIRECTIONAL:
+                ds = near + (1.0 - key) * 0.5 * (far - near)
+            else:
+                ds = 1.0 / key
+            if dp - b <= ds:
+                lit += 1
+    return lit / ((2 * r + 1) * (2 * r + 1))
