@@ -220,6 +220,9 @@ def _trimesh_file(path: Path, where: str) -> MeshFile:
         if not isinstance(g, trimesh.Trimesh):
             warn(f"{where}: skipping {type(g).__name__} geometry {i} (not triangles)")
             continue
+        if suffix == ".stl":
+            g.merge_vertices()  # STL is a triangle soup: share corners, for closedness and
+            # for smooth normals (exact coincidence only; faces keep their order)
         name = path.stem if len(parts) == 1 else f"{path.stem}[{i}]"
         normals = g.vertex_normals if "vertex_normals" in g._cache.cache else None
         uv = getattr(g.visual, "uv", None)

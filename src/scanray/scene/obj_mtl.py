@@ -280,6 +280,8 @@ def load_obj(path: Path, where: str) -> MeshFile:
         meshes.append(_with_closed(mesh, g))
     if not meshes:
         raise SceneError("no triangles (empty, truncated or not an OBJ file)", where)
+    first_use = {name: k for k, name in enumerate(dict.fromkeys(scan.usemtl))}
+    meshes.sort(key=lambda x: first_use.get(x.material, -1))  # file order, not trimesh's
     used = {x.material for x in meshes}
     return MeshFile(path=path, meshes=meshes,
                     materials={k: v for k, v in materials.items() if k in used})
