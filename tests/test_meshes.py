@@ -55,6 +55,15 @@ def test_ply_ascii_and_binary(tmp_path):
     assert np.allclose(mesh.vertices[1], [1, 0, 0])
 
 
+def test_ply_normals_are_kept(tmp_path):
+    head = PLY_HEAD.replace("property float z\n", "property float z\nproperty float nx\n"
+                            "property float ny\nproperty float nz\n")
+    body = "0 0 0 0 0 1\n1 0 0 0 0 2\n0 1 0 0 1 0\n3 0 1 2\n"
+    p = write(tmp_path, "n.ply", head.format(fmt="ascii", nv=3, nf=1) + body)
+    (mesh,) = load_mesh_file(p).meshes
+    assert np.allclose(mesh.normals, [[0, 0, 1], [0, 0, 1], [0, 1, 0]])
+
+
 def test_stl_binary_is_closed(tmp_path):
     (mesh,) = load_mesh_file(write(tmp_path, "t.stl", tetra_stl_binary())).meshes
     assert len(mesh.faces) == 4 and mesh.closed

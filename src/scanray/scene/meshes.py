@@ -212,22 +212,31 @@ def _trimesh_file(path: Path, where: str) -> MeshFile:
         check_stl_size(path, where)
     try:
         loaded = trimesh.load(str(path), force="scene", process=False)
-        parts = loaded.dump(concatenate=False) if isinstance(loaded, trimesh.Scene) else [loaded]
+        if isinstance(loaded, trimesh.Scene):  # (world_from_geometry, geometry) per instance
+            parts = [(loaded.graph[n][0], loaded.geometry[loaded.graph[n][1]])
+                     for n in loaded.graph.nodes_geometry]
+        else:
+            parts = [(np.eye(4), loaded)]
     except Exception as e:  # trimesh raises many kinds; all mean "unreadable"
         raise SceneError(f"cannot read mesh: {type(e).__name__}: {e}", where) from None
     meshes = []
-    for i, g in enumerate(parts):
+    for i, (xf, g) in enumerate(parts):
         if not isinstance(g, trimesh.Trimesh):
             warn(f"{where}: skipping {type(g).__name__} geometry {i} (not triangles)")
             continue
+        # normals the file stored sit in trimesh's cache; asking for them otherwise computes
+        normals = g.vertex_normals if "vertex_normals" in g._cache.cache else None
         if suffix == ".stl":
             g.merge_vertices()  # STL is a triangle soup: share corners, for closedness and
-            # for smooth normals (exact coincidence only; faces keep their order)
+            normals = None  # for smooth normals (exact coincidence only; faces keep order)
+        v = np.asarray(g.vertices, dtype=np.float64)
+        if not np.allclose(xf, np.eye(4)):
+            v = v @ xf[:3, :3].T + xf[:3, 3]
+            if normals is not None:
+                normals = normals @ np.linalg.inv(xf[:3, :3])
         name = path.stem if len(parts) == 1 else f"{path.stem}[{i}]"
-        normals = g.vertex_normals if "vertex_normals" in g._cache.cache else None
         uv = getattr(g.visual, "uv", None)
-        meshes.append(_with_closed(checked_mesh(name, g.vertices, g.faces, normals, uv,
-                                                where=where), g))
+        meshes.append(_with_closed(checked_mesh(name, v, g.faces, normals, uv, where=where), g))
     if not meshes:
         raise SceneError("no triangles (empty, truncated or not a mesh file)", where)
     return MeshFile(path=path, meshes=meshes)
