@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from scanray.errors import SceneError
 from scanray.scene import model as m
@@ -220,3 +222,29 @@ def test_scene_file_bad_mesh_reference_names_scene_and_field(tmp_path):
     d = {"objects": [{"kind": "mesh", "file": "nothere.ply"}]}
     with pytest.raises(SceneError, match=r"s.toml: objects\[0\].file.*no such mesh file"):
         scene_from_dict(d, source="s.toml", base=tmp_path)
+
+
+# ------------------------------------------------------------------ round trips
+
+
+@settings(max_examples=15, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**31 - 1), log_scale=st.floats(-4, 4),
+       fmt=st.sampled_from(["obj", "ply", "off", "stl", "glb"]))
+def test_round_trip_through_trimesh_exporters(tmp_path_factory, seed, log_scale, fmt):
+    """Random meshes (log-uniform magnitudes) written by trimesh's exporters read back as
+    the same world triangles, whatever the format re-indexes."""
+    import trimesh
+
+    rng = np.random.default_rng(seed)
+    nv = int(rng.integers(3, 30))
+    v = rng.normal(size=(nv, 3)) * 10.0**log_scale
+    f = np.array([rng.choice(nv, 3, replace=False) for _ in range(int(rng.integers(1, 40)))])
+    p = tmp_path_factory.mktemp("rt") / f"r.{fmt}"
+    trimesh.Trimesh(v, f, process=False).export(str(p))
+    mf = load_mesh_file(p)
+    ours = np.concatenate([x.vertices[x.faces].reshape(-1, 9) for x in mf.meshes])
+    want = v[f].reshape(-1, 9)
+    key = lambda a: a[np.lexsort(a.T[::-1])]  # noqa: E731
+    tol = 10.0**log_scale * (1e-5 if fmt in ("stl", "glb") else 1e-6)  # float32 formats
+    assert ours.shape == want.shape
+    assert np.allclose(key(ours), key(want), rtol=1e-5, atol=tol)
