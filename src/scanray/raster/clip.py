@@ -32,15 +32,14 @@ def clip_planes(guard: float = GUARD_BAND) -> np.ndarray:
 
 
 @jit
-def clip_triangle(planes, c, vout, bout):
+def clip_triangle(planes, c, vout, bout, va, ba):
     """Clip triangle ``c`` ((3, 4) float64 clip coordinates) against ``planes``.
 
     vout : (MAX_CLIP_VERTS, 4) float64 out, the clipped convex polygon's vertices in order
     bout : (MAX_CLIP_VERTS, 3) float64 out, their barycentrics in the original triangle
+    va, ba : scratch of the same shapes (kernels do not allocate: see scanray/_jit.py)
     Returns the vertex count (0 when nothing is left). Winding is preserved.
     """
-    va = np.empty((MAX_CLIP_VERTS, 4))
-    ba = np.empty((MAX_CLIP_VERTS, 3))
     n = 3
     for k in range(3):
         for r in range(4):

@@ -13,7 +13,7 @@ import numpy as np
 
 from scanray.raster import painter
 from scanray.raster.binning import bin_triangles
-from scanray.raster.clip import clip_planes
+from scanray.raster.clip import MAX_CLIP_VERTS, clip_planes
 from scanray.raster.rasterize import raster_tiles
 from scanray.raster.setup import EXTRA_SLOTS, setup
 from scanray.raster.transform import CLIP, to_clip
@@ -57,10 +57,15 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
     FL = np.zeros(n, np.int8)
     SRC = np.zeros(n, np.int64)
     BB = np.empty((n, 4), np.int64)
+    ZP = np.empty((n, 3))
+    L1P = np.empty((n, 3))
+    L2P = np.empty((n, 3))
     st = np.empty((nt, 3), np.int64)
+    scratch_v = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 4))
+    scratch_b = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 3))
     pix = np.array([[W / 2, 0, W / 2], [0, -H / 2, H / 2], [0, 0, 1]], dtype=np.float64)
     setup(C, cls, extra.astype(np.int64), planes, soup.CULL, cull, pix, persp, W, H,
-          X, Y, K, IW, B, FL, SRC, BB, st)
+          X, Y, K, IW, B, FL, SRC, BB, ZP, L1P, L2P, st, scratch_v, scratch_b)
     t2 = time.perf_counter()
     if hidden_surface == "painter":
         order = painter.back_to_front(K, BB)
@@ -78,7 +83,7 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
         l1 = np.empty((H, W), np.float32)
         l2 = np.empty((H, W), np.float32)
     frag = np.zeros((len(tile_start) - 1, 2), np.int64)
-    raster_tiles(X, Y, K, BB, tile_start, tile_tris, W, H, tile,
+    raster_tiles(X, Y, ZP, L1P, L2P, BB, tile_start, tile_tris, W, H, tile,
                  hidden_surface != "painter", depth_only, zbuf, tri, l1, l2, frag)
     t4 = time.perf_counter()
     drawn = int(np.count_nonzero(BB[:, 0] <= BB[:, 1]))

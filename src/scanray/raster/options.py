@@ -23,7 +23,7 @@ RASTER_OPTIONS: dict[str, Any] = {
     "pcf": 3,  # percentage-closer filtering kernel width in texels (odd; 1 = off)
     "sphere_subdiv": 5,  # icosphere subdivision level (5: 20480 triangles a sphere)
     "cull": True,  # back-face culling of closed, one-sided surfaces
-    "tile_size": 64,  # scan-conversion tile side in pixels (a tile is one parallel task)
+    "raster_tile": 64,  # scan-conversion tile side in pixels (a tile is one parallel task)
 }
 
 HIDDEN_SURFACE = ("zbuffer", "painter")
@@ -33,32 +33,41 @@ MAX_SUBDIV = 8
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the rasteriser's flags to the ``scanray render`` parser (dest = option name)."""
+    """Add the rasteriser's flags to the ``scanray render`` parser (dest = option name).
+
+    A flag the parser already has (the ray tracer's ``--cull``, say) is left as it is: both
+    renderers then read the same option."""
     g = parser.add_argument_group("rasteriser (--renderer raster)")
     d = RASTER_OPTIONS
-    g.add_argument("--hidden-surface", dest="hidden_surface", choices=HIDDEN_SURFACE,
+    taken = set(parser._option_string_actions)  # a flag the parser has already (--cull) stays
+
+    def add(flag, **kw):
+        if flag not in taken:
+            g.add_argument(flag, **kw)
+
+    add("--hidden-surface", dest="hidden_surface", choices=HIDDEN_SURFACE,
                    default=None, help=f"visible-surface algorithm (default {d['hidden_surface']})")
-    g.add_argument("--shading", dest="shading", choices=SHADING, default=None,
+    add("--shading", dest="shading", choices=SHADING, default=None,
                    help=f"per-pixel (phong) or per-vertex (gouraud) lighting "
                         f"(default {d['shading']})")
-    g.add_argument("--shadows", dest="shadows", action=argparse.BooleanOptionalAction,
+    add("--shadows", dest="shadows", action=argparse.BooleanOptionalAction,
                    default=None, help="shadow z-buffers (default on)")
-    g.add_argument("--shadow-map-size", dest="shadow_map_size", type=int, default=None,
+    add("--shadow-map-size", dest="shadow_map_size", type=int, default=None,
                    metavar="N", help=f"texels on a shadow map's side (default "
                                      f"{d['shadow_map_size']})")
-    g.add_argument("--shadow-bias", dest="shadow_bias", type=float, default=None,
+    add("--shadow-bias", dest="shadow_bias", type=float, default=None,
                    metavar="TEXELS", help=f"constant shadow bias (default {d['shadow_bias']})")
-    g.add_argument("--shadow-slope-bias", dest="shadow_slope_bias", type=float, default=None,
+    add("--shadow-slope-bias", dest="shadow_slope_bias", type=float, default=None,
                    metavar="TEXELS", help=f"slope-scaled shadow bias (default "
                                           f"{d['shadow_slope_bias']})")
-    g.add_argument("--pcf", dest="pcf", type=int, default=None, metavar="K",
+    add("--pcf", dest="pcf", type=int, default=None, metavar="K",
                    help=f"percentage-closer filter width, odd (default {d['pcf']}; 1 = off)")
-    g.add_argument("--sphere-subdiv", dest="sphere_subdiv", type=int, default=None,
+    add("--sphere-subdiv", dest="sphere_subdiv", type=int, default=None,
                    metavar="L", help=f"icosphere level of spheres (default {d['sphere_subdiv']})")
-    g.add_argument("--cull", dest="cull", action=argparse.BooleanOptionalAction, default=None,
+    add("--cull", dest="cull", action=argparse.BooleanOptionalAction, default=None,
                    help="back-face culling of closed one-sided surfaces (default on)")
-    g.add_argument("--tile-size", dest="tile_size", type=int, default=None, metavar="PX",
-                   help=f"scan-conversion tile side (default {d['tile_size']})")
+    add("--raster-tile", dest="raster_tile", type=int, default=None, metavar="PX",
+                   help=f"scan-conversion tile side (default {d['raster_tile']})")
 
 
 def from_namespace(ns: argparse.Namespace) -> dict[str, Any]:
@@ -101,7 +110,7 @@ def validate(options: dict[str, Any]) -> None:
     if o["pcf"] % 2 == 0:
         raise _fail("pcf", f"expected an odd kernel width (1, 3, 5, ...), got {o['pcf']}")
     _int(o, "sphere_subdiv", 0, MAX_SUBDIV)
-    _int(o, "tile_size", 8, 1024)
+    _int(o, "raster_tile", 8, 1024)
 
 
 def resolve(options: dict[str, Any] | None) -> dict[str, Any]:

@@ -69,13 +69,13 @@ def draw_frame(prep: Prepared, camera) -> tuple[np.ndarray, dict, dict]:
     stats: dict = {}
     t0 = time.perf_counter()
     sm: ShadowMaps = build_shadow_maps(soup, prep.packed, eye, opts["shadow_map_size"],
-                                       opts["shadows"], opts["cull"], opts["tile_size"],
+                                       opts["shadows"], opts["cull"], opts["raster_tile"],
                                        prep.far)
     t1 = time.perf_counter()
     M = clip_from_world(cm.camera_from_world(camera),
                         cm.clip_from_camera(camera, prep.near, prep.far))
     view = draw(soup, M, W, H, True, np.ones(soup.n, np.int8), cull=opts["cull"],
-                tile=opts["tile_size"], hidden_surface=opts["hidden_surface"])
+                tile=opts["raster_tile"], hidden_surface=opts["hidden_surface"])
     t2 = time.perf_counter()
     nl = len(S[L.S_LIGHTS])
     camarr = cm.pack_camera(camera)

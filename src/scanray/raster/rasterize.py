@@ -12,8 +12,9 @@ dx > 0) or a *left* edge (dy < 0) -- Direct3D's rule. The two triangles sharing 
 in opposite directions, so exactly one of them owns each such centre: a mesh that covers the
 screen colours every pixel exactly once (watertight).
 
-Depth: the key interpolated linearly in screen space is 1/w for perspective views (the
-classic perspective-correct quantity) and -z_ndc for orthographic ones; larger is nearer
+Depth: the key interpolated linearly in screen space (a plane per triangle, fitted in
+setup) is 1/w for perspective views (the classic perspective-correct quantity) and -z_ndc
+for orthographic ones; larger is nearer
 ("reversed" depth, Upchurch & Desbrun 2012; Reed 2015). It is stored as float32, whose
 relative precision (6e-8) is the same at every distance, so the near plane can be tiny.
 Ties keep the first triangle drawn (strict test, drawing order kept by binning).
@@ -36,11 +37,11 @@ def _top_left(dx, dy):
 
 
 @jit(parallel=True)
-def raster_tiles(X, Y, K, BB, tile_start, tile_tris, W, H, T, ztest, depth_only,
+def raster_tiles(X, Y, ZP, L1P, L2P, BB, tile_start, tile_tris, W, H, T, ztest, depth_only,
                  zbuf, tri, l1, l2, frag):
     """Draw the binned setup triangles.
 
-    X, Y, K, BB : setup arrays (raster/setup.py)
+    X, Y, ZP, L1P, L2P, BB : setup arrays (raster/setup.py)
     tile_start, tile_tris : from binning.bin_triangles
     ztest      : False draws in list order without a depth test (painter's algorithm)
     depth_only : write zbuf only (shadow maps); tri, l1, l2 may then be (1, 1) dummies
@@ -78,7 +79,6 @@ def raster_tiles(X, Y, K, BB, tile_start, tile_tris, W, H, T, ztest, depth_only,
             by = Y[t, 1]
             cx = X[t, 2]
             cy = Y[t, 2]
-            area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
             # edges opposite vertices 0, 1, 2 and their top-left thresholds
             d0x, d0y = cx - bx, cy - by
             d1x, d1y = ax - cx, ay - cy
@@ -98,10 +98,9 @@ def raster_tiles(X, Y, K, BB, tile_start, tile_tris, W, H, T, ztest, depth_only,
             sy0 = d0x * SUB
             sy1 = d1x * SUB
             sy2 = d2x * SUB
-            inv = 1.0 / area
-            k0 = K[t, 0]
-            dk1 = (K[t, 1] - k0) * inv
-            dk2 = (K[t, 2] - k0) * inv
+            za = ZP[t, 0]
+            zb = ZP[t, 1]
+            zc = ZP[t, 2]
             for y in range(y0, y1 + 1):
                 g0 = g0r
                 g1 = g1r
@@ -109,16 +108,16 @@ def raster_tiles(X, Y, K, BB, tile_start, tile_tris, W, H, T, ztest, depth_only,
                 for x in range(x0, x1 + 1):
                     if (g0 | g1 | g2) >= 0:
                         n_in += 1
-                        e1 = g1 + o1
-                        e2 = g2 + o2
-                        z = np.float32(k0 + e1 * dk1 + e2 * dk2)
+                        fx = x + 0.5
+                        fy = y + 0.5
+                        z = np.float32(za * fx + zb * fy + zc)
                         if (not ztest) or z > zbuf[y, x]:
                             n_pass += 1
                             zbuf[y, x] = z
                             if not depth_only:
                                 tri[y, x] = t
-                                l1[y, x] = e1 * inv
-                                l2[y, x] = e2 * inv
+                                l1[y, x] = L1P[t, 0] * fx + L1P[t, 1] * fy + L1P[t, 2]
+                                l2[y, x] = L2P[t, 0] * fx + L2P[t, 1] * fy + L2P[t, 2]
                     g0 += sx0
                     g1 += sx1
                     g2 += sx2

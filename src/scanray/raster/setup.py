@@ -13,6 +13,8 @@ every thread writes only its own slots.
     FL   : (n,) int8       bit 0: vertices 1, 2 swapped; bit 1: clipped (B is valid)
     SRC  : (n,) int64      soup triangle index
     BB   : (n, 4) int64    inclusive pixel box x0, x1, y0, y1; empty (x0 > x1) = not drawn
+    ZP, L1P, L2P : (n, 3) float64  planes a x + b y + c (pixels) of the depth key and of the
+                   screen barycentrics of setup vertices 1 and 2
 
 Every drawn setup triangle is wound with area > 0 in image coordinates (front faces are
 swapped), so the scan converter needs one orientation only.
@@ -39,17 +41,42 @@ DEGENERATE = 2  # zero area after snapping, or no pixel centre in its box
 
 
 @jit
-def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL, SRC, BB):
+def _plane(fx0, fy0, fx1, fy1, fx2, fy2, q0, q1, q2):
+    """Coefficients (a, b, c) of the affine q(x, y) = a x + b y + c through the three
+    image points (fx_k, fy_k) with values q_k."""
+    area = (fx1 - fx0) * (fy2 - fy0) - (fy1 - fy0) * (fx2 - fx0)
+    a = ((q1 - q0) * (fy2 - fy0) - (q2 - q0) * (fy1 - fy0)) / area
+    b = ((q2 - q0) * (fx1 - fx0) - (q1 - q0) * (fx2 - fx0)) / area
+    return a, b, q0 - a * fx0 - b * fy0
+
+
+@jit
+def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL, SRC, BB,
+         ZP, L1P, L2P):
     """Set up slot ``s`` from clip-space vertices ``cv`` ((3, 4)) with barycentrics ``cb``
-    ((3, 3), used if ``clipped``). Returns OK, CULLED or DEGENERATE."""
+    ((3, 3), used if ``clipped``). Returns OK, CULLED or DEGENERATE.
+
+    The depth key and the screen barycentrics are interpolated with planes fitted to the
+    *unsnapped* image positions (ZP, L1P, L2P: (a, b, c) of a x + b y + c, x, y in pixels):
+    1/w is exactly affine there, while snapping by up to 1/512 px would tilt the plane of a
+    near-clipped triangle (1/w ~ 1/near at one vertex) far more than float32 depth resolves.
+    Coverage uses the snapped coordinates, which keep it exact and watertight.
+    """
     BB[s, 0] = 1
     BB[s, 1] = 0
+    fx0 = fy0 = fx1 = fy1 = fx2 = fy2 = 0.0
     for k in range(3):
         iw = 1.0 / cv[k, 3]
-        px = pix[0, 0] * (cv[k, 0] * iw) + pix[0, 2]
-        py = pix[1, 1] * (cv[k, 1] * iw) + pix[1, 2]
-        X[s, k] = np.int64(math.floor(px * SUB + 0.5))
-        Y[s, k] = np.int64(math.floor(py * SUB + 0.5))
+        fx = pix[0, 0] * (cv[k, 0] * iw) + pix[0, 2]
+        fy = pix[1, 1] * (cv[k, 1] * iw) + pix[1, 2]
+        if k == 0:
+            fx0, fy0 = fx, fy
+        elif k == 1:
+            fx1, fy1 = fx, fy
+        else:
+            fx2, fy2 = fx, fy
+        X[s, k] = np.int64(math.floor(fx * SUB + 0.5))
+        Y[s, k] = np.int64(math.floor(fy * SUB + 0.5))
         K[s, k] = iw if persp else -cv[k, 2] * iw
         IW[s, k] = iw
         if clipped:
@@ -69,11 +96,25 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
         Y[s, 1], Y[s, 2] = Y[s, 2], Y[s, 1]
         K[s, 1], K[s, 2] = K[s, 2], K[s, 1]
         IW[s, 1], IW[s, 2] = IW[s, 2], IW[s, 1]
+        fx1, fx2 = fx2, fx1
+        fy1, fy2 = fy2, fy1
         if clipped:
             for r in range(3):
                 B[s, 1, r], B[s, 2, r] = B[s, 2, r], B[s, 1, r]
     FL[s] = fl | (2 if clipped else 0)
     SRC[s] = src
+    farea = (fx1 - fx0) * (fy2 - fy0) - (fy1 - fy0) * (fx2 - fx0)
+    if not farea > 0.0:
+        # a sliver whose snapping flipped it: fit the planes to the snapped points
+        fx0, fy0 = X[s, 0] / SUB, Y[s, 0] / SUB
+        fx1, fy1 = X[s, 1] / SUB, Y[s, 1] / SUB
+        fx2, fy2 = X[s, 2] / SUB, Y[s, 2] / SUB
+    a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, K[s, 0], K[s, 1], K[s, 2])
+    ZP[s, 0], ZP[s, 1], ZP[s, 2] = a, b, c
+    a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, 0.0, 1.0, 0.0)
+    L1P[s, 0], L1P[s, 1], L1P[s, 2] = a, b, c
+    a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, 0.0, 0.0, 1.0)
+    L2P[s, 0], L2P[s, 1], L2P[s, 2] = a, b, c
     # pixel i has its centre at i * SUB + SUB / 2: the box of centres inside the bounds
     half = SUB // 2
     xmin = min(X[s, 0], min(X[s, 1], X[s, 2]))
@@ -95,7 +136,7 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
 
 @jit(parallel=True)
 def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
-          X, Y, K, IW, B, FL, SRC, BB, st):
+          X, Y, K, IW, B, FL, SRC, BB, ZP, L1P, L2P, st, scratch_v, scratch_b):
     """Set up every soup triangle (see the module docstring for the outputs).
 
     C     : (nt, 3, 4) float64 clip coordinates;  cls : (nt,) int8 from transform.to_clip
@@ -103,8 +144,11 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
     cullm : (nt,) int8 1 where back faces may be culled;  cull_on : bool
     pix   : (3, 3) float64 pixel_from_ndc;  persp : bool (perspective or orthographic)
     st    : (nt, 3) int64 out: pieces culled, pieces degenerate, pieces emitted
+    scratch_v : (max(n_clipped, 1), 3, MAX_CLIP_VERTS, 4) float64, scratch_b :
+    (max(n_clipped, 1), 3, MAX_CLIP_VERTS, 3) float64: clipping scratch, one block per
+    clipped triangle (kernels do not allocate)
     """
-    dummy = np.zeros((3, 3))
+    nt = C.shape[0]
     for tp in prange(C.shape[0]):
         t = np.int64(tp)  # prange's index may be unsigned: keep slot arithmetic in int64
         st[t, 0] = 0
@@ -115,8 +159,8 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
         c = cls[t]
         cullable = cull_on and cullm[t] != 0
         if c == INSIDE:
-            r = emit(t, C[t], dummy, False, t, cullable, pix, persp, W, H,
-                     X, Y, K, IW, B, FL, SRC, BB)
+            r = emit(t, C[t], scratch_b[0, 0], False, t, cullable, pix, persp, W, H,
+                     X, Y, K, IW, B, FL, SRC, BB, ZP, L1P, L2P)
             st[t, 2] = 1
             if r == 1:
                 st[t, 0] += 1
@@ -127,11 +171,12 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
             for k in range(EXTRA_SLOTS):
                 BB[base + k, 0] = 1
                 BB[base + k, 1] = 0
-            vout = np.empty((MAX_CLIP_VERTS, 4))
-            bout = np.empty((MAX_CLIP_VERTS, 3))
-            tv = np.empty((3, 4))
-            tb = np.empty((3, 3))
-            n = clip_triangle(planes, C[t], vout, bout)
+            rank = (base - nt) // EXTRA_SLOTS
+            vout = scratch_v[rank, 0]
+            bout = scratch_b[rank, 0]
+            tv = scratch_v[rank, 2, :3]
+            tb = scratch_b[rank, 2, :3]
+            n = clip_triangle(planes, C[t], vout, bout, scratch_v[rank, 1], scratch_b[rank, 1])
             for k in range(n - 2):
                 # fan (0, k + 1, k + 2) of the convex clipped polygon
                 for r in range(4):
@@ -144,7 +189,7 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
                     tb[2, r] = bout[k + 2, r]
                 slot = t if k == 0 else base + k - 1
                 r = emit(slot, tv, tb, True, t, cullable, pix, persp, W, H,
-                         X, Y, K, IW, B, FL, SRC, BB)
+                         X, Y, K, IW, B, FL, SRC, BB, ZP, L1P, L2P)
                 st[t, 2] += 1
                 if r == 1:
                     st[t, 0] += 1

@@ -156,9 +156,12 @@ def shade(S, cam, P, N, UV, PID, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, bac
             ng = geometric_normal(P, s)
             v = (-d[0], -d[1], -d[2])
             if ng[0] * v[0] + ng[1] * v[1] + ng[2] * v[2] < 0.0:
-                # seen from behind: both normals face the viewer
+                # seen from behind: both normals face the viewer (two-sided shading)
                 ng = (-ng[0], -ng[1], -ng[2])
                 n = (-n[0], -n[1], -n[2])
+            if n[0] * v[0] + n[1] * v[1] + n[2] * v[2] < 0.0:
+                n = ng  # interpolated normal faces away from the viewer: fall back, as the
+                # ray tracer does
             uv = (b0 * UV[s, 0] + b1 * UV[s, 2] + b2 * UV[s, 4],
                   b0 * UV[s, 1] + b1 * UV[s, 3] + b2 * UV[s, 5])
             c = (0.0, 0.0, 0.0)
@@ -174,9 +177,10 @@ def shade(S, cam, P, N, UV, PID, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, bac
                 cb = b0 * G[s, 0, 0, 2] + b1 * G[s, 1, 0, 2] + b2 * G[s, 2, 0, 2]
             for li in range(nl):
                 lv, il = light_at(lights[li], p)
-                ndl = n[0] * lv[0] + n[1] * lv[1] + n[2] * lv[2]
+                # the light behind the (geometric) surface: unlit, no lookup (as the ray
+                # tracer skips its shadow ray)
                 f = 0.0
-                if ndl > 0.0:
+                if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
                     f = visibility(maps, mats, info, li, lights[li], p, ng, bias, slope, r)
                 vis[y, x, li] = f
                 if f <= 0.0:
