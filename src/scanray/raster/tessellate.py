@@ -134,7 +134,8 @@ def polygon_triangles(v: np.ndarray, n: np.ndarray) -> np.ndarray:
     flip = n[ax] < 0
     order = np.arange(len(v))[::-1] if flip else np.arange(len(v))
     tris = ear_clip(q[order])
-    t = np.array([[order[i] for i in tr] for tr in tris])
+    # the ears are counter-clockwise in the projection: wound like +axis, so flip them back
+    t = np.array([[order[i] for i in (tr[::-1] if flip else tr)] for tr in tris])
     return v[t].reshape(-1, 9)
 
 

@@ -1,0 +1,119 @@
+"""Painter's algorithm against the z-buffer, shadow-map artefacts and cures, Gouraud against
+Phong, and the counters the pipeline reports."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from scanray.raster.pipeline import render_raster
+from scanray.scene import layout as L
+from scanray.scene import model as m
+from scanray.scene.pack import pack
+from test_raster_crosscheck import interior, ray_traced
+
+W, H = 48, 36
+
+
+def crossing_scene() -> m.Scene:
+    """Two triangles that pass through each other along x = 0: A is nearer on the left,
+    B on the right. No back-to-front order of the two is right everywhere."""
+    a = np.array([[-2.0, -1.5, 4.0], [2.0, -1.5, 6.0], [0.0, 1.5, 5.0]])
+    b = np.array([[-2.0, -1.2, 6.0], [2.0, -1.2, 4.0], [0.0, 1.8, 5.0]])
+    f = np.array([[0, 1, 2]])
+    return m.Scene(camera=m.Camera(position=(0.0, 0.0, 0.0), look_at=(0.0, 0.0, 1.0),
+                                   fov=50.0, width=W, height=H),
+                   materials={"d": m.Material()},
+                   objects=[m.Mesh("mesh", material="d", vertices=a, faces=f, name="A"),
+                            m.Mesh("mesh", material="d", vertices=b, faces=f, name="B")])
+
+
+def test_painter_gets_interpenetration_wrong_and_the_zbuffer_right():
+    sc = crossing_scene()
+    pk = pack(sc)
+    _, tid, _ = ray_traced(sc, pk)
+    both_seen = interior(tid) & (tid >= 0)
+    assert {0, 1} <= set(np.unique(tid[both_seen]))
+    _, zaovs, _ = render_raster(sc, pk, {"shadows": False, "hidden_surface": "zbuffer"})
+    _, paovs, _ = render_raster(sc, pk, {"shadows": False, "hidden_surface": "painter"})
+    z_ok = np.mean(zaovs["id"][both_seen] == tid[both_seen])
+    p_ok = np.mean(paovs["id"][both_seen] == tid[both_seen])
+    assert z_ok >= 0.995
+    # the painter shows one triangle wholly in front: wrong on a large part of the image
+    assert p_ok < 0.85
+    # but it gets a plain back-to-front case right: the same triangles moved apart
+    sc.objects[1].vertices = sc.objects[1].vertices + [0.0, 0.0, 3.0]
+    pk = pack(sc)
+    _, tid2, _ = ray_traced(sc, pk)
+    _, paovs, _ = render_raster(sc, pk, {"shadows": False, "hidden_surface": "painter"})
+    sel = interior(tid2)
+    assert np.mean(paovs["id"][sel] == tid2[sel]) >= 0.995
+
+
+def floor_scene(kind="directional") -> m.Scene:
+    light = (m.Light(kind="directional", direction=(0.5, -0.6, 0.8)) if kind == "directional"
+             else m.Light(kind="point", position=(-3.0, 4.0, -2.0)))
+    return m.Scene(camera=m.Camera(position=(0.0, 3.0, -5.0), look_at=(0.0, 0.0, 1.0),
+                                   fov=50.0, width=W, height=H),
+                   lights=[light],
+                   materials={"f": m.Material(color=(0.8, 0.8, 0.8)),
+                              "s": m.Material(color=(0.2, 0.4, 0.9), ks=0.4)},
+                   # a bounded floor, so the directional map (fitted to the bounds) covers it
+                   objects=[m.Polygon("polygon", material="f", name="floor", vertices=np.array(
+                       [[-6.0, 0, -4], [-6, 0, 8], [6, 0, 8], [6, 0, -4]])),
+                            m.Sphere("sphere", material="s", center=(0.0, 1.0, 1.0),
+                                     radius=0.8)])
+
+
+def _shadowed_floor_fraction(opts, kind):
+    sc = floor_scene(kind)
+    pk = pack(sc)
+    _, tid, tvis = ray_traced(sc, pk)
+    _, aovs, st = render_raster(sc, pk, opts)
+    floor_lit = interior(tid) & (tid == 0) & (tvis[..., 0] > 0) & (aovs["id"] == 0)
+    return np.mean(aovs["visibility"][..., 0][floor_lit] < 1.0), floor_lit.sum(), st
+
+
+def test_zero_bias_gives_acne_and_the_default_does_not():
+    for kind in ("directional", "point"):
+        acne, n, _ = _shadowed_floor_fraction(
+            {"shadow_bias": 0.0, "shadow_slope_bias": 0.0, "pcf": 1, "shadow_map_size": 256},
+            kind)
+        assert n > 500
+        assert acne > 0.2, kind  # speckled self-shadowing all over the lit floor
+        clean, _, _ = _shadowed_floor_fraction({"shadow_map_size": 256}, kind)
+        assert clean < 0.01, kind
+
+
+def test_shadow_map_memory_is_reported():
+    _, _, st = _shadowed_floor_fraction({"shadow_map_size": 128}, "point")
+    assert st["shadow_maps"] == 6 and st["shadow_map_bytes"] == 6 * 128 * 128 * 4
+    _, _, st = _shadowed_floor_fraction({"shadow_map_size": 128}, "directional")
+    assert st["shadow_maps"] == 1 and st["shadow_map_bytes"] == 128 * 128 * 4
+    _, _, st = _shadowed_floor_fraction({"shadows": False}, "directional")
+    assert st["shadow_maps"] == 0 and st["shadow_map_bytes"] == 0
+
+
+def test_gouraud_equals_phong_where_lighting_is_linear_and_is_close_on_a_sphere():
+    sc = floor_scene("directional")
+    pk = pack(sc)
+    pimg, paovs, _ = render_raster(sc, pk, {"shading": "phong"})
+    gimg, gaovs, _ = render_raster(sc, pk, {"shading": "gouraud"})
+    floor = interior(paovs["id"]) & (paovs["id"] == 0)
+    # flat floor, directional light, no highlight: every vertex has the same colour
+    assert np.allclose(pimg[floor], gimg[floor], atol=1e-5)
+    ball = interior(paovs["id"]) & (paovs["id"] == 1)
+    assert np.mean(np.abs(pimg[ball] - gimg[ball])) < 0.02
+
+
+def test_stats_count_the_stages():
+    sc = floor_scene("point")
+    sc.materials["s"].two_sided = False  # the sphere is closed and one-sided: culled
+    pk = pack(sc)
+    _, aovs, st = render_raster(sc, pk, {"sphere_subdiv": 3})
+    assert st["triangles_in"] == 2 + 20 * 4 ** 3
+    assert st["triangles_culled"] > 0.3 * 20 * 4 ** 3
+    assert st["fragments_passed"] <= st["fragments"]
+    assert st["pixels_covered"] == np.count_nonzero(aovs["id"] >= 0)
+    _, _, st2 = render_raster(sc, pk, {"sphere_subdiv": 3, "cull": False})
+    assert st2["triangles_culled"] == 0
+    assert np.all(pk.arrays[L.S_PRIM_FLAGS][1] & L.FLAG_CLOSED)
