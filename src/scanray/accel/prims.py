@@ -12,7 +12,7 @@ from scanray.scene import layout as L
 from scanray.stats import CULLED, TEST_HITS, TESTS
 
 
-@jit
+@jit(inline="always")
 def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     """``(t, u, v)`` of ray (o, d) with primitive ``pid``; t = inf where missed.
 
@@ -57,19 +57,19 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     return t, u, v
 
 
-@jit
+@jit(inline="always")
 def is_opaque(S, pid):
     """A blocker for shadow rays: its material transmits nothing (kt == 0)."""
     return S[L.S_MAT][S[L.S_PRIM_MAT][pid], L.MAT_KT] <= 0.0
 
 
-@jit
+@jit(inline="always")
 def closer(t, pid, best_t, best_pid):
     """The tie rule: smaller t, or equal t and smaller pid."""
     return t < best_t or (t == best_t and pid < best_pid)
 
 
-@jit
+@jit(inline="always")
 def closest_unbounded(S, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u, best_v):
     """Fold the unbounded primitives (planes) into a running closest hit."""
     unb = S[L.S_UNBOUNDED]
@@ -81,7 +81,7 @@ def closest_unbounded(S, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u, 
     return best_t, best_pid, best_u, best_v
 
 
-@jit
+@jit(inline="always")
 def any_unbounded(S, o, d, tmin, tmax, opaque_only, cnt):
     """pid of an unbounded primitive blocking (o, d) in (tmin, tmax), else -1."""
     unb = S[L.S_UNBOUNDED]

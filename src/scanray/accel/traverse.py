@@ -4,7 +4,7 @@ from scanray._jit import jit
 from scanray.accel import BSPHERE, BVH, GRID, OCTREE, brute, bsphere, bvh, grid, octree
 
 
-@jit
+@jit(inline="always")
 def closest_hit(A, S, o, d, tmin, tmax, cull, cnt):
     """(t, pid, u, v) of the closest hit of ray (o, d) in (tmin, tmax); pid -1, t inf if none.
 
@@ -22,7 +22,7 @@ def closest_hit(A, S, o, d, tmin, tmax, cull, cnt):
     return brute.closest(A, S, o, d, tmin, tmax, cull, cnt)
 
 
-@jit
+@jit(inline="always")
 def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     """pid of a primitive hit in (tmin, tmax), or -1: shadow rays, first blocker wins.
 

@@ -59,7 +59,7 @@ def sample_texture(S, ti, u, v):
     return r, g, bl
 
 
-@jit
+@jit(inline="always")
 def surface_color(S, mi, p, uv):
     """The material's colour C at world point p with texture coordinates uv."""
     M = S[L.S_MAT]

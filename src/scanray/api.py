@@ -1,0 +1,139 @@
+"""The Python API: ``render(scene, **options)`` returning a :class:`RenderResult`."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from scanray import stats as st
+from scanray.raytrace import kernel as K
+
+
+@dataclass
+class RenderResult:
+    """A finished frame.
+
+    image : (H, W, 3) float32 linear RGB, row 0 at the top
+    stats : counters and timings (dict of numbers)
+    aovs  : extra images by name ('depth', 'normal', 'albedo', 'id', 'tests', ...)
+    """
+
+    image: np.ndarray
+    stats: dict[str, Any]
+    aovs: dict[str, np.ndarray] = field(default_factory=dict)
+    job: Any = None  # the prepared render (scene, packed arrays, accelerator)
+
+    def save(self, path: str | Path, bits: int = 8) -> None:
+        """Write the image (PNG sRGB 8/16 bit, PFM, EXR by suffix), atomically."""
+        from scanray.image.io import write_image
+
+        write_image(path, self.image, bits=bits)
+
+    def _repr_png_(self) -> bytes:
+        from scanray.image.io import png_bytes
+
+        return png_bytes(self.image)
+
+    def __repr__(self) -> str:
+        h, w = self.image.shape[:2]
+        return (f"<RenderResult {w}x{h} {self.stats.get('renderer', '')} "
+                f"{self.stats.get('seconds', 0):.3f}s>")
+
+
+def aovs_from_buffer(buf: np.ndarray, names: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """Named AOV images from the kernel's (H, W, AOV_N) buffer."""
+    out = {}
+    for n in names:
+        if n == "depth":
+            out[n] = buf[:, :, K.AOV_DEPTH].copy()
+        elif n == "normal":
+            out[n] = buf[:, :, K.AOV_NORMAL:K.AOV_NORMAL + 3].copy()
+        elif n == "albedo":
+            out[n] = buf[:, :, K.AOV_ALBEDO:K.AOV_ALBEDO + 3].copy()
+        elif n == "id":
+            out[n] = buf[:, :, K.AOV_ID].copy()
+        elif n in ("tests", "cost"):
+            out["tests"] = buf[:, :, K.AOV_TESTS].copy()
+        elif n == "nodes":
+            out[n] = buf[:, :, K.AOV_NODES].copy()
+        elif n == "tree_depth":
+            out[n] = buf[:, :, K.AOV_TREE_DEPTH].copy()
+    if "cost" in names:
+        out["nodes"] = buf[:, :, K.AOV_NODES].copy()
+        out["tree_depth"] = buf[:, :, K.AOV_TREE_DEPTH].copy()
+    return out
+
+
+def summarize(counters: np.ndarray, seconds: float, job) -> dict[str, Any]:
+    d = st.to_dict(counters)
+    d.update(width=job.width, height=job.height, seconds=seconds,
+             build_seconds=job.build_seconds, accel=job.options["accel"],
+             renderer=job.options["renderer"], primitives=job.packed.n_prims)
+    d["mrays_per_s"] = d["rays_total"] / seconds / 1e6 if seconds > 0 else 0.0
+    return d
+
+
+def render(scene=None, **options) -> RenderResult:
+    """Render ``scene`` (a path, dict, Scene, or None for the built-in default scene).
+
+    Options (the CLI's names): width, height, max_depth, spp, aa, accel, renderer, aov,
+    tile_size, threads, cull, jitter, seed, quiet, progress, accelerator and raster options.
+    Options override the scene file.
+    """
+    from scanray.job import prepare
+
+    t_start = time.perf_counter()
+    job = prepare(scene, **options)
+    if job.options["renderer"] == "raster":
+        from scanray.raster.pipeline import render_raster
+
+        t0 = time.perf_counter()
+        img, aovs, rstats = render_raster(job.scene, job.packed, job.options)
+        secs = time.perf_counter() - t0
+        s = {"renderer": "raster", "width": job.width, "height": job.height, "seconds": secs,
+             **rstats}
+        return RenderResult(image=img, stats=s, aovs=aovs, job=job)
+    img, aov = job.new_buffers()
+    t0 = time.perf_counter()
+    counters = run_with_progress(job, img, aov)
+    secs = time.perf_counter() - t0
+    s = summarize(counters, secs, job)
+    s["total_seconds"] = time.perf_counter() - t_start
+    aovs = aovs_from_buffer(aov, job.options["aov"]) if job.want_aov else {}
+    return RenderResult(image=img, stats=s, aovs=aovs, job=job)
+
+
+def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray | None = None,
+                      on_batch=None) -> np.ndarray:
+    """Trace ``tiles`` (all by default) in batches, with a progress bar on stderr unless
+    quiet; ``on_batch(rows, counters)`` is called after each batch (checkpoints)."""
+    import numba
+
+    tiles = job.tiles if tiles is None else tiles
+    batch = max(4 * numba.get_num_threads(), len(tiles) // 100, 1)
+    show = job.options["progress"]
+    if show is None:
+        show = not job.options["quiet"]
+    counters = []
+    bar = None
+    if show:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tiles), unit="tile", delay=0.5, leave=False, dynamic_ncols=True)
+    try:
+        for i in range(0, len(tiles), batch):
+            rows = tiles[i:i + batch]
+            c = job.run_tiles(rows, img, aov)
+            counters.append(c)
+            if on_batch is not None:
+                on_batch(rows, c)
+            if bar is not None:
+                bar.update(len(rows))
+    finally:
+        if bar is not None:
+            bar.close()
+    return np.concatenate(counters) if counters else st.new(0)

@@ -1,0 +1,1 @@
+"""Images: tone mapping (linear to sRGB) and atomic file writing."""

@@ -1,0 +1,106 @@
+"""A prepared render: the packed scene, its accelerator, camera and settings as arrays,
+and the tiles to trace. The API, the CLI, checkpoints and Dask workers all run tiles
+through :meth:`Job.run_tiles`, so every path renders the same pixels."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from scanray import stats
+from scanray.accel import traverse
+from scanray.camera import pack_camera
+from scanray.options import ACCEL_OPTIONS, validate
+from scanray.raytrace.kernel import AOV_N, empty_aov, render_tiles, scratch
+from scanray.raytrace.settings import AA_ADAPTIVE, SET_AA, SET_MAX_DEPTH, pack_settings
+from scanray.scene.load import check_camera, load_scene
+from scanray.scene.model import Scene
+from scanray.scene.pack import PackedScene, pack
+
+
+def tiles_for(width: int, height: int, size: int) -> np.ndarray:
+    """(n, 4) int64 tiles x0, y0, x1, y1 in scanline order covering the image."""
+    ys = range(0, height, size)
+    xs = range(0, width, size)
+    return np.array([(x, y, min(x + size, width), min(y + size, height)) for y in ys for x in xs],
+                    dtype=np.int64).reshape(-1, 4)
+
+
+@dataclass
+class Job:
+    scene: Scene
+    packed: PackedScene
+    options: dict
+    accel: tuple
+    cam: np.ndarray
+    settings: np.ndarray
+    tiles: np.ndarray
+    build_seconds: float
+    info: dict = field(default_factory=dict)
+
+    @property
+    def width(self) -> int:
+        return self.scene.camera.width
+
+    @property
+    def height(self) -> int:
+        return self.scene.camera.height
+
+    @property
+    def want_aov(self) -> bool:
+        return bool(self.options["aov"])
+
+    def new_buffers(self) -> tuple[np.ndarray, np.ndarray]:
+        img = np.zeros((self.height, self.width, 3), np.float32)
+        aov = np.zeros((self.height, self.width, AOV_N), np.float32) if self.want_aov \
+            else empty_aov()
+        return img, aov
+
+    def run_tiles(self, tile_rows: np.ndarray, image: np.ndarray, aov: np.ndarray) -> np.ndarray:
+        """Trace the tiles ``tile_rows`` ((n, 4)) into ``image`` / ``aov``; returns their
+        (n, N_COUNTERS) counters."""
+        counters = stats.new(len(tile_rows))
+        scr = scratch(len(tile_rows), self.options["tile_size"], int(self.settings[SET_MAX_DEPTH]),
+                      self.settings[SET_AA] == AA_ADAPTIVE)
+        render_tiles(self.accel, self.packed.arrays, self.cam, self.settings,
+                     np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, counters, *scr)
+        return counters
+
+
+def apply_overrides(scene: Scene, o: dict) -> Scene:
+    """A copy of ``scene`` with the options that override it (width, height, ...)."""
+    cam = dataclasses.replace(scene.camera)
+    rs = dataclasses.replace(scene.render)
+    if o["width"] is not None:
+        cam.width = o["width"]
+    if o["height"] is not None:
+        cam.height = o["height"]
+    for k in ("max_depth", "spp", "aa", "cull", "aa_threshold"):
+        if o[k] is not None:
+            setattr(rs, k, o[k])
+    check_camera(cam)
+    return dataclasses.replace(scene, camera=cam, render=rs)
+
+
+def prepare(scene, **options) -> Job:
+    """Validate options, pack the scene, build the accelerator: everything before tracing."""
+    o = validate(options)
+    scene = apply_overrides(load_scene(scene), o)
+    if o["threads"] is not None:
+        import numba
+
+        numba.set_num_threads(min(o["threads"], numba.config.NUMBA_NUM_THREADS))
+    packed = pack(scene)
+    t0 = time.perf_counter()
+    accel_opts = {k: o[k] for k in ACCEL_OPTIONS if o[k] is not None}
+    A = traverse.build(packed, o["accel"], **accel_opts)
+    build_s = time.perf_counter() - t0
+    rs = scene.render
+    st = pack_settings(rs, packed, max_depth=rs.max_depth, spp=rs.spp, aa=rs.aa, cull=rs.cull,
+                       jitter=o["jitter"], aa_levels=o["aa_levels"], seed=o["seed"])
+    return Job(scene=scene, packed=packed, options=o, accel=A, cam=pack_camera(scene.camera),
+               settings=st, tiles=tiles_for(scene.camera.width, scene.camera.height,
+                                             o["tile_size"]), build_seconds=build_s)

@@ -1,0 +1,312 @@
+"""The Whitted ray tree of one camera ray, iterative with an explicit stack.
+
+    I = ka C Ia + sum over visible lights [kd C (L.N) + ks (R.V)^n] Il + kr I_r + kt I_t
+
+(Whitted 1980, "An improved illumination model for shaded display", CACM 23(6).) Every ray
+carries the product of the kr / kt factors above it (its weight), so the pixel is the sum
+of weight x local colour over the tree, which is what ``scanray explain`` prints. A ray
+whose weight falls below the cut-off, or at ``max_depth``, spawns no children.
+"""
+
+import math
+
+import numpy as np
+
+from scanray import stats
+from scanray._jit import jit
+from scanray.accel.traverse import any_hit, closest_hit
+from scanray.geometry.vec import dot, madd
+from scanray.raytrace import record as R
+from scanray.raytrace import settings as T
+from scanray.raytrace.surface import surface_at
+from scanray.scene import layout as L
+from scanray.shading.optics import reflect, refract
+from scanray.shading.pattern import surface_color
+from scanray.shading.whitted import light_terms
+from scanray.tolerances import ORIGIN_OFFSET_ABS, ORIGIN_OFFSET_REL
+
+#: Stack rows per unit of max_depth: each popped ray pushes at most two children.
+STACK_PER_DEPTH = 2
+#: A filtered shadow ray crosses at most this many transmissive surfaces.
+MAX_SHADOW_CROSSINGS = 64
+
+
+def stack_rows(max_depth: int) -> int:
+    return STACK_PER_DEPTH * max_depth + 4
+
+
+@jit
+def offset_scale(p):
+    """Distance to step a new ray's origin off the surface at p (scaled to |p|)."""
+    m = max(abs(p[0]), abs(p[1]), abs(p[2]))
+    return max(ORIGIN_OFFSET_ABS, ORIGIN_OFFSET_REL * m)
+
+
+@jit
+def shadow_transmittance(A, S, st, o, l, tmax, cnt):
+    """Light let through along the shadow ray (o, l) up to tmax, and the first blocker.
+
+    Opaque blockers stop it (any-hit, early exit). With transmissive materials in the scene
+    each transmissive surface crossed multiplies the light by kt * C (POV-Ray's filtered
+    shadows), found by successive closest hits along the same ray.
+    """
+    cnt[stats.RAYS_SHADOW] += 1
+    transmissive = st[T.SET_TRANSMISSIVE] > 0.0
+    blk = any_hit(A, S, o, l, 0.0, tmax, transmissive, cnt)
+    if blk >= 0:
+        return (0.0, 0.0, 0.0), blk
+    tr = (1.0, 1.0, 1.0)
+    first = -1
+    if transmissive:
+        M = S[L.S_MAT]
+        tcur = 0.0
+        for _ in range(MAX_SHADOW_CROSSINGS):
+            t, pid, u, v = closest_hit(A, S, o, l, tcur, tmax, False, cnt)
+            if pid < 0:
+                break
+            if first < 0:
+                first = pid
+            mi = S[L.S_PRIM_MAT][pid]
+            p, ng, ns, uv = surface_at(S, pid, o, l, t, u, v)
+            c = surface_color(S, mi, p, uv)
+            kt = M[mi, L.MAT_KT]
+            tr = (tr[0] * kt * c[0], tr[1] * kt * c[1], tr[2] * kt * c[2])
+            tcur = t
+            if max(tr[0], tr[1], tr[2]) <= 0.0:
+                break
+    return tr, first
+
+
+@jit
+def _record(rec, n, kind, parent, depth, o, d, w):
+    """Start a record row for a ray; returns its index (or -1 when not recording/full)."""
+    if n >= rec.shape[0]:
+        return -1
+    for k in range(R.REC_N):
+        rec[n, k] = 0.0
+    rec[n, R.REC_KIND] = kind
+    rec[n, R.REC_PARENT] = parent
+    rec[n, R.REC_DEPTH] = depth
+    for k in range(3):
+        rec[n, R.REC_ORIGIN + k] = o[k]
+        rec[n, R.REC_DIR + k] = d[k]
+        rec[n, R.REC_WEIGHT + k] = w[k]
+    rec[n, R.REC_PID] = -1
+    rec[n, R.REC_T] = math.inf
+    return n
+
+
+@jit
+def _put3(rec, row, col, v):
+    if row >= 0:
+        rec[row, col] = v[0]
+        rec[row, col + 1] = v[1]
+        rec[row, col + 2] = v[2]
+
+
+@jit
+def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
+    """Colour of the camera ray (o0, d0) and its primary-hit AOVs.
+
+    stk_f : (m, 9) float64 scratch stack (origin, direction, weight)
+    stk_i : (m, 3) int64 scratch stack (ray kind, depth, parent record row)
+    rec   : (k, REC_N) float64, rows written per ray when k > 0 (``explain``)
+    Returns (rgb, t, pid, normal, albedo, tree_depth, n_records).
+    """
+    max_depth = int(st[T.SET_MAX_DEPTH])
+    cutoff = st[T.SET_CUTOFF]
+    cull = st[T.SET_CULL] > 0.0
+    bg = (st[T.SET_BACKGROUND], st[T.SET_BACKGROUND + 1], st[T.SET_BACKGROUND + 2])
+    amb = (st[T.SET_AMBIENT], st[T.SET_AMBIENT + 1], st[T.SET_AMBIENT + 2])
+    M = S[L.S_MAT]
+    lights = S[L.S_LIGHTS]
+    r = 0.0
+    g = 0.0
+    b = 0.0
+    t_primary = math.inf
+    pid_primary = -1
+    n_primary = (0.0, 0.0, 0.0)
+    alb_primary = (0.0, 0.0, 0.0)
+    tree_depth = 0
+    nrec = 0
+    sp = 0
+    for k in range(3):
+        stk_f[0, k] = o0[k]
+        stk_f[0, 3 + k] = d0[k]
+        stk_f[0, 6 + k] = 1.0
+    stk_i[0, 0] = R.RAY_PRIMARY
+    stk_i[0, 1] = 0
+    stk_i[0, 2] = -1
+    sp = 1
+    while sp > 0:
+        sp -= 1
+        o = (stk_f[sp, 0], stk_f[sp, 1], stk_f[sp, 2])
+        d = (stk_f[sp, 3], stk_f[sp, 4], stk_f[sp, 5])
+        w = (stk_f[sp, 6], stk_f[sp, 7], stk_f[sp, 8])
+        kind = stk_i[sp, 0]
+        depth = stk_i[sp, 1]
+        parent = stk_i[sp, 2]
+        if kind == R.RAY_PRIMARY:
+            cnt[stats.RAYS_PRIMARY] += 1
+        elif kind == R.RAY_REFLECTED:
+            cnt[stats.RAYS_REFLECTED] += 1
+        else:
+            cnt[stats.RAYS_REFRACTED] += 1
+        if depth + 1 > tree_depth:
+            tree_depth = depth + 1
+        row = -1
+        if rec.shape[0] > 0:
+            row = _record(rec, nrec, kind, parent, depth, o, d, w)
+            if row >= 0:
+                nrec += 1
+        t, pid, u, v = closest_hit(A, S, o, d, 0.0, math.inf, cull and kind == R.RAY_PRIMARY,
+                                   cnt)
+        if pid < 0:
+            r += w[0] * bg[0]
+            g += w[1] * bg[1]
+            b += w[2] * bg[2]
+            if row >= 0:
+                _put3(rec, row, R.REC_BACKGROUND, bg)
+                rec[row, R.REC_STOP] = R.STOP_MISS
+            continue
+        p, ng, ns, uv = surface_at(S, pid, o, d, t, u, v)
+        # face both normals toward the incoming ray (two-sided shading)
+        entering = dot(d, ng) < 0.0
+        if not entering:
+            ng = (-ng[0], -ng[1], -ng[2])
+            ns = (-ns[0], -ns[1], -ns[2])
+        if dot(ns, d) > 0.0:
+            ns = ng  # interpolated normal faces away from the viewer: fall back
+        mi = S[L.S_PRIM_MAT][pid]
+        c = surface_color(S, mi, p, uv)
+        ka = M[mi, L.MAT_KA]
+        kd = M[mi, L.MAT_KD]
+        ks = M[mi, L.MAT_KS]
+        shin = M[mi, L.MAT_SHININESS]
+        kr = M[mi, L.MAT_KR]
+        kt = M[mi, L.MAT_KT]
+        eps = offset_scale(p)
+        p_out = madd(p, ng, eps)  # the side the ray came from
+        view = (-d[0], -d[1], -d[2])
+        amb_t = (ka * c[0] * amb[0], ka * c[1] * amb[1], ka * c[2] * amb[2])
+        dr = 0.0
+        dg = 0.0
+        db = 0.0
+        sr = 0.0
+        sg = 0.0
+        sb = 0.0
+        for li in range(lights.shape[0]):
+            if lights[li, L.LIGHT_KIND] == L.LIGHT_POINT:
+                lx = lights[li, L.LIGHT_POS] - p_out[0]
+                ly = lights[li, L.LIGHT_POS + 1] - p_out[1]
+                lz = lights[li, L.LIGHT_POS + 2] - p_out[2]
+                dist = math.sqrt(lx * lx + ly * ly + lz * lz)
+                if dist == 0.0:
+                    continue
+                ldir = (lx / dist, ly / dist, lz / dist)
+                atten = 1.0 / (dist * dist) if lights[li, L.LIGHT_FALLOFF] > 0 else 1.0
+            else:
+                ldir = (-lights[li, L.LIGHT_DIR], -lights[li, L.LIGHT_DIR + 1],
+                        -lights[li, L.LIGHT_DIR + 2])
+                dist = math.inf
+                atten = 1.0
+            if dot(ng, ldir) <= 0.0:
+                continue  # the light is behind the surface: no shadow ray needed
+            srow = -1
+            if rec.shape[0] > 0:
+                srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p_out, ldir, w)
+                if srow >= 0:
+                    nrec += 1
+            tr, blk = shadow_transmittance(A, S, st, p_out, ldir, dist, cnt)
+            if srow >= 0:
+                rec[srow, R.REC_LIGHT] = li
+                rec[srow, R.REC_PID] = blk
+                rec[srow, R.REC_T] = dist
+                _put3(rec, srow, R.REC_TRANSMIT, tr)
+            if tr[0] + tr[1] + tr[2] <= 0.0:
+                continue
+            il = (lights[li, L.LIGHT_COLOR] * tr[0] * atten,
+                  lights[li, L.LIGHT_COLOR + 1] * tr[1] * atten,
+                  lights[li, L.LIGHT_COLOR + 2] * tr[2] * atten)
+            dif, spe = light_terms(ns, view, ldir, c, kd, ks, shin, il)
+            dr += dif[0]
+            dg += dif[1]
+            db += dif[2]
+            sr += spe[0]
+            sg += spe[1]
+            sb += spe[2]
+        r += w[0] * (amb_t[0] + dr + sr)
+        g += w[1] * (amb_t[1] + dg + sg)
+        b += w[2] * (amb_t[2] + db + sb)
+        if kind == R.RAY_PRIMARY:
+            t_primary = t
+            pid_primary = pid
+            n_primary = ns
+            alb_primary = c
+        if row >= 0:
+            rec[row, R.REC_PID] = pid
+            rec[row, R.REC_T] = t
+            rec[row, R.REC_MAT] = mi
+            rec[row, R.REC_ENTERING] = 1.0 if entering else 0.0
+            rec[row, R.REC_KR] = kr
+            rec[row, R.REC_KT] = kt
+            _put3(rec, row, R.REC_NORMAL, ns)
+            _put3(rec, row, R.REC_AMBIENT, amb_t)
+            _put3(rec, row, R.REC_DIFFUSE, (dr, dg, db))
+            _put3(rec, row, R.REC_SPECULAR, (sr, sg, sb))
+        if kr <= 0.0 and kt <= 0.0:
+            continue
+        if depth >= max_depth:
+            if row >= 0:
+                rec[row, R.REC_STOP] = R.STOP_MAX_DEPTH
+            continue
+        kr_eff = kr
+        if kt > 0.0:
+            ior = M[mi, L.MAT_IOR]
+            eta = 1.0 / ior if entering else ior
+            ok, tdir = refract(d, ns, eta)
+            if ok and dot(tdir, ng) >= 0.0:
+                ok, tdir = refract(d, ng, eta)  # shading normal would keep it outside
+            if not ok:
+                # total internal reflection: the transmitted share is reflected
+                cnt[stats.TIR] += 1
+                kr_eff += kt
+                if row >= 0:
+                    rec[row, R.REC_STOP] = R.STOP_TIR
+            else:
+                wt = (w[0] * kt, w[1] * kt, w[2] * kt)
+                if max(wt[0], wt[1], wt[2]) >= cutoff:
+                    p_in = madd(p, ng, -eps)
+                    for k in range(3):
+                        stk_f[sp, k] = p_in[k]
+                        stk_f[sp, 3 + k] = tdir[k]
+                        stk_f[sp, 6 + k] = wt[k]
+                    stk_i[sp, 0] = R.RAY_TRANSMITTED
+                    stk_i[sp, 1] = depth + 1
+                    stk_i[sp, 2] = row
+                    sp += 1
+                elif row >= 0:
+                    rec[row, R.REC_STOP] = R.STOP_WEIGHT
+        if kr_eff > 0.0:
+            wr = (w[0] * kr_eff, w[1] * kr_eff, w[2] * kr_eff)
+            if max(wr[0], wr[1], wr[2]) >= cutoff:
+                rdir = reflect(d, ns)
+                if dot(rdir, ng) <= 0.0:
+                    rdir = reflect(d, ng)  # never reflect through the surface
+                for k in range(3):
+                    stk_f[sp, k] = p_out[k]
+                    stk_f[sp, 3 + k] = rdir[k]
+                    stk_f[sp, 6 + k] = wr[k]
+                stk_i[sp, 0] = R.RAY_REFLECTED
+                stk_i[sp, 1] = depth + 1
+                stk_i[sp, 2] = row
+                sp += 1
+            elif row >= 0:
+                rec[row, R.REC_STOP] = R.STOP_WEIGHT
+    return (r, g, b), t_primary, pid_primary, n_primary, alb_primary, tree_depth, nrec
+
+
+def stacks(max_depth: int) -> tuple[np.ndarray, np.ndarray]:
+    """Stacks for :func:`trace` outside the render kernel (explain, tests)."""
+    n = stack_rows(max_depth)
+    return np.empty((n, 9)), np.empty((n, 3), np.int64)

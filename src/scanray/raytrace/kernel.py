@@ -1,0 +1,241 @@
+"""The tiled render kernel: prange over tiles, each writing only its own pixels and its
+own counter row."""
+
+import numpy as np
+from numba import prange
+
+from scanray import stats
+from scanray._jit import jit
+from scanray.camera import primary_ray
+from scanray.raytrace import settings as T
+from scanray.raytrace.integrator import STACK_PER_DEPTH, trace
+from scanray.raytrace.record import REC_N
+from scanray.raytrace.samples import stratified_offset
+from scanray.scene.layout import S_PRIM_OBJ
+
+# AOV channels (written when the aov array has rows)
+AOV_DEPTH = 0  # distance from the eye to the primary hit, inf on a miss
+AOV_NORMAL = 1  # 1..3, shading normal facing the camera
+AOV_ALBEDO = 4  # 4..6, surface colour C
+AOV_ID = 7  # object index, -1 on a miss
+AOV_TESTS = 8  # intersection tests spent on this pixel (all its rays)
+AOV_NODES = 9  # accelerator nodes / cells visited for this pixel
+AOV_TREE_DEPTH = 10  # deepest ray-tree level of this pixel
+AOV_PRIM = 11  # primitive id, -1 on a miss
+AOV_N = 12
+
+#: Adaptive supersampling: most region entries pending at once (4 per level, 3 levels
+#: deep plus headroom).
+ADAPTIVE_STACK = 64
+
+
+@jit
+def _trace_at(A, S, cam, st, x, y, stk_f, stk_i, rec, cnt):
+    o, d = primary_ray(cam, x, y)
+    cnt[stats.SAMPLES] += 1
+    return trace(A, S, st, o, d, stk_f, stk_i, rec, cnt)
+
+
+@jit
+def _differs(a, b, c, e, thr):
+    for k in range(3):
+        lo = min(min(a[k], b[k]), min(c[k], e[k]))
+        hi = max(max(a[k], b[k]), max(c[k], e[k]))
+        if hi - lo > thr:
+            return True
+    return False
+
+
+@jit
+def _adaptive_pixel(A, S, cam, st, px, py, c00, c10, c01, c11, stk_f, stk_i, rec, cnt,
+                    reg_f, reg_i):
+    """Whitted's adaptive supersampling of one pixel whose corner colours are known.
+
+    A region whose four corners differ by more than the threshold (any channel) is split
+    into four, tracing the five new points (edge midpoints and centre); the others are the
+    average of their corners. reg_f / reg_i: scratch region stack.
+    """
+    thr = st[T.SET_AA_THRESHOLD]
+    levels = int(st[T.SET_AA_LEVELS])
+    r = 0.0
+    g = 0.0
+    b = 0.0
+    n = 0
+    # region: x0, y0, size, corner colours (12 floats); level
+    reg_f[0, 0] = px
+    reg_f[0, 1] = py
+    reg_f[0, 2] = 1.0
+    for k in range(3):
+        reg_f[0, 3 + k] = c00[k]
+        reg_f[0, 6 + k] = c10[k]
+        reg_f[0, 9 + k] = c01[k]
+        reg_f[0, 12 + k] = c11[k]
+    reg_i[0] = 0
+    n = 1
+    while n > 0:
+        n -= 1
+        x0 = reg_f[n, 0]
+        y0 = reg_f[n, 1]
+        s = reg_f[n, 2]
+        a = (reg_f[n, 3], reg_f[n, 4], reg_f[n, 5])
+        bb = (reg_f[n, 6], reg_f[n, 7], reg_f[n, 8])
+        c = (reg_f[n, 9], reg_f[n, 10], reg_f[n, 11])
+        e = (reg_f[n, 12], reg_f[n, 13], reg_f[n, 14])
+        lvl = reg_i[n]
+        if lvl < levels and n + 4 <= reg_f.shape[0] and _differs(a, bb, c, e, thr):
+            h = 0.5 * s
+            top = _trace_at(A, S, cam, st, x0 + h, y0, stk_f, stk_i, rec, cnt)[0]
+            left = _trace_at(A, S, cam, st, x0, y0 + h, stk_f, stk_i, rec, cnt)[0]
+            mid = _trace_at(A, S, cam, st, x0 + h, y0 + h, stk_f, stk_i, rec, cnt)[0]
+            right = _trace_at(A, S, cam, st, x0 + s, y0 + h, stk_f, stk_i, rec, cnt)[0]
+            bot = _trace_at(A, S, cam, st, x0 + h, y0 + s, stk_f, stk_i, rec, cnt)[0]
+            for q in range(4):
+                qx = q % 2
+                qy = q // 2
+                reg_f[n, 0] = x0 + qx * h
+                reg_f[n, 1] = y0 + qy * h
+                reg_f[n, 2] = h
+                if q == 0:
+                    k00, k10, k01, k11 = a, top, left, mid
+                elif q == 1:
+                    k00, k10, k01, k11 = top, bb, mid, right
+                elif q == 2:
+                    k00, k10, k01, k11 = left, mid, c, bot
+                else:
+                    k00, k10, k01, k11 = mid, right, bot, e
+                for k in range(3):
+                    reg_f[n, 3 + k] = k00[k]
+                    reg_f[n, 6 + k] = k10[k]
+                    reg_f[n, 9 + k] = k01[k]
+                    reg_f[n, 12 + k] = k11[k]
+                reg_i[n] = lvl + 1
+                n += 1
+        else:
+            area = s * s
+            r += area * 0.25 * (a[0] + bb[0] + c[0] + e[0])
+            g += area * 0.25 * (a[1] + bb[1] + c[1] + e[1])
+            b += area * 0.25 * (a[2] + bb[2] + c[2] + e[2])
+    return r, g, b
+
+
+@jit
+def _write_aov(S, aov, y, x, res, tests, nodes):
+    rgb, t, pid, nrm, alb, depth, _ = res
+    aov[y, x, AOV_DEPTH] = t
+    aov[y, x, AOV_ID] = S[S_PRIM_OBJ][pid] if pid >= 0 else -1
+    for k in range(3):
+        aov[y, x, AOV_NORMAL + k] = nrm[k]
+        aov[y, x, AOV_ALBEDO + k] = alb[k]
+    aov[y, x, AOV_PRIM] = pid
+    aov[y, x, AOV_TESTS] = tests
+    aov[y, x, AOV_NODES] = nodes
+    aov[y, x, AOV_TREE_DEPTH] = depth
+
+
+@jit(parallel=True)
+def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corners, reg_f,
+                 reg_i, norec):
+    """Render ``tiles`` ((n, 4) int64: x0, y0, x1, y1, exclusive ends) into ``image``
+    ((H, W, 3) float32 linear RGB) and, when it has rows, ``aov`` ((H, W, AOV_N) float32).
+    ``counters`` ((n, N_COUNTERS) int64) gets one row per tile. The rest is per-tile
+    scratch from :func:`scratch` (kernels cannot allocate, see _jit.py); ``norec`` is an
+    empty (0, REC_N) record buffer: the render records no ray trees."""
+    spp = int(st[T.SET_SPP])
+    aa = int(st[T.SET_AA])
+    jitter = st[T.SET_JITTER] > 0.0
+    seed = int(st[T.SET_SEED])
+    want_aov = aov.shape[0] > 0
+    for ti in prange(tiles.shape[0]):
+        x0 = tiles[ti, 0]
+        y0 = tiles[ti, 1]
+        x1 = tiles[ti, 2]
+        y1 = tiles[ti, 3]
+        cnt = counters[ti]
+        stk_f = scr_f[ti]
+        stk_i = scr_i[ti]
+        rec = norec
+        if aa == T.AA_ADAPTIVE:
+            # corner colours shared between neighbouring pixels of the tile
+            tw = x1 - x0
+            th = y1 - y0
+            cn = corners[ti]
+            for j in range(th + 1):
+                for i in range(tw + 1):
+                    res = _trace_at(A, S, cam, st, float(x0 + i), float(y0 + j), stk_f, stk_i,
+                                    rec, cnt)
+                    for k in range(3):
+                        cn[j, i, k] = res[0][k]
+            for py in range(y0, y1):
+                for px in range(x0, x1):
+                    j = py - y0
+                    i = px - x0
+                    t0 = cnt[stats.TESTS]
+                    n0 = cnt[stats.NODES]
+                    c00 = (cn[j, i, 0], cn[j, i, 1], cn[j, i, 2])
+                    c10 = (cn[j, i + 1, 0], cn[j, i + 1, 1], cn[j, i + 1, 2])
+                    c01 = (cn[j + 1, i, 0], cn[j + 1, i, 1], cn[j + 1, i, 2])
+                    c11 = (cn[j + 1, i + 1, 0], cn[j + 1, i + 1, 1], cn[j + 1, i + 1, 2])
+                    r, g, b = _adaptive_pixel(A, S, cam, st, px, py, c00, c10, c01, c11,
+                                              stk_f, stk_i, rec, cnt, reg_f[ti], reg_i[ti])
+                    image[py, px, 0] = r
+                    image[py, px, 1] = g
+                    image[py, px, 2] = b
+                    if want_aov:
+                        res = _trace_at(A, S, cam, st, px + 0.5, py + 0.5, stk_f, stk_i, rec,
+                                        cnt)
+                        _write_aov(S, aov, py, px, res, cnt[stats.TESTS] - t0,
+                                   cnt[stats.NODES] - n0)
+            continue
+        for py in range(y0, y1):
+            for px in range(x0, x1):
+                t0 = cnt[stats.TESTS]
+                n0 = cnt[stats.NODES]
+                ox, oy = stratified_offset(px, py, 0, spp, jitter, seed)
+                first = _trace_at(A, S, cam, st, px + ox, py + oy, stk_f, stk_i, rec, cnt)
+                r, g, b = first[0]
+                for si in range(1, spp):
+                    ox, oy = stratified_offset(px, py, si, spp, jitter, seed)
+                    res = _trace_at(A, S, cam, st, px + ox, py + oy, stk_f, stk_i, rec, cnt)
+                    r += res[0][0]
+                    g += res[0][1]
+                    b += res[0][2]
+                inv = 1.0 / spp
+                image[py, px, 0] = r * inv
+                image[py, px, 1] = g * inv
+                image[py, px, 2] = b * inv
+                if want_aov:
+                    _write_aov(S, aov, py, px, first, cnt[stats.TESTS] - t0,
+                               cnt[stats.NODES] - n0)
+
+
+def scratch(n_tiles: int, tile_size: int, max_depth: int, adaptive: bool) -> tuple:
+    """Per-tile scratch for :func:`render_tiles`: ray stacks, adaptive corner grids and
+    region stacks (empty when not adaptive)."""
+    m = STACK_PER_DEPTH * max_depth + 4
+    scr_f = np.empty((n_tiles, m, 9))
+    scr_i = np.empty((n_tiles, m, 3), np.int64)
+    c = tile_size + 1 if adaptive else 0
+    corners = np.empty((n_tiles if adaptive else 0, c, c, 3))
+    nr = ADAPTIVE_STACK if adaptive else 0
+    reg_f = np.empty((n_tiles, nr, 15))
+    reg_i = np.empty((n_tiles, nr), np.int64)
+    return scr_f, scr_i, corners, reg_f, reg_i, np.zeros((0, REC_N))
+
+
+@jit(nrt=True)
+def trace_sample(A, S, cam, st, px, py, si, rec):
+    """One camera sample of pixel (px, py) through the same code as the render, recording
+    its ray tree into ``rec``. Returns (rgb, n_records, counters)."""
+    cnt = np.zeros(16, np.int64)
+    m = STACK_PER_DEPTH * int(st[T.SET_MAX_DEPTH]) + 4
+    stk_f = np.empty((m, 9))
+    stk_i = np.empty((m, 3), np.int64)
+    ox, oy = stratified_offset(px, py, si, int(st[T.SET_SPP]), st[T.SET_JITTER] > 0.0,
+                               int(st[T.SET_SEED]))
+    res = _trace_at(A, S, cam, st, px + ox, py + oy, stk_f, stk_i, rec, cnt)
+    return res[0], res[6], cnt
+
+
+def empty_aov() -> np.ndarray:
+    return np.zeros((0, 0, AOV_N), np.float32)
+
