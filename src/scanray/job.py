@@ -78,9 +78,11 @@ def apply_overrides(scene: Scene, o: dict) -> Scene:
         cam.width = o["width"]
     if o["height"] is not None:
         cam.height = o["height"]
-    for k in ("max_depth", "spp", "aa", "cull", "aa_threshold"):
+    for k in ("max_depth", "spp", "aa", "aa_threshold"):
         if o[k] is not None:
             setattr(rs, k, o[k])
+    if o.get("_cull_given"):
+        rs.cull = bool(o["cull"])
     check_camera(cam)
     return dataclasses.replace(scene, camera=cam, render=rs)
 
@@ -88,6 +90,9 @@ def apply_overrides(scene: Scene, o: dict) -> Scene:
 def prepare(scene, **options) -> Job:
     """Validate options, pack the scene, build the accelerator: everything before tracing."""
     o = validate(options)
+    # "cull" is shared with the rasteriser (default on there); the ray tracer takes the
+    # scene's render.cull unless the caller named it
+    o["_cull_given"] = options.get("cull") is not None
     scene = apply_overrides(load_scene(scene), o)
     if o["threads"] is not None:
         import numba

@@ -15,7 +15,7 @@ AOVS = ("depth", "normal", "albedo", "id", "cost", "tests", "nodes", "tree_depth
 CORE_OPTIONS: dict[str, Any] = {
     "width": None, "height": None, "max_depth": None, "spp": None, "aa": None,
     "accel": "bvh", "renderer": "raytrace", "aov": (), "tile_size": 16, "threads": None,
-    "cull": None, "jitter": True, "seed": 0, "aa_levels": 2, "aa_threshold": None,
+    "jitter": True, "seed": 0, "aa_levels": 2, "aa_threshold": None,
     "quiet": True, "progress": None,
 }
 #: accelerator build options, passed to every build (each takes its own)
@@ -26,10 +26,8 @@ ACCEL_OPTIONS: dict[str, Any] = {
 
 
 def all_defaults() -> dict[str, Any]:
-    try:  # TODO(integration): plain import once raster/options.py lands
-        from scanray.raster.options import RASTER_OPTIONS
-    except ImportError:
-        RASTER_OPTIONS = {}
+    from scanray.raster.options import RASTER_OPTIONS
+
     return {**CORE_OPTIONS, **ACCEL_OPTIONS, **RASTER_OPTIONS}
 
 
@@ -70,9 +68,7 @@ def validate(opts: dict[str, Any]) -> dict[str, Any]:
     o["aov"] = tuple(aov)
     if o["aa_threshold"] is not None and not o["aa_threshold"] >= 0:
         raise SceneError(f"must be >= 0, got {o['aa_threshold']!r}", "options", "aa_threshold")
-    try:  # TODO(integration): plain import once raster/options.py lands
-        from scanray.raster.options import validate as validate_raster
-    except ImportError:
-        return o
+    from scanray.raster.options import validate as validate_raster
+
     validate_raster(o)
     return o

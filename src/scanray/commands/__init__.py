@@ -1,0 +1,1 @@
+"""The CLI's subcommands, one module each: ``add_parser(subparsers)`` and ``run(args)``."""

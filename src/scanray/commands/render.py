@@ -1,0 +1,152 @@
+"""``scanray render [SCENE] -o OUT``: the picture, a summary line, optional stats JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from scanray.errors import SceneError
+
+
+def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
+    """SCENE and the options that override it, shared by render, compare and explain."""
+    p.add_argument("scene", nargs="?", default=None,
+                   help="scene file (.toml/.json) or mesh file (.obj/.ply/.stl/.gltf/.glb); "
+                        "the built-in Whitted scene when left out")
+    p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
+    p.add_argument("--height", type=int, help="image height in pixels")
+    p.add_argument("--max-depth", dest="max_depth", type=int, help="ray-tree depth limit")
+    p.add_argument("--spp", type=int, help="camera samples per pixel (stratified)")
+    p.add_argument("--aa", choices=("none", "stratified", "adaptive"),
+                   help="anti-aliasing: stratified supersampling or Whitted's adaptive")
+    p.add_argument("--aa-threshold", dest="aa_threshold", type=float,
+                   help="adaptive: corner colour difference that subdivides (default 0.1)")
+    p.add_argument("--aa-levels", dest="aa_levels", type=int,
+                   help="adaptive: most subdivision levels per pixel (default 2)")
+    p.add_argument("--no-jitter", dest="jitter", action="store_false", default=None,
+                   help="stratified samples at stratum centres (regular grid)")
+    p.add_argument("--seed", type=int, help="jitter seed")
+    p.add_argument("--accel", choices=("none", "bsphere", "bvh", "grid", "octree"),
+                   help="ray-tracing accelerator (default bvh)")
+    p.add_argument("--renderer", choices=("raytrace", "raster"), help="pipeline (default raytrace)")
+    p.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    p.add_argument("--tile-size", dest="tile_size", type=int, help="tile side in pixels")
+    g = p.add_argument_group("accelerator build")
+    g.add_argument("--leaf-size", dest="leaf_size", type=int, help="BVH: most primitives a leaf")
+    g.add_argument("--bins", type=int, help="BVH: SAH bins per axis")
+    g.add_argument("--grid-lambda", dest="grid_lambda", type=float,
+                   help="grid: cells per primitive (density)")
+    g.add_argument("--grid-resolution", dest="grid_resolution", type=int, nargs=3,
+                   metavar=("NX", "NY", "NZ"), help="grid: explicit resolution")
+    g.add_argument("--max-prims", dest="max_prims", type=int, help="octree: primitives per leaf")
+    g.add_argument("--octree-depth", dest="octree_depth", type=int, help="octree: depth limit")
+    m = p.add_argument_group("mesh files")
+    m.add_argument("--floor", action="store_true", help="add a checkered floor under a mesh")
+    m.add_argument("--auto-light", dest="auto_light", action="store_true", default=None,
+                   help="add a key light (default: only when the file has no lights)")
+    m.add_argument("--smooth", action="store_true",
+                   help="interpolate vertex normals on every mesh")
+    from scanray.raster.options import add_arguments
+
+    add_arguments(p)
+
+
+OPTION_NAMES = ("width", "height", "max_depth", "spp", "aa", "aa_threshold", "aa_levels",
+                "jitter", "seed", "accel", "renderer", "threads", "tile_size", "leaf_size",
+                "bins", "grid_lambda", "grid_resolution", "max_prims", "octree_depth")
+
+
+def options_from_args(args: argparse.Namespace) -> dict:
+    """The render options the command line gave (left-out flags are not passed)."""
+    from scanray.raster.options import from_namespace
+
+    opts = {k: getattr(args, k) for k in OPTION_NAMES if getattr(args, k, None) is not None}
+    if opts.get("grid_resolution") is not None:
+        opts["grid_resolution"] = tuple(opts["grid_resolution"])
+    opts.update(from_namespace(args))
+    return opts
+
+
+def scene_from_args(args: argparse.Namespace):
+    """Load SCENE (or the default), honouring --floor / --auto-light / --smooth."""
+    from scanray.scene.load import MESH_SUFFIXES, load_scene
+    from scanray.scene.model import Mesh
+
+    path = args.scene
+    if path is not None and Path(path).suffix.lower() in MESH_SUFFIXES:
+        from scanray.scene.meshes import scene_for_mesh_file
+
+        scene = scene_for_mesh_file(Path(path), floor=args.floor, auto_light=args.auto_light)
+    else:
+        if args.floor:
+            raise SceneError("--floor applies to mesh files only", path or "<default scene>")
+        scene = load_scene(path)
+    if args.smooth:
+        for o in scene.objects:
+            if isinstance(o, Mesh):
+                o.smooth = True
+    return scene
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("render", help="render a scene to an image")
+    add_common_scene_arguments(p)
+    p.add_argument("-o", "--output", default="render.png",
+                   help="output image: .png (sRGB), .pfm / .exr (linear) (default render.png)")
+    p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bits per channel")
+    p.add_argument("--aov", default="", help="extra outputs beside the image, comma separated: "
+                   "depth,normal,albedo,id,cost (written as OUT.<name>.pfm)")
+    p.add_argument("--stats", metavar="FILE.json", help="write the counters as JSON")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.set_defaults(run=run)
+
+
+def summary_line(out: str, s: dict) -> str:
+    if s.get("renderer") == "raster":
+        return (f"{out}: {s['width']}x{s['height']} raster, {s['seconds']:.3f} s, "
+                f"{s.get('triangles_drawn', 0):,} triangles drawn")
+    return (f"{out}: {s['width']}x{s['height']}, {s['seconds']:.3f} s, {s['rays_total']:,} rays "
+            f"(primary {s['rays_primary']:,}, shadow {s['rays_shadow']:,}, reflected "
+            f"{s['rays_reflected']:,}, refracted {s['rays_refracted']:,}), "
+            f"{s['intersection_tests']:,} intersection tests, {s['mrays_per_s']:.2f} Mrays/s "
+            f"[{s['accel']}]")
+
+
+def write_aovs(out: Path, aovs: dict) -> list[Path]:
+    from scanray.image.io import atomic_write_bytes, pfm_bytes
+
+    written = []
+    for name, a in aovs.items():
+        p = out.with_name(f"{out.stem}.{name}.pfm")
+        atomic_write_bytes(p, pfm_bytes(a))
+        written.append(p)
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    import scanray
+
+    opts = options_from_args(args)
+    if args.aov:
+        opts["aov"] = args.aov
+    scene = scene_from_args(args)
+    out = Path(args.output)
+    from scanray.image.io import FORMATS
+
+    if out.suffix.lower() not in FORMATS:
+        raise SceneError(f"unknown image format {out.suffix!r} (expected one of "
+                         f"{', '.join(FORMATS)})", str(out))
+    result = scanray.render(scene, quiet=args.quiet, **opts)
+    result.save(out, bits=args.bits)
+    extra = write_aovs(out, result.aovs) if result.aovs else []
+    if args.stats:
+        from scanray.image.io import atomic_write_bytes
+
+        atomic_write_bytes(args.stats, (json.dumps(result.stats, indent=2) + "\n").encode())
+    if not args.quiet:
+        print(summary_line(str(out), result.stats), file=sys.stderr)
+        for p in extra:
+            print(f"  wrote {p}", file=sys.stderr)
+    return 0
