@@ -58,3 +58,8 @@ RASTER_DEPTH_REL = 2e-3
 #: point: a model whose base is flat and exactly on the floor would otherwise be coplanar with
 #: it and the two surfaces would fight pixel by pixel; 1e-4 is far below a pixel at any framing.
 FLOOR_GAP_REL = 1e-4
+#: Bounding spheres (accel ``bsphere``) are grown, in the ray test, by this fraction of
+#: (radius + distance from the ray origin to the centre): it covers the rounding of the
+#: ray-sphere test (errors ~ eps |c - o|) and hits that the primitive routine reports a few
+#: ulps outside the primitive, so the bound never rejects a hit brute force finds.
+BSPHERE_PAD_REL = 1e-9

@@ -1,0 +1,351 @@
+"""Top-down binned SAH build of a bounding volume hierarchy, as one Numba kernel.
+
+Wald, "On fast Construction of SAH-based Bounding Volume Hierarchies" (IEEE RT 2007):
+at each node the primitives' centroids are dropped into ``bins`` equal slots along each
+axis; the surface area heuristic (MacDonald & Booth 1990)
+
+    cost(split) = C_trav + (A(L) N(L) + A(R) N(R)) / A(node)       (C_isect = 1)
+
+is evaluated at the bin boundaries, and the node's range of primitive records is
+partitioned in place about the cheapest one. Every level is O(N), so the build is
+O(N log N). The children's boxes come straight from the bins and their centroid bounds
+from the partition pass, so each node reads its records twice (bin, partition).
+
+Nodes are written in depth-first order with the two children of a node always adjacent
+(``right == left + 1``): a traversal reads both child boxes from one 96-byte stretch.
+
+Leaves: a node of at most ``leaf_size`` primitives becomes a leaf when the SAH finds no
+split cheaper than testing them all. A node whose centroids all coincide cannot be binned;
+it is halved by position (any split is valid, only its quality varies). Below
+``sah_depth`` levels the same halving is used, which bounds the depth of any tree by
+``sah_depth + log2(N)`` so that a fixed traversal stack always suffices.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from scanray._jit import jit
+from scanray.scene import layout as L
+
+#: Depth at which the builder stops using the SAH and halves ranges instead.
+SAH_DEPTH = 64
+#: Largest depth any tree may reach: SAH_DEPTH plus halving 2^63 primitives.
+MAX_DEPTH = SAH_DEPTH + 64
+
+
+@jit
+def _half_area(x0, y0, z0, x1, y1, z1):
+    dx = x1 - x0
+    dy = y1 - y0
+    dz = z1 - z0
+    return dx * dy + dy * dz + dz * dx
+
+
+@jit(nrt=True)
+def prim_boxes(S):
+    """(n_bounded, 6) float64 min/max boxes of the bounded primitives in S[S_BOUNDED] order.
+
+    The same boxes as ``scene.pack.prim_bounds``, in one jitted pass: the NumPy version
+    takes 0.6 s of a million-triangle build here.
+    """
+    bnd = S[L.S_BOUNDED]
+    kind = S[L.S_PRIM_KIND]
+    ref = S[L.S_PRIM_REF]
+    out = np.empty((bnd.shape[0], 6))
+    for k in range(bnd.shape[0]):
+        pid = bnd[k]
+        r = ref[pid]
+        kd = kind[pid]
+        for a in range(3):
+            if kd == L.TRIANGLE:
+                tri = S[L.S_TRI]
+                lo = min(tri[r, a], tri[r, a + 3], tri[r, a + 6])
+                hi = max(tri[r, a], tri[r, a + 3], tri[r, a + 6])
+            elif kd == L.SPHERE:
+                sph = S[L.S_SPH]
+                lo = sph[r, a] - sph[r, 3]
+                hi = sph[r, a] + sph[r, 3]
+            elif kd == L.POLYGON:
+                verts = S[L.S_POLY_VERTS]
+                first = S[L.S_POLY_INFO][r, 0]
+                lo = math.inf
+                hi = -math.inf
+                for j in range(first, first + S[L.S_POLY_INFO][r, 1]):
+                    lo = min(lo, verts[j, a])
+                    hi = max(hi, verts[j, a])
+            else:
+                lo = S[L.S_BOX][r, a]
+                hi = S[L.S_BOX][r, a + 3]
+            out[k, a] = lo
+            out[k, a + 3] = hi
+    return out
+
+
+@jit(inline="always")
+def _grow(bin_box, bin_cnt, r, x0, y0, z0, x1, y1, z1):
+    """Add a primitive box to bin row r."""
+    bin_cnt[r] += 1
+    bin_box[r, 0] = min(bin_box[r, 0], x0)
+    bin_box[r, 1] = min(bin_box[r, 1], y0)
+    bin_box[r, 2] = min(bin_box[r, 2], z0)
+    bin_box[r, 3] = max(bin_box[r, 3], x1)
+    bin_box[r, 4] = max(bin_box[r, 4], y1)
+    bin_box[r, 5] = max(bin_box[r, 5], z1)
+
+
+@jit
+def _range_bounds(bx, s, e, out_box, out_cb):
+    """Box of rows s..e-1 of ``bx`` into out_box (6,), bounds of their lo+hi into out_cb."""
+    for k in range(3):
+        out_box[k] = math.inf
+        out_box[k + 3] = -math.inf
+        out_cb[k] = math.inf
+        out_cb[k + 3] = -math.inf
+    for i in range(s, e):
+        for k in range(3):
+            lo = bx[i, k]
+            hi = bx[i, k + 3]
+            c = lo + hi
+            if lo < out_box[k]:
+                out_box[k] = lo
+            if hi > out_box[k + 3]:
+                out_box[k + 3] = hi
+            if c < out_cb[k]:
+                out_cb[k] = c
+            if c > out_cb[k + 3]:
+                out_cb[k + 3] = c
+
+
+@jit(nrt=True)
+def build_kernel(boxes, bins, leaf_size, trav_cost):
+    """Build the hierarchy over ``boxes``.
+
+    boxes     : (n, 6) float64, min xyz, max xyz of every primitive (n >= 1)
+    bins      : int, SAH bins per axis
+    leaf_size : int, most primitives a leaf may hold when a split is possible
+    trav_cost : float, cost of a node visit relative to one primitive test
+
+    Returns ``(node_box (m, 6) float64, node_ia (m, 2) int64, order (n,) int64, depth)``:
+    ``node_ia[i] = (first child, 0)`` for an inner node, ``(first record, count)`` for a
+    leaf; ``order[r]`` is the row of ``boxes`` that ended at record r (leaf order).
+    """
+    n = boxes.shape[0]
+    cap = 2 * n - 1
+    node_box = np.empty((cap, 6))
+    node_ia = np.zeros((cap, 2), np.int64)
+    # primitive records, partitioned in place: sequential reads at every level
+    bx = boxes.copy()
+    order = np.arange(n)
+
+    # per-axis bins: box (6), count; the SAH sweep's right-side areas
+    bin_box = np.empty((3 * bins, 6))  # row a * bins + b: bin b of axis a
+    bin_cnt = np.empty(3 * bins, np.int64)
+    right_area = np.empty(bins)
+    root_cb = np.empty(6)
+    tmp_box = np.empty(6)
+
+    # task stack: node, first record, end record, depth; centroid bounds of the range
+    t_node = np.empty(MAX_DEPTH + 2, np.int64)
+    t_s = np.empty(MAX_DEPTH + 2, np.int64)
+    t_e = np.empty(MAX_DEPTH + 2, np.int64)
+    t_d = np.empty(MAX_DEPTH + 2, np.int64)
+    t_cb = np.empty((MAX_DEPTH + 2, 6))
+
+    _range_bounds(bx, 0, n, tmp_box, root_cb)
+    node_box[0, :] = tmp_box
+    n_nodes = 1
+    max_depth = 1
+    sp = 0
+    t_node[0] = 0
+    t_s[0] = 0
+    t_e[0] = n
+    t_d[0] = 1
+    t_cb[0, :] = root_cb
+    sp = 1
+    cb = np.empty(6)
+    lcb = np.empty(6)
+    rcb = np.empty(6)
+    while sp > 0:
+        sp -= 1
+        node = t_node[sp]
+        s = t_s[sp]
+        e = t_e[sp]
+        depth = t_d[sp]
+        cb[:] = t_cb[sp]
+        if depth > max_depth:
+            max_depth = depth
+        count = e - s
+        if count == 1:
+            node_ia[node, 0] = s
+            node_ia[node, 1] = 1
+            continue
+
+        # --- binning over every axis with a spread of centroids
+        best_cost = math.inf
+        best_axis = -1
+        best_split = 0
+        binnable = (cb[0] < cb[3]) or (cb[1] < cb[4]) or (cb[2] < cb[5])
+        if binnable and depth < SAH_DEPTH:
+            # small nodes take fewer bins: the per-node cost of clearing and sweeping the
+            # bins would otherwise dominate the many nodes near the leaves
+            nb = min(bins, max(4, count))
+            for a in range(3):
+                for r in range(a * bins, a * bins + nb):
+                    bin_cnt[r] = 0
+                    for k in range(3):
+                        bin_box[r, k] = math.inf
+                        bin_box[r, k + 3] = -math.inf
+            s0 = nb / (cb[3] - cb[0]) if cb[3] > cb[0] else 0.0
+            s1 = nb / (cb[4] - cb[1]) if cb[4] > cb[1] else 0.0
+            s2 = nb / (cb[5] - cb[2]) if cb[5] > cb[2] else 0.0
+            for i in range(s, e):
+                x0 = bx[i, 0]
+                y0 = bx[i, 1]
+                z0 = bx[i, 2]
+                x1 = bx[i, 3]
+                y1 = bx[i, 4]
+                z1 = bx[i, 5]
+                bx_ = min(int((x0 + x1 - cb[0]) * s0), nb - 1)
+                by_ = min(int((y0 + y1 - cb[1]) * s1), nb - 1) + bins
+                bz_ = min(int((z0 + z1 - cb[2]) * s2), nb - 1) + 2 * bins
+                _grow(bin_box, bin_cnt, bx_, x0, y0, z0, x1, y1, z1)
+                _grow(bin_box, bin_cnt, by_, x0, y0, z0, x1, y1, z1)
+                _grow(bin_box, bin_cnt, bz_, x0, y0, z0, x1, y1, z1)
+            # --- SAH sweep: right-to-left areas, then left-to-right costs
+            inv_area = 1.0 / max(_half_area(node_box[node, 0], node_box[node, 1],
+                                            node_box[node, 2], node_box[node, 3],
+                                            node_box[node, 4], node_box[node, 5]), 1e-300)
+            for a in range(3):
+                if cb[a] >= cb[a + 3]:
+                    continue
+                r0 = math.inf
+                r1 = math.inf
+                r2 = math.inf
+                r3 = -math.inf
+                r4 = -math.inf
+                r5 = -math.inf
+                for b in range(nb - 1, 0, -1):
+                    r = a * bins + b
+                    r0 = min(r0, bin_box[r, 0])
+                    r1 = min(r1, bin_box[r, 1])
+                    r2 = min(r2, bin_box[r, 2])
+                    r3 = max(r3, bin_box[r, 3])
+                    r4 = max(r4, bin_box[r, 4])
+                    r5 = max(r5, bin_box[r, 5])
+                    right_area[b] = _half_area(r0, r1, r2, r3, r4, r5)
+                l0 = math.inf
+                l1 = math.inf
+                l2 = math.inf
+                l3 = -math.inf
+                l4 = -math.inf
+                l5 = -math.inf
+                nl = 0
+                for b in range(nb - 1):
+                    r = a * bins + b
+                    l0 = min(l0, bin_box[r, 0])
+                    l1 = min(l1, bin_box[r, 1])
+                    l2 = min(l2, bin_box[r, 2])
+                    l3 = max(l3, bin_box[r, 3])
+                    l4 = max(l4, bin_box[r, 4])
+                    l5 = max(l5, bin_box[r, 5])
+                    nl += bin_cnt[r]
+                    nr = count - nl
+                    if nl == 0 or nr == 0:
+                        continue
+                    cost = trav_cost + (_half_area(l0, l1, l2, l3, l4, l5) * nl
+                                        + right_area[b + 1] * nr) * inv_area
+                    if cost < best_cost:
+                        best_cost = cost
+                        best_axis = a
+                        best_split = b + 1
+
+        if best_axis >= 0 and count <= leaf_size and count <= best_cost:
+            node_ia[node, 0] = s
+            node_ia[node, 1] = count
+            continue
+        if best_axis < 0 and count <= leaf_size:
+            node_ia[node, 0] = s
+            node_ia[node, 1] = count
+            continue
+
+        left = n_nodes
+        n_nodes += 2
+        node_ia[node, 0] = left
+        node_ia[node, 1] = 0
+        if best_axis >= 0:
+            # --- partition the records about the chosen bin boundary
+            a = best_axis
+            nb = min(bins, max(4, count))
+            sc = nb / (cb[a + 3] - cb[a])
+            ca = cb[a]
+            for k in range(3):
+                lcb[k] = math.inf
+                lcb[k + 3] = -math.inf
+                rcb[k] = math.inf
+                rcb[k + 3] = -math.inf
+            i = s
+            j = e
+            while i < j:
+                b = int((bx[i, a] + bx[i, a + 3] - ca) * sc)
+                if b >= nb:
+                    b = nb - 1
+                if b < best_split:
+                    for k in range(3):
+                        c = bx[i, k] + bx[i, k + 3]
+                        lcb[k] = min(lcb[k], c)
+                        lcb[k + 3] = max(lcb[k + 3], c)
+                    i += 1
+                else:
+                    j -= 1
+                    for k in range(6):
+                        tmp = bx[i, k]
+                        bx[i, k] = bx[j, k]
+                        bx[j, k] = tmp
+                    ti = order[i]
+                    order[i] = order[j]
+                    order[j] = ti
+                    for k in range(3):
+                        c = bx[j, k] + bx[j, k + 3]
+                        rcb[k] = min(rcb[k], c)
+                        rcb[k + 3] = max(rcb[k + 3], c)
+            mid = i
+            # children's boxes: unions of their bins
+            for k in range(3):
+                node_box[left, k] = math.inf
+                node_box[left, k + 3] = -math.inf
+                node_box[left + 1, k] = math.inf
+                node_box[left + 1, k + 3] = -math.inf
+            for b in range(nb):
+                c = left if b < best_split else left + 1
+                r = a * bins + b
+                if bin_cnt[r] == 0:
+                    continue
+                for k in range(3):
+                    node_box[c, k] = min(node_box[c, k], bin_box[r, k])
+                    node_box[c, k + 3] = max(node_box[c, k + 3], bin_box[r, k + 3])
+        else:
+            # --- no usable SAH split: halve the range by position
+            mid = s + count // 2
+            _range_bounds(bx, s, mid, tmp_box, lcb)
+            node_box[left, :] = tmp_box
+            _range_bounds(bx, mid, e, tmp_box, rcb)
+            node_box[left + 1, :] = tmp_box
+
+        # right child waits on the stack, left child next (depth first)
+        t_node[sp] = left + 1
+        t_s[sp] = mid
+        t_e[sp] = e
+        t_d[sp] = depth + 1
+        t_cb[sp, :] = rcb
+        sp += 1
+        t_node[sp] = left
+        t_s[sp] = s
+        t_e[sp] = mid
+        t_d[sp] = depth + 1
+        t_cb[sp, :] = lcb
+        sp += 1
+
+    return node_box[:n_nodes].copy(), node_ia[:n_nodes].copy(), order, max_depth

@@ -1,0 +1,192 @@
+"""Ray casting against a triangle mesh: arrays of rays in, arrays of hits out.
+
+The public face of the accelerators for users who want hits, not images (trimesh's
+``intersects_first`` / ``intersects_any``, Embree's ``rtcIntersect`` / ``rtcOccluded``)::
+
+    caster = RayCaster(vertices, faces, accel="bvh")
+    t, prim = caster.closest(origins, directions)      # inf / -1 where missed
+    blocked = caster.occluded(origins, directions, tmax)
+
+Every face is one primitive and ``prim`` indexes ``faces`` as given. t is in units of the
+given direction (the hit point is ``o + t d``, directions need not be unit). Rays run in
+parallel (``prange`` over blocks of rays, each block with its own counter row).
+
+The batch kernels :func:`closest_batch` and :func:`occluded_batch` take any packed scene and
+accelerator tuple; the tests use them to hold every accelerator to brute force.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from scanray import stats
+from scanray._jit import jit
+from scanray.accel import KINDS, traverse
+from scanray.errors import SceneError
+from scanray.scene.pack import single_mesh
+
+#: Rays per parallel work item (and per counter row).
+BLOCK = 256
+
+
+@jit(parallel=True)
+def closest_batch(A, S, O, D, tmin, tmax, cull, T, P, U, V, C):
+    """Closest hits of rays ``O[i] + t D[i]`` with t in (tmin[i], tmax[i]).
+
+    O, D       : (n, 3) float64 origins, directions
+    tmin, tmax : (n,) float64
+    T, P, U, V : (n,) outputs: t (inf where missed), pid (-1), barycentrics u, v
+    C          : (ceil(n / BLOCK), N_COUNTERS) int64 counter rows, one per block
+    """
+    n = O.shape[0]
+    for blk in prange(C.shape[0]):
+        c = C[blk]
+        for i in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
+            o = (O[i, 0], O[i, 1], O[i, 2])
+            d = (D[i, 0], D[i, 1], D[i, 2])
+            t, pid, u, v = traverse.closest_hit(A, S, o, d, tmin[i], tmax[i], cull, c)
+            T[i] = t
+            P[i] = pid
+            U[i] = u
+            V[i] = v
+
+
+@jit(parallel=True)
+def occluded_batch(A, S, O, D, tmin, tmax, opaque_only, B, C):
+    """B[i] = True where some primitive lies on ray i within (tmin[i], tmax[i])."""
+    n = O.shape[0]
+    for blk in prange(C.shape[0]):
+        c = C[blk]
+        for i in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
+            o = (O[i, 0], O[i, 1], O[i, 2])
+            d = (D[i, 0], D[i, 1], D[i, 2])
+            B[i] = traverse.any_hit(A, S, o, d, tmin[i], tmax[i], opaque_only, c) >= 0
+
+
+def _blocks(n: int) -> np.ndarray:
+    return stats.new(max(1, -(-n // BLOCK)))
+
+
+def _float_array(name: str, a, tail: tuple[int, ...] | None) -> np.ndarray:
+    try:
+        arr = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected an array of numbers, got {type(a).__name__}") \
+            from None
+    if tail is not None and arr.shape[-len(tail):] != tail:
+        raise ValueError(f"{name}: expected shape (..., {', '.join(map(str, tail))}), "
+                         f"got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name}: contains NaN or infinite values")
+    return arr
+
+
+class RayCaster:
+    """Closest-hit and any-hit queries against one triangle mesh.
+
+    vertices : (nv, 3) float, finite
+    faces    : (nf, 3) int, vertex indices in [0, nv)
+    accel    : one of ``scanray.accel.KINDS`` (``bvh``, ``grid``, ``octree``, ``bsphere``,
+               ``none`` = brute force)
+    options  : passed to the accelerator's build (e.g. ``leaf_size``, ``bins`` for bvh)
+    """
+
+    def __init__(self, vertices, faces, accel: str = "bvh", **options) -> None:
+        v = _float_array("vertices", vertices, (3,))
+        if v.ndim != 2:
+            raise ValueError(f"vertices: expected shape (n, 3), got {v.shape}")
+        f = np.asarray(faces)
+        if f.ndim != 2 or f.shape[1] != 3:
+            raise ValueError(f"faces: expected shape (n, 3), got {f.shape}")
+        if f.size and not np.issubdtype(f.dtype, np.integer):
+            raise ValueError(f"faces: expected integer vertex indices, got dtype {f.dtype}")
+        f = f.astype(np.int64)
+        if f.size and (f.min() < 0 or f.max() >= len(v)):
+            bad = int(f.min()) if f.min() < 0 else int(f.max())
+            raise ValueError(f"faces: vertex index {bad} out of range [0, {len(v)})")
+        if accel not in KINDS:
+            raise SceneError(f"unknown accelerator {accel!r} (expected one of "
+                             f"{', '.join(KINDS)})", field="accel")
+        self.accel = accel
+        self.n_faces = len(f)
+        self._packed = single_mesh(v, f)
+        self._A = traverse.build(self._packed, kind=accel, **options)
+        #: counters of the last query (see scanray.stats.to_dict)
+        self.counters = stats.new(1)
+
+    @property
+    def accelerator(self) -> tuple:
+        """The accelerator tuple (see scanray.accel)."""
+        return self._A
+
+    def _rays(self, origins, directions, tmin, tmax):
+        o = _float_array("origins", origins, (3,))
+        d = _float_array("directions", directions, (3,))
+        try:
+            shape = np.broadcast_shapes(o.shape[:-1], d.shape[:-1])
+        except ValueError:
+            raise ValueError(f"origins {o.shape} and directions {d.shape} do not broadcast") \
+                from None
+        o = np.ascontiguousarray(np.broadcast_to(o, shape + (3,)).reshape(-1, 3))
+        d = np.ascontiguousarray(np.broadcast_to(d, shape + (3,)).reshape(-1, 3))
+        if len(d) and not (np.abs(d).max(axis=1) > 0.0).all():
+            raise ValueError("directions: every direction must be non-zero")
+        lims = []
+        for name, val in (("tmin", tmin), ("tmax", tmax)):
+            a = np.asarray(val, dtype=np.float64)
+            if np.isnan(a).any():
+                raise ValueError(f"{name}: contains NaN")
+            try:
+                a = np.broadcast_to(a, shape)
+            except ValueError:
+                raise ValueError(f"{name}: shape {a.shape} does not broadcast to the rays' "
+                                 f"{shape}") from None
+            lims.append(np.ascontiguousarray(a.reshape(-1)))
+        return shape, o, d, lims[0], lims[1]
+
+    def closest(self, origins, directions, tmin=0.0, tmax=math.inf, return_uv: bool = False):
+        """First hit along each ray ``o + t d``, t in (tmin, tmax).
+
+        origins, directions : (..., 3) float, broadcast against each other; directions
+                              non-zero, any length (t is in units of the given direction)
+        tmin, tmax          : float or array broadcast to the rays' shape ``(...)``
+
+        Returns ``t`` ((...) float64, inf where missed) and ``prim`` ((...) int64, index into
+        ``faces``, -1 where missed); with ``return_uv`` also the barycentrics ``u``, ``v`` of
+        the hit (weights of the face's second and third vertex; 0 where missed).
+        """
+        shape, o, d, lo, hi = self._rays(origins, directions, tmin, tmax)
+        n = len(o)
+        t = np.empty(n)
+        p = np.empty(n, np.int64)
+        u = np.empty(n)
+        v = np.empty(n)
+        c = _blocks(n)
+        if n:
+            closest_batch(self._A, self._packed.arrays, o, d, lo, hi, False, t, p, u, v, c)
+        self.counters = c
+        if return_uv:
+            return t.reshape(shape), p.reshape(shape), u.reshape(shape), v.reshape(shape)
+        return t.reshape(shape), p.reshape(shape)
+
+    def occluded(self, origins, directions, tmax=math.inf, tmin=0.0) -> np.ndarray:
+        """(...) bool: True where any face lies on the ray within (tmin, tmax).
+
+        Same arguments as :meth:`closest`; stops at the first blocker found, so it is
+        cheaper than a closest-hit query (shadow rays: tmax = distance to the light).
+        """
+        shape, o, d, lo, hi = self._rays(origins, directions, tmin, tmax)
+        n = len(o)
+        b = np.empty(n, np.bool_)
+        c = _blocks(n)
+        if n:
+            occluded_batch(self._A, self._packed.arrays, o, d, lo, hi, False, b, c)
+        self.counters = c
+        return b.reshape(shape)
+
+    def stats(self) -> dict:
+        """Counters of the last query, named (rays not counted: see scanray.stats)."""
+        return stats.to_dict(self.counters)
