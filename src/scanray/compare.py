@@ -63,34 +63,29 @@ def compare(scene, out_path: str | Path, options: dict | None = None,
     ``reference``: an already ray-traced ``(image, aovs)`` to use instead of calling
     :func:`scanray.render` (tests pass one).
     """
-    from PIL import Image
-
-    from scanray.image.tonemap import to_8bit
-    from scanray.raster.pipeline import render_raster
+    import scanray
+    from scanray.image.io import write_image
     from scanray.scene.load import load_scene
-    from scanray.scene.pack import pack
     from scanray.tolerances import RASTER_DEPTH_REL
 
     options = dict(options or {})
     scene = load_scene(scene)
     out = {}
     if reference is None:
-        import scanray
-
         r = scanray.render(scene, **{**options, "renderer": "raytrace", "aov": ("depth", "id")})
         rt_img, rt_aovs = r.image, r.aovs
         out["ray_seconds"] = float(r.stats.get("seconds", 0.0))
     else:
         rt_img, rt_aovs = reference
-    ra_img, ra_aovs, ra_stats = render_raster(scene, pack(scene), options)
-    out["raster_seconds"] = float(ra_stats["t_frame"])
+    # through render() like the ray tracer, so option overrides (width, ...) apply to both
+    ra = scanray.render(scene, **{**options, "renderer": "raster"})
+    ra_img, ra_aovs = ra.image, ra.aovs
+    out["raster_seconds"] = float(ra.stats["t_frame"])
     out.update(agreement(rt_img, rt_aovs, ra_img, ra_aovs, RASTER_DEPTH_REL))
     diff = np.abs(np.asarray(rt_img, np.float64) - ra_img).max(axis=-1)
     strip = np.concatenate([np.clip(rt_img, 0, 1), np.clip(ra_img, 0, 1),
                             heat(diff, 0.25)], axis=1)
     out_path = Path(out_path)
-    tmp = out_path.with_name(out_path.name + ".tmp.png")
-    Image.fromarray(to_8bit(strip)).save(tmp)
-    tmp.replace(out_path)
+    write_image(out_path, strip)
     out["output"] = str(out_path)
     return out

@@ -1,0 +1,68 @@
+"""The command line: outputs, stats JSON, exit codes, one-line errors."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from scanray.cli import main
+
+SMALL = ["--width", "32", "--height", "24"]
+
+
+def test_render_writes_png_and_stats(tmp_path, capsys):
+    out = tmp_path / "w.png"
+    st = tmp_path / "s.json"
+    assert main(["render", "-o", str(out), "--stats", str(st), *SMALL]) == 0
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    s = json.loads(st.read_text())
+    for k in ("rays_primary", "rays_shadow", "rays_reflected", "rays_refracted",
+              "intersection_tests", "mrays_per_s", "seconds"):
+        assert k in s
+    err = capsys.readouterr().err
+    assert "32x24" in err and "rays" in err and "Mrays/s" in err
+
+
+def test_quiet_prints_nothing(tmp_path, capsys):
+    assert main(["render", "-o", str(tmp_path / "q.png"), "--quiet", *SMALL]) == 0
+    c = capsys.readouterr()
+    assert c.out == "" and c.err == ""
+
+
+def test_aov_files(tmp_path):
+    assert main(["render", "-o", str(tmp_path / "a.png"), "--aov", "depth,id", "--quiet",
+                 *SMALL]) == 0
+    assert (tmp_path / "a.depth.pfm").exists() and (tmp_path / "a.id.pfm").exists()
+
+
+@pytest.mark.parametrize("args,match", [
+    (["render", "--width", "-1"], "width"),
+    (["render", "--spp", "0"], "spp"),
+    (["render", "missing.toml"], "missing.toml: no such file"),
+    (["render", "-o", "x.jpeg"], "unknown image format"),
+    (["render", "--accel", "kd"], "invalid choice"),
+])
+def test_bad_input_exit_2_one_line(args, match, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as e:
+        code = main(args)
+        raise SystemExit(code)
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert match in err[-1] and "Traceback" not in "\n".join(err)
+    assert not list(tmp_path.glob("*.png"))  # nothing half-written
+
+
+def test_bad_scene_file_names_field(tmp_path, capsys):
+    p = tmp_path / "scene.toml"
+    p.write_text('[[objects]]\nkind = "sphere"\nradius = -1\n')
+    assert main(["render", str(p), "-o", str(tmp_path / "x.png")]) == 2
+    assert capsys.readouterr().err.strip() == \
+        f"scanray: error: {p}: objects[0].radius: must be > 0, got -1"
+
+
+def test_module_entry_point_and_version():
+    r = subprocess.run([sys.executable, "-m", "scanray", "--version"], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.startswith("scanray ")
