@@ -66,3 +66,19 @@ def test_module_entry_point_and_version():
     r = subprocess.run([sys.executable, "-m", "scanray", "--version"], capture_output=True,
                        text=True, timeout=120)
     assert r.returncode == 0 and r.stdout.startswith("scanray ")
+
+
+def test_exr_multilayer_and_16bit_png(tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    from scanray.image.exr import read_exr
+
+    out = tmp_path / "a.exr"
+    assert main(["render", "-o", str(out), "--aov", "depth,normal,id", "--quiet", *SMALL]) == 0
+    ch = read_exr(out)
+    assert ch["RGB"].shape == (24, 32, 3) and ch["depth.Z"].shape == (24, 32)
+    assert np.isinf(ch["depth.Z"][0, 0]) and np.isfinite(ch["depth.Z"][-1, 0])
+    assert main(["render", "-o", str(tmp_path / "b.png"), "--bits", "16", "--quiet", *SMALL]) == 0
+    with Image.open(tmp_path / "b.png") as im:
+        assert im.mode.startswith("I;16") or im.mode in ("RGB", "I") and im.size == (32, 24)

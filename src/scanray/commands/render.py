@@ -97,7 +97,8 @@ def add_parser(sub) -> None:
                    help="output image: .png (sRGB), .pfm / .exr (linear) (default render.png)")
     p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bits per channel")
     p.add_argument("--aov", default="", help="extra outputs beside the image, comma separated: "
-                   "depth,normal,albedo,id,cost (written as OUT.<name>.pfm)")
+                   "depth,normal,albedo,id,cost (layers of OUT when it is .exr, "
+                   "else OUT.<name>.pfm)")
     p.add_argument("--stats", metavar="FILE.json", help="write the counters as JSON")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(run=run)
@@ -114,9 +115,16 @@ def summary_line(out: str, s: dict) -> str:
             f"[{s['accel']}]")
 
 
-def write_aovs(out: Path, aovs: dict) -> list[Path]:
+def write_aovs(out: Path, aovs: dict, image) -> list[Path]:
+    """AOVs as layers of the EXR beside the beauty image when OUT is .exr, else one PFM
+    each (OUT.<name>.pfm)."""
     from scanray.image.io import atomic_write_bytes, pfm_bytes
 
+    if out.suffix.lower() == ".exr":
+        from scanray.image.exr import write_exr
+
+        write_exr(out, {"rgb": image, **aovs})
+        return [out]
     written = []
     for name, a in aovs.items():
         p = out.with_name(f"{out.stem}.{name}.pfm")
@@ -140,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
                          f"{', '.join(FORMATS)})", str(out))
     result = scanray.render(scene, quiet=args.quiet, **opts)
     result.save(out, bits=args.bits)
-    extra = write_aovs(out, result.aovs) if result.aovs else []
+    extra = write_aovs(out, result.aovs, result.image) if result.aovs else []
     if args.stats:
         from scanray.image.io import atomic_write_bytes
 

@@ -104,9 +104,10 @@ def write_image(path: str | Path, img: np.ndarray, bits: int = 8) -> None:
     elif suffix == ".pfm":
         data = pfm_bytes(img)
     elif suffix == ".exr":
-        from scanray.image.exr import exr_bytes
+        from scanray.image.exr import write_exr
 
-        data = exr_bytes({"rgb": img})
+        write_exr(path, {"rgb": img})
+        return
     elif suffix == ".npy":
         buf = io.BytesIO()
         np.save(buf, np.asarray(img, dtype=np.float32))
