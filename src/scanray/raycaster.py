@@ -24,7 +24,7 @@ from numba import prange
 
 from scanray import stats
 from scanray._jit import jit
-from scanray.accel import KINDS, traverse
+from scanray.accel import BVH, KINDS, bvh, traverse
 from scanray.errors import SceneError
 from scanray.scene.pack import single_mesh
 
@@ -36,18 +36,26 @@ BLOCK = 256
 def closest_batch(A, S, O, D, tmin, tmax, cull, T, P, U, V, C):
     """Closest hits of rays ``O[i] + t D[i]`` with t in (tmin[i], tmax[i]).
 
-    O, D       : (n, 3) float64 origins, directions
-    tmin, tmax : (n,) float64
+    O, D       : (n, 3) or (1, 3) float64 origins, directions (one row: shared by all)
+    tmin, tmax : (n,) or (1,) float64
     T, P, U, V : (n,) outputs: t (inf where missed), pid (-1), barycentrics u, v
     C          : (ceil(n / BLOCK), N_COUNTERS) int64 counter rows, one per block
     """
-    n = O.shape[0]
+    n = T.shape[0]
     for blk in prange(C.shape[0]):
         c = C[blk]
         for i in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
-            o = (O[i, 0], O[i, 1], O[i, 2])
-            d = (D[i, 0], D[i, 1], D[i, 2])
-            t, pid, u, v = traverse.closest_hit(A, S, o, d, tmin[i], tmax[i], cull, c)
+            io = i if O.shape[0] > 1 else 0
+            jd = i if D.shape[0] > 1 else 0
+            o = (O[io, 0], O[io, 1], O[io, 2])
+            d = (D[jd, 0], D[jd, 1], D[jd, 2])
+            lo = tmin[i if tmin.shape[0] > 1 else 0]
+            hi = tmax[i if tmax.shape[0] > 1 else 0]
+            if A[0] == BVH:
+                # bvh.closest inlines here: no call passing the scene tuple per ray
+                t, pid, u, v = bvh.closest(A, S, o, d, lo, hi, cull, c)
+            else:
+                t, pid, u, v = traverse.closest_hit(A, S, o, d, lo, hi, cull, c)
             T[i] = t
             P[i] = pid
             U[i] = u
@@ -56,14 +64,38 @@ def closest_batch(A, S, O, D, tmin, tmax, cull, T, P, U, V, C):
 
 @jit(parallel=True)
 def occluded_batch(A, S, O, D, tmin, tmax, opaque_only, B, C):
-    """B[i] = True where some primitive lies on ray i within (tmin[i], tmax[i])."""
-    n = O.shape[0]
+    """B[i] = True where some primitive lies on ray i within (tmin[i], tmax[i]); arguments
+    as :func:`closest_batch`."""
+    n = B.shape[0]
     for blk in prange(C.shape[0]):
         c = C[blk]
         for i in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
-            o = (O[i, 0], O[i, 1], O[i, 2])
-            d = (D[i, 0], D[i, 1], D[i, 2])
-            B[i] = traverse.any_hit(A, S, o, d, tmin[i], tmax[i], opaque_only, c) >= 0
+            io = i if O.shape[0] > 1 else 0
+            jd = i if D.shape[0] > 1 else 0
+            o = (O[io, 0], O[io, 1], O[io, 2])
+            d = (D[jd, 0], D[jd, 1], D[jd, 2])
+            lo = tmin[i if tmin.shape[0] > 1 else 0]
+            hi = tmax[i if tmax.shape[0] > 1 else 0]
+            if A[0] == BVH:
+                pid = bvh.any_hit(A, S, o, d, lo, hi, opaque_only, c)
+            else:
+                pid = traverse.any_hit(A, S, o, d, lo, hi, opaque_only, c)
+            B[i] = pid >= 0
+
+
+@jit
+def _first_bad(X, nonzero):
+    """Index of the first row of X ((n, 3) float64) with a NaN / inf (or, if ``nonzero``,
+    all zeros), else -1: one pass instead of NumPy's several temporaries."""
+    for i in range(X.shape[0]):
+        x = X[i, 0]
+        y = X[i, 1]
+        z = X[i, 2]
+        if not (abs(x) < math.inf and abs(y) < math.inf and abs(z) < math.inf):
+            return i
+        if nonzero and x == 0.0 and y == 0.0 and z == 0.0:
+            return i
+    return -1
 
 
 def _blocks(n: int) -> np.ndarray:
@@ -79,9 +111,18 @@ def _float_array(name: str, a, tail: tuple[int, ...] | None) -> np.ndarray:
     if tail is not None and arr.shape[-len(tail):] != tail:
         raise ValueError(f"{name}: expected shape (..., {', '.join(map(str, tail))}), "
                          f"got {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{name}: contains NaN or infinite values")
     return arr
+
+
+def _rows(name: str, arr: np.ndarray, nonzero: bool = False) -> np.ndarray:
+    """(k, 3) C-contiguous float64 rows of ``arr``, checked finite (and non-zero)."""
+    rows = np.ascontiguousarray(arr.reshape(-1, 3))
+    bad = _first_bad(rows, nonzero) if len(rows) else -1
+    if bad >= 0:
+        what = "NaN or infinite values" if not np.isfinite(rows[bad]).all() else \
+            "a zero direction (every direction must be non-zero)"
+        raise ValueError(f"{name}: contains {what} (row {bad})")
+    return rows
 
 
 class RayCaster:
@@ -98,6 +139,8 @@ class RayCaster:
         v = _float_array("vertices", vertices, (3,))
         if v.ndim != 2:
             raise ValueError(f"vertices: expected shape (n, 3), got {v.shape}")
+        if not np.isfinite(v).all():
+            raise ValueError("vertices: contains NaN or infinite values")
         f = np.asarray(faces)
         if f.ndim != 2 or f.shape[1] != 3:
             raise ValueError(f"faces: expected shape (n, 3), got {f.shape}")
@@ -123,6 +166,8 @@ class RayCaster:
         return self._A
 
     def _rays(self, origins, directions, tmin, tmax):
+        """Checked rays: (shape, O, D, tmin, tmax), each either one row shared by every ray
+        or one row per ray (the kernels broadcast a single row without copying it)."""
         o = _float_array("origins", origins, (3,))
         d = _float_array("directions", directions, (3,))
         try:
@@ -130,22 +175,24 @@ class RayCaster:
         except ValueError:
             raise ValueError(f"origins {o.shape} and directions {d.shape} do not broadcast") \
                 from None
-        o = np.ascontiguousarray(np.broadcast_to(o, shape + (3,)).reshape(-1, 3))
-        d = np.ascontiguousarray(np.broadcast_to(d, shape + (3,)).reshape(-1, 3))
-        if len(d) and not (np.abs(d).max(axis=1) > 0.0).all():
-            raise ValueError("directions: every direction must be non-zero")
+        n = int(np.prod(shape))
+        rows = []
+        for name, a in (("origins", o), ("directions", d)):
+            if a.shape[:-1] != shape and a[..., 0].size != 1:
+                a = np.broadcast_to(a, shape + (3,))
+            rows.append(_rows(name, a, nonzero=name == "directions"))
         lims = []
         for name, val in (("tmin", tmin), ("tmax", tmax)):
             a = np.asarray(val, dtype=np.float64)
             if np.isnan(a).any():
                 raise ValueError(f"{name}: contains NaN")
             try:
-                a = np.broadcast_to(a, shape)
+                b = np.broadcast_to(a, shape)
             except ValueError:
                 raise ValueError(f"{name}: shape {a.shape} does not broadcast to the rays' "
                                  f"{shape}") from None
-            lims.append(np.ascontiguousarray(a.reshape(-1)))
-        return shape, o, d, lims[0], lims[1]
+            lims.append(np.ascontiguousarray(a.reshape(1) if a.size == 1 else b.reshape(-1)))
+        return shape, n, rows[0], rows[1], lims[0], lims[1]
 
     def closest(self, origins, directions, tmin=0.0, tmax=math.inf, return_uv: bool = False):
         """First hit along each ray ``o + t d``, t in (tmin, tmax).
@@ -158,8 +205,7 @@ class RayCaster:
         ``faces``, -1 where missed); with ``return_uv`` also the barycentrics ``u``, ``v`` of
         the hit (weights of the face's second and third vertex; 0 where missed).
         """
-        shape, o, d, lo, hi = self._rays(origins, directions, tmin, tmax)
-        n = len(o)
+        shape, n, o, d, lo, hi = self._rays(origins, directions, tmin, tmax)
         t = np.empty(n)
         p = np.empty(n, np.int64)
         u = np.empty(n)
@@ -178,8 +224,7 @@ class RayCaster:
         Same arguments as :meth:`closest`; stops at the first blocker found, so it is
         cheaper than a closest-hit query (shadow rays: tmax = distance to the light).
         """
-        shape, o, d, lo, hi = self._rays(origins, directions, tmin, tmax)
-        n = len(o)
+        shape, n, o, d, lo, hi = self._rays(origins, directions, tmin, tmax)
         b = np.empty(n, np.bool_)
         c = _blocks(n)
         if n:
