@@ -33,6 +33,13 @@ class RenderResult:
 
         write_image(path, self.image, bits=bits)
 
+    def explain(self, x: int, y: int, sample: int = 0):
+        """The ray tree of pixel (x, y) (column from the left, row from the top), traced
+        again through the render's kernel: a :class:`scanray.raytrace.explain.RayTree`."""
+        from scanray.raytrace.explain import explain
+
+        return explain(self.job, x, y, sample, image=self.image)
+
     def _repr_png_(self) -> bytes:
         from scanray.image.io import png_bytes
 

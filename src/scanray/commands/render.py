@@ -99,6 +99,9 @@ def add_parser(sub) -> None:
     p.add_argument("--aov", default="", help="extra outputs beside the image, comma separated: "
                    "depth,normal,albedo,id,cost (layers of OUT when it is .exr, "
                    "else OUT.<name>.pfm)")
+    p.add_argument("--heatmap", default="", metavar="tests,nodes,depth",
+                   help="false-colour cost maps with a colour bar, written as "
+                        "OUT.heatmap-<kind>.png (--aov cost writes all three)")
     p.add_argument("--stats", metavar="FILE.json", help="write the counters as JSON")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(run=run)
@@ -137,8 +140,11 @@ def run(args: argparse.Namespace) -> int:
     import scanray
 
     opts = options_from_args(args)
-    if args.aov:
-        opts["aov"] = args.aov
+    from scanray.heatmap import requested, user_aovs, write_heatmaps
+
+    heat, aov = requested(args.aov, getattr(args, "heatmap", ""))
+    if aov:
+        opts["aov"] = aov
     scene = scene_from_args(args)
     out = Path(args.output)
     from scanray.image.io import FORMATS
@@ -148,7 +154,10 @@ def run(args: argparse.Namespace) -> int:
                          f"{', '.join(FORMATS)})", str(out))
     result = scanray.render(scene, quiet=args.quiet, **opts)
     result.save(out, bits=args.bits)
-    extra = write_aovs(out, result.aovs, result.image) if result.aovs else []
+    aovs = user_aovs(result.aovs, args.aov)
+    extra = write_aovs(out, aovs, result.image) if aovs else []
+    if heat and result.stats.get("renderer") != "raster":
+        extra += write_heatmaps(out, result.aovs, heat)
     if args.stats:
         from scanray.image.io import atomic_write_bytes
 

@@ -273,6 +273,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                 kr_eff += kt
                 if row >= 0:
                     rec[row, R.REC_STOP] = R.STOP_TIR
+                    rec[row, R.REC_TIR] = 1.0
             else:
                 wt = (w[0] * kt, w[1] * kt, w[2] * kt)
                 if max(wt[0], wt[1], wt[2]) >= cutoff:

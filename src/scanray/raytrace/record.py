@@ -25,6 +25,7 @@ REC_NORMAL = 32  # 32..34: shading normal, facing the ray
 REC_ENTERING = 35  # 1 if the ray entered the surface from outside
 REC_KR = 36  # the reflection / transmission factors applied to the children
 REC_KT = 37
+REC_TIR = 38  # 1 if total internal reflection sent the transmitted share to the reflection
 REC_N = 40
 
 RAY_PRIMARY = 0

@@ -1,0 +1,42 @@
+"""``scanray explain [SCENE] --pixel X Y``: the ray tree of one pixel, traced by the render's
+own kernel, as text, JSON (``--json``) or an SVG drawing (``--svg FILE``)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from scanray.commands.render import add_common_scene_arguments, options_from_args, scene_from_args
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("explain", help="the ray tree of one pixel: every ray, hit and term")
+    add_common_scene_arguments(p)
+    p.add_argument("--pixel", type=int, nargs=2, metavar=("X", "Y"), required=True,
+                   help="the pixel: X the column from the left, Y the row from the top")
+    p.add_argument("--sample", type=int, default=0,
+                   help="which camera sample of the pixel with --spp > 1 (default 0)")
+    p.add_argument("--json", action="store_true", help="print the tree as JSON")
+    p.add_argument("--svg", metavar="FILE", help="also draw the tree as SVG into FILE")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from scanray.image.io import atomic_write_bytes
+    from scanray.job import prepare
+    from scanray.raytrace.explain import explain
+
+    opts = options_from_args(args)
+    job = prepare(scene_from_args(args), **opts)
+    x, y = args.pixel
+    tree = explain(job, x, y, args.sample)
+    if args.svg:
+        atomic_write_bytes(args.svg, tree.to_svg().encode())
+    if args.json:
+        print(json.dumps(tree.to_dict(), indent=1, allow_nan=False))
+    else:
+        print(tree.to_text())
+        if args.svg:
+            print(f"wrote {args.svg}", file=sys.stderr)
+    return 0

@@ -1,0 +1,98 @@
+"""The ray tree of one pixel as indented text (``scanray explain``, and the repr in a
+notebook)."""
+
+from __future__ import annotations
+
+from scanray.raytrace.explain import RayNode, RayTree
+
+
+def fmt_vec(v, digits: int = 4) -> str:
+    return "(" + ", ".join(f"{c:.{digits}f}" for c in v) + ")"
+
+
+def fmt_weight(w) -> str:
+    """A weight as one number when it is grey (the usual case), else as RGB."""
+    if w[0] == w[1] == w[2]:
+        return f"{w[0]:.4g}"
+    return fmt_vec(w)
+
+
+def _node_lines(n: RayNode) -> list[str]:
+    """The lines describing one node (without tree prefixes)."""
+    head = (f"{n.kind} ray  depth {n.depth}  o {fmt_vec(n.origin, 3)}  "
+            f"d {fmt_vec(n.direction, 3)}")
+    if n.kind == "shadow":
+        light = f"light {n.light} ({n.light_kind})"
+        if n.prim < 0:
+            what = "unblocked"
+        elif n.blocked:
+            what = f"blocked by {n.label()}"
+        else:
+            what = (f"filtered by {n.label()} and any beyond it: "
+                    f"{fmt_vec(n.light_through, 3)} of the light gets through")
+        dist = f", {n.t:.4g} away" if n.t != float("inf") else ""
+        return [f"shadow ray to {light}{dist}: {what}"]
+    lines = [head]
+    w = fmt_weight(n.weight)
+    if n.prim < 0:
+        lines.append(f"  miss -> background {fmt_vec(n.background or (0, 0, 0))}, "
+                     f"weight {w}: contributes {fmt_vec(n.local)}")
+        return lines
+    side = "entering" if n.entering else "leaving (inside)"
+    lines.append(f"  hit {n.label()} at t {n.t:.6g}, material {n.material!r}, {side}, "
+                 f"normal {fmt_vec(n.normal, 3)}")
+    a, d, s = n.ambient, n.diffuse, n.specular
+    lines.append(f"  ambient     {w} x {fmt_vec(a)} = {fmt_vec(_mul(n.weight, a))}")
+    lines.append(f"  diffuse     {w} x {fmt_vec(d)} = {fmt_vec(_mul(n.weight, d))}")
+    lines.append(f"  specular    {w} x {fmt_vec(s)} = {fmt_vec(_mul(n.weight, s))}")
+    kr = f"kr {n.kr:.4g}" + (" (kr + kt: total internal reflection)" if n.tir else "")
+    lines.append(f"  reflected   {kr}: {fmt_vec(n.reflected)}")
+    lines.append(f"  transmitted kt {n.kt:.4g}: {fmt_vec(n.transmitted)}")
+    lines.append(f"  = {fmt_vec(n.total)}")
+    for why in n.stop:
+        lines.append(f"  stop: {why}")
+    return lines
+
+
+def _mul(w, a):
+    return (w[0] * a[0], w[1] * a[1], w[2] * a[2])
+
+
+def _walk(n: RayNode, prefix: str, last: bool, root: bool, out: list[str]) -> None:
+    lines = _node_lines(n)
+    if root:
+        first, rest = "", ""
+    else:
+        first = prefix + ("└─ " if last else "├─ ")
+        rest = prefix + ("   " if last else "│  ")
+    out.append(first + lines[0])
+    more = rest + ("│  " if n.children else "   ")
+    for ln in lines[1:]:
+        out.append((more + ln).rstrip())
+    for i, c in enumerate(n.children):
+        _walk(c, rest, i == len(n.children) - 1, False, out)
+
+
+def tree_text(tree: RayTree) -> str:
+    """The whole tree: a header with the totals, then one block per ray."""
+    if tree.spp > 1:
+        sample = (f"sample {tree.sample} of {tree.spp} at ({tree.position[0]:.3f}, "
+                  f"{tree.position[1]:.3f}); the pixel is the mean of {tree.spp} samples")
+    else:
+        sample = "the pixel centre (1 sample)"
+    if tree.aa == "adaptive":
+        sample += "; adaptive sampling averages corner samples, this is the centre ray"
+    out = [f"pixel ({tree.x}, {tree.y}): {sample}",
+           f"sample total {fmt_vec(tree.total, 6)} (linear RGB)"]
+    if tree.pixel is not None:
+        out.append(f"pixel value  {fmt_vec(tree.pixel, 6)}")
+    c = tree.counters
+    out.append(f"{len(tree.nodes)} rays ({c['rays_primary']} primary, {c['rays_reflected']} "
+               f"reflected, {c['rays_refracted']} transmitted, {c['rays_shadow']} shadow), "
+               f"{c['intersection_tests']} intersection tests, {c['nodes_visited']} "
+               f"accelerator nodes [{tree.accel}]")
+    if tree.truncated:
+        out.append("WARNING: the tree was larger than the record buffer and is cut short")
+    out.append("")
+    _walk(tree.root, "", True, True, out)
+    return "\n".join(out)
