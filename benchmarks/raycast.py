@@ -110,36 +110,48 @@ def embree_build_seconds(v, f, repeat: int) -> float | None:
 
 def row(name: str, n_rays: int, seconds: float, ref: float | None) -> None:
     rate = n_rays / seconds / 1e6
-    ratio = f"{rate / ref:6.2f}x" if ref else "     -"
-    print(f"  {name:34s} {rate:8.2f} Mrays/s   {ratio} of Embree")
+    ratio = f"{rate / ref:7.3f}x" if ref else "      -"
+    print(f"  {name:34s} {rate:9.4f} Mrays/s  {ratio} of Embree")
 
 
 def bench_rays(label, v, f, caster, origins, dirs, repeat, trimesh_rays):
     n = len(dirs)
     o_full = np.ascontiguousarray(np.broadcast_to(origins, dirs.shape))
     print(f"\n{label}: {n:,} rays, {len(f):,} triangles")
-    ref = None
+    t_hit, prim = caster.closest(origins, dirs)
+    print(f"  hit fraction {(prim >= 0).mean():.3f}; nodes/ray "
+          f"{caster.stats()['nodes_visited'] / n:.1f}, tests/ray "
+          f"{caster.stats()['intersection_tests'] / n:.1f}")
+    all_threads = numba.config.NUMBA_NUM_THREADS
+
+    def scanray_with(threads):
+        def go():
+            numba.set_num_threads(threads)
+            caster.closest(origins, dirs)
+            numba.set_num_threads(all_threads)
+        return go
+
+    # the candidates run in turn within every repeat, so that a load that comes and goes
+    # on a shared machine weighs on all of them alike
+    runs = {f"scanray bvh, {k} thread(s)": scanray_with(k) for k in sorted({1, all_threads})}
     scene = embree_scene(v, f)
     if scene is not None:
         o32 = o_full.astype(np.float32)
         d32 = dirs.astype(np.float32)
         prim_e = scene.run(o32, d32)
-        te = best_time(lambda: scene.run(o32, d32), repeat)
-        ref = n / te / 1e6
-    t_hit, prim = caster.closest(origins, dirs)
-    hits = int((prim >= 0).sum())
-    print(f"  hit fraction {hits / n:.3f}; nodes/ray "
-          f"{caster.stats()['nodes_visited'] / n:.1f}, tests/ray "
-          f"{caster.stats()['intersection_tests'] / n:.1f}")
-    for threads in sorted({1, numba.config.NUMBA_NUM_THREADS}):
-        numba.set_num_threads(threads)
-        tb = best_time(lambda: caster.closest(origins, dirs), repeat)
-        row(f"scanray bvh, {threads} thread(s)", n, tb, ref)
-    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        runs["embree (embreex, 1 thread)"] = lambda: scene.run(o32, d32)
+    best = dict.fromkeys(runs, math.inf)
+    for _ in range(repeat):
+        for name, fn in runs.items():
+            t = time.perf_counter()
+            fn()
+            best[name] = min(best[name], time.perf_counter() - t)
+    ref = n / best["embree (embreex, 1 thread)"] / 1e6 if scene is not None else None
+    for name, secs in best.items():
+        row(name, n, secs, ref)
     if scene is not None:
-        row("embree (embreex, 1 thread)", n, te, ref)
-        agree = np.mean(prim_e == prim)
-        print(f"  same triangle as embree (float32) on {100 * agree:.2f}% of rays")
+        print(f"  same triangle as embree (float32) on {100 * np.mean(prim_e == prim):.2f}% "
+              "of rays")
     else:
         print("  embree: embreex not importable, skipped (pip install embreex)")
     try:
@@ -201,9 +213,9 @@ def main(argv=None) -> int:
     caster = RayCaster(v, f, accel="bvh")
     caster.closest(np.zeros(3), np.ones((4, 3)))  # compile / load the kernels
     eye, dirs = primary_rays(v, w, h)
-    bench_rays(f"bunny primary {w}x{h}", v, f, caster, eye, dirs, args.repeat, 2_000)
+    bench_rays(f"bunny primary {w}x{h}", v, f, caster, eye, dirs, args.repeat, 500)
     o, d = incoherent_rays(v, n_inc)
-    bench_rays("bunny incoherent", v, f, caster, o, d, args.repeat, 2_000)
+    bench_rays("bunny incoherent", v, f, caster, o, d, args.repeat, 500)
     return 0
 
 
