@@ -29,7 +29,7 @@ AOV_N = 12
 ADAPTIVE_STACK = 64
 
 
-@jit
+@jit(inline="always")
 def _trace_at(A, S, cam, st, x, y, stk_f, stk_i, rec, cnt):
     o, d = primary_ray(cam, x, y)
     cnt[stats.SAMPLES] += 1
