@@ -104,6 +104,9 @@ def add_parser(sub) -> None:
                         "OUT.heatmap-<kind>.png (--aov cost writes all three)")
     p.add_argument("--stats", metavar="FILE.json", help="write the counters as JSON")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    from scanray.commands.render_tiled import add_arguments as add_tiled_arguments
+
+    add_tiled_arguments(p)
     p.set_defaults(run=run)
 
 
@@ -136,11 +139,22 @@ def write_aovs(out: Path, aovs: dict, image) -> list[Path]:
     return written
 
 
-def run(args: argparse.Namespace) -> int:
-    import scanray
+def save_outputs(args: argparse.Namespace, heat, out: Path, result) -> list[Path]:
+    """The image, its AOVs and heat maps; returns the extra files written."""
+    from scanray.heatmap import user_aovs, write_heatmaps
 
+    result.save(out, bits=args.bits)
+    aovs = user_aovs(result.aovs, args.aov)
+    extra = write_aovs(out, aovs, result.image) if aovs else []
+    if heat and result.stats.get("renderer") != "raster":
+        extra += write_heatmaps(out, result.aovs, heat)
+    return extra
+
+
+def run(args: argparse.Namespace) -> int:
     opts = options_from_args(args)
-    from scanray.heatmap import requested, user_aovs, write_heatmaps
+    from scanray.commands import render_tiled as tiled
+    from scanray.heatmap import requested
 
     heat, aov = requested(args.aov, getattr(args, "heatmap", ""))
     if aov:
@@ -152,18 +166,26 @@ def run(args: argparse.Namespace) -> int:
     if out.suffix.lower() not in FORMATS:
         raise SceneError(f"unknown image format {out.suffix!r} (expected one of "
                          f"{', '.join(FORMATS)})", str(out))
-    result = scanray.render(scene, quiet=args.quiet, **opts)
-    result.save(out, bits=args.bits)
-    aovs = user_aovs(result.aovs, args.aov)
-    extra = write_aovs(out, aovs, result.image) if aovs else []
-    if heat and result.stats.get("renderer") != "raster":
-        extra += write_heatmaps(out, result.aovs, heat)
+    try:
+        if tiled.animating(args):
+            name, stats, extra = tiled.render_frames(
+                args, scene, opts, out, lambda p, r: save_outputs(args, heat, p, r))
+        else:
+            result = tiled.render_still(args, scene, opts)
+            name, stats, extra = str(out), result.stats, save_outputs(args, heat, out, result)
+    except tiled.Interrupted as e:
+        print(f"scanray: {e.message}", file=sys.stderr)
+        return 130
     if args.stats:
         from scanray.image.io import atomic_write_bytes
 
-        atomic_write_bytes(args.stats, (json.dumps(result.stats, indent=2) + "\n").encode())
+        atomic_write_bytes(args.stats, (json.dumps(stats, indent=2) + "\n").encode())
     if not args.quiet:
-        print(summary_line(str(out), result.stats), file=sys.stderr)
+        frames = f"{stats['frames']} frames, " if "frames" in stats else ""
+        print(frames + summary_line(name, stats), file=sys.stderr)
+        if stats.get("tiles_resumed"):
+            print(f"  resumed {stats['tiles_resumed']} tiles from {args.checkpoint}",
+                  file=sys.stderr)
         for p in extra:
             print(f"  wrote {p}", file=sys.stderr)
     return 0
