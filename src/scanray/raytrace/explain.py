@@ -89,6 +89,10 @@ class RayNode:
     transmitted: Vec = ZERO
     total: Vec = ZERO
 
+    def __repr__(self) -> str:
+        what = self.label() if self.kind != "shadow" else f"light {self.light}"
+        return f"<RayNode {self.index} {self.kind} -> {what}, {len(self.children)} children>"
+
     @property
     def hit(self) -> bool:
         return self.kind != "shadow" and self.prim >= 0
