@@ -84,8 +84,11 @@ def describe_change(old: dict[str, Any], new: dict[str, Any]) -> str:
         if oo.get(k) != no.get(k):
             changes.append(f"{k} {oo.get(k)!r} -> {no.get(k)!r}")
     for k in sorted(set(old) | set(new)):
-        if k not in ("format", "version", "options", "scene", "tiles") and old.get(k) != new.get(k):
-            changes.append(f"{k} {old.get(k)!r} -> {new.get(k)!r}")
+        if k in ("format", "version", "options", "scene", "tiles") or old.get(k) == new.get(k):
+            continue
+        a, b = old.get(k), new.get(k)
+        short = not isinstance(a, (list, dict)) and not isinstance(b, (list, dict))
+        changes.append(f"{k} {a!r} -> {b!r}" if short else f"{k} changed")
     if old.get("scene") != new.get("scene") and not changes:
         changes.append("the scene changed")
     return ", ".join(changes) or "the render changed"
