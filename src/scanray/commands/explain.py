@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from scanray.commands.render import add_common_scene_arguments, options_from_args, scene_from_args
@@ -33,10 +34,12 @@ def run(args: argparse.Namespace) -> int:
     tree = explain(job, x, y, args.sample)
     if args.svg:
         atomic_write_bytes(args.svg, tree.to_svg().encode())
-    if args.json:
-        print(json.dumps(tree.to_dict(), indent=1, allow_nan=False))
-    else:
-        print(tree.to_text())
-        if args.svg:
-            print(f"wrote {args.svg}", file=sys.stderr)
+    text = json.dumps(tree.to_dict(), indent=1, allow_nan=False) if args.json else tree.to_text()
+    try:
+        print(text)
+    except BrokenPipeError:  # `scanray explain ... | head`: the reader has seen enough
+        sys.stdout = open(os.devnull, "w")  # Python flushes stdout again at exit
+        return 0
+    if args.svg and not args.json:
+        print(f"wrote {args.svg}", file=sys.stderr)
     return 0

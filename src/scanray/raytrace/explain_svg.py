@@ -120,7 +120,8 @@ def tree_svg(tree: RayTree) -> str:
     out.append(_text(MARGIN, 22, f"{head}: total ({tot})", anchor="start", size=13,
                      style='font-weight="bold"'))
     out.append(_text(MARGIN, 40, "left: reflected (R, x kr) · right: transmitted (T, x kt) "
-                     "· dashed: shadow rays to lights", anchor="start", size=FONT, colour="#555"))
+                     "· dashed: shadow rays to lights · fill: what the ray adds to the pixel",
+                     anchor="start", size=FONT, colour="#555"))
     if tree.pixel is not None and tree.spp > 1:
         pv = ", ".join(f"{v:.4f}" for v in tree.pixel)
         out.append(_text(MARGIN, 54, f"pixel = mean of {tree.spp} samples = ({pv})",
