@@ -28,19 +28,23 @@ def timed_process(cmd: list[str], env: dict[str, str] | None = None,
     return wall, cp
 
 
-def alternate(contenders: dict[str, Callable[[], dict[str, Any]]], runs: int
-              ) -> dict[str, list[dict[str, Any]]]:
-    """Call each contender ``runs`` times, interleaved (A B A B ...); their result dicts
-    by contender name, in call order. A contender that raises is dropped from the later
-    rounds and its error kept as ``[{"error": message}]``."""
+def alternate(contenders: dict[str, Callable[[], dict[str, Any]]], runs: int,
+              warmup: int = 1) -> dict[str, list[dict[str, Any]]]:
+    """Call each contender ``warmup + runs`` times, interleaved (A B A B ...); their result
+    dicts by contender name, in call order, the warm-up rounds left out (they load caches:
+    Numba's kernels if a source file changed, the OS's file cache for POV-Ray's meshes).
+    A contender that raises is dropped from the later rounds and its error kept as
+    ``[{"error": message}]``."""
     out: dict[str, list[dict[str, Any]]] = {k: [] for k in contenders}
     failed: dict[str, str] = {}
-    for _ in range(runs):
+    for round_ in range(warmup + runs):
         for name, fn in contenders.items():
             if name in failed:
                 continue
             try:
-                out[name].append(fn())
+                r = fn()
+                if round_ >= warmup:
+                    out[name].append(r)
             except Exception as e:  # a peer or a scene that fails is reported, not fatal
                 failed[name] = f"{type(e).__name__}: {e}"
     for name, msg in failed.items():

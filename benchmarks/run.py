@@ -140,7 +140,7 @@ def section_peers(rep: Report, cat, work: Path, threads: int, runs: int, quick: 
         if pov is not None:
             contenders["povray"] = lambda bs=bs, w=w, h=h, lib=lib: povray.render(
                 pov, bs.pov_file, work / f"{bs.name}-povray.png", w, h, threads, library=lib)
-        res = common.alternate(contenders, runs)
+        res = common.alternate(contenders, runs, warmup=0 if quick else 1)
         results[f"{name} {w}x{h}"] = res
         s, p = res["scanray"], res.get("povray", [{}])
         if "error" in s[0]:
@@ -151,6 +151,7 @@ def section_peers(rep: Report, cat, work: Path, threads: int, runs: int, quick: 
         rows.append([f"{name} {w}x{h}", fmt(sw), fmt(st), fmt(pw), fmt(pt),
                      fmt(ratio(sw, pw), ".2f"), fmt(ratio(st, pt), ".2f"),
                      fmt(median_of(s, "build_seconds"))])
+        print(f"  {name} {w}x{h}: scanray {fmt(sw)} s, POV-Ray {fmt(pw)} s", flush=True)
         c = s[0]
         pc = p[0] if p and "error" not in p[0] else {}
         counters.append([f"{name} {w}x{h}",
@@ -346,23 +347,43 @@ def section_images(rep: Report, cat, work: Path, threads: int, quick: bool,
         bs = cat[name]
         if not bs.available:
             continue
-        r = scanray.render(bs.scene_file, width=w, height=h, threads=threads, spp=16,
-                           aa="stratified", jitter=False)
-        a = to_8bit(r.image).astype(np.float64)
+        opts = {"width": w, "height": h, "threads": threads}
+        s16 = scanray.render(bs.scene_file, spp=16, aa="stratified", jitter=False, **opts)
+        s1 = scanray.render(bs.scene_file, **opts)
+        a = to_8bit(s16.image).astype(np.float64)
+        # POV-Ray's +AM1 averages the pixel-centre sample it traced first with the 4x4 grid
+        a17 = to_8bit((16 * s16.image + s1.image) / 17).astype(np.float64)
         out = work / f"{name}-povray-aa.png"
         povray.render(pov, bs.pov_file, out, w, h, threads, aa16=True, library=(work,))
         b = np.asarray(Image.open(out).convert("RGB"), dtype=np.float64)
-        mad = float(np.mean(np.abs(a - b)))
-        mse = float(np.mean((a - b) ** 2))
-        psnr = 10 * np.log10(255.0 ** 2 / mse) if mse > 0 else float("inf")
+        out1 = work / f"{name}-povray-1spp.png"
+        povray.render(pov, bs.pov_file, out1, w, h, threads, library=(work,))
+        b1 = np.asarray(Image.open(out1).convert("RGB"), dtype=np.float64)
+        mad, psnr = image_difference(a, b)
+        _, psnr17 = image_difference(a17, b)
+        _, psnr1 = image_difference(to_8bit(s1.image).astype(np.float64), b1)
         rows.append([f"{name} {w}x{h}", fmt(mad, ".3f"), fmt(psnr, ".1f"),
-                     "yes" if psnr >= PSNR_TARGET_DB else "NO"])
-        rep.data.setdefault("images", {})[name] = {"mad": mad, "psnr": psnr}
+                     "yes" if psnr >= PSNR_TARGET_DB else "NO", fmt(psnr17, ".1f"),
+                     fmt(psnr1, ".1f")])
+        rep.data.setdefault("images", {})[name] = {"mad": mad, "psnr": psnr,
+                                                   "psnr_17": psnr17, "psnr_1spp": psnr1}
         if plots is not None:
             side_by_side(plots / f"{name}_scanray_vs_povray.png", a, b, name, psnr)
-    rep.table(["scene", "mean |diff| (0-255)", "PSNR dB", f">= {PSNR_TARGET_DB:.0f} dB"], rows)
-    rep.note("sRGB 8-bit images compared as written; scanray spp=16 jitter off, POV-Ray "
-             "+A0.0 +AM1 +R4 -J.")
+    rep.table(["scene", "mean |diff| (0-255)", "PSNR dB", f">= {PSNR_TARGET_DB:.0f} dB",
+               "PSNR, 17-sample mix", "PSNR at 1 spp"], rows)
+    rep.note("sRGB 8-bit images compared as written: scanray spp=16 jitter off against "
+             "POV-Ray +A0.0 +AM1 +R4 -J. '17-sample mix': scanray's (16 x 16-spp + 1-spp) / "
+             "17, the average POV-Ray's method 1 takes (its first, pixel-centre sample "
+             "included). '1 spp': both without antialiasing.")
+
+
+def image_difference(a, b) -> tuple[float, float]:
+    """(mean absolute difference, PSNR in dB) of two 8-bit-valued float images."""
+    import numpy as np
+
+    mad = float(np.mean(np.abs(a - b)))
+    mse = float(np.mean((a - b) ** 2))
+    return mad, (10 * float(np.log10(255.0 ** 2 / mse)) if mse > 0 else float("inf"))
 
 
 # ---------------------------------------------------------------- plots
@@ -424,7 +445,8 @@ def plot_growth(path: Path, rep: Report) -> None:
         a.set_xlabel("spheres N")
         a.set_ylabel("seconds")
         a.grid(True, which="both", alpha=0.3)
-        a.legend()
+        if a.lines:
+            a.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
