@@ -259,3 +259,30 @@ def test_svg_layout_reflection_left_transmission_right(frame):
     html = t._repr_html_()
     assert "<svg" in html and "primary ray" in html
     assert repr(t).startswith("pixel (")
+
+
+def test_every_accelerator_gives_the_same_tree(frame):
+    """Accelerators return the same (t, pid) for every ray, so the tree and its sum do not
+    depend on which one traced it; only the cost does."""
+    x, y = _pixels(frame, GLASS, 1, seed=7)[0]
+    ref = frame.explain(x, y)
+    for accel in ("none", "bsphere", "grid", "octree"):
+        t = explain(prepare(None, width=W, height=H, accel=accel), x, y)
+        assert t.total == ref.total
+        assert [(n.kind, n.prim, n.t) for n in t.nodes] == \
+            [(n.kind, n.prim, n.t) for n in ref.nodes]
+        assert t.accel == accel
+
+
+def test_record_buffer_grows_and_flags_truncation(frame, monkeypatch):
+    import scanray.raytrace.explain as E
+
+    x, y = _pixels(frame, GLASS, 1, seed=9)[0]
+    full = record_sample(frame.job, x, y)
+    grown = record_sample(frame.job, x, y, rows=1)  # 1 -> 8 -> 64 rows
+    assert np.array_equal(full[1], grown[1]) and not grown[3] and len(full[1]) > 8
+    monkeypatch.setattr(E, "REC_ROWS_MAX", 4)
+    monkeypatch.setattr(E, "REC_ROWS_START", 2)
+    rgb, rows, _, truncated = record_sample(frame.job, x, y, rows=2)
+    assert truncated and len(rows) == 4 and rgb == full[0]  # the colour is still whole
+    assert frame.explain(x, y).truncated and "cut short" in frame.explain(x, y).to_text()

@@ -345,12 +345,13 @@ def _check_pixel(job, x: int, y: int, sample: int) -> int:
 
 
 def record_sample(job, x: int, y: int, sample: int = 0,
-                  rows: int = REC_ROWS_START) -> tuple[Vec, np.ndarray, np.ndarray, bool]:
+                  rows: int | None = None) -> tuple[Vec, np.ndarray, np.ndarray, bool]:
     """Trace sample ``sample`` of pixel (x, y) of a prepared :class:`scanray.job.Job`,
     recording its rays. Returns (rgb, rows (n, REC_N) float64, counters (N_COUNTERS,)
     int64, truncated)."""
     from scanray.raytrace.kernel import trace_sample
 
+    rows = REC_ROWS_START if rows is None else rows
     while True:
         rec = np.zeros((rows, R.REC_N))
         rgb, n, cnt = trace_sample(job.accel, job.packed.arrays, job.cam, job.settings,
