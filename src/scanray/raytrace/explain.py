@@ -264,7 +264,7 @@ def _stop_reasons(n: RayNode, code: int) -> list[str]:
     kinds = {c.kind for c in n.children}
     out = []
     if n.kr <= 0.0 and n.kt <= 0.0:
-        return ["local only (kr = kt = 0)"]
+        return ["no secondary rays (kr = kt = 0)"]
     if code == R.STOP_MAX_DEPTH:
         return ["max depth"]
     if n.tir:

@@ -97,7 +97,7 @@ def _node_text(n: RayNode) -> list[tuple[str, str]]:
             blk = s.object_name or f"{s.prim_kind} {s.object}"
             lines.append((_short(f"L{s.light} {verb} {blk}"), BLOCKED_COLOUR))
     for why in n.stop:
-        if not why.startswith("local only"):
+        if not why.startswith("no secondary"):
             lines.append((_short(why.replace("total internal reflection", "TIR")), "#8e44ad"))
     return lines
 

@@ -45,9 +45,10 @@ def _node_lines(n: RayNode) -> list[str]:
     lines.append(f"  ambient     {w} x {fmt_vec(a)} = {fmt_vec(_mul(n.weight, a))}")
     lines.append(f"  diffuse     {w} x {fmt_vec(d)} = {fmt_vec(_mul(n.weight, d))}")
     lines.append(f"  specular    {w} x {fmt_vec(s)} = {fmt_vec(_mul(n.weight, s))}")
-    kr = f"kr {n.kr:.4g}" + (" (kr + kt: total internal reflection)" if n.tir else "")
-    lines.append(f"  reflected   {kr}: {fmt_vec(n.reflected)}")
-    lines.append(f"  transmitted kt {n.kt:.4g}: {fmt_vec(n.transmitted)}")
+    if n.kr > 0.0 or n.kt > 0.0:
+        kr = f"kr {n.kr:.4g}" + (" (kr + kt: total internal reflection)" if n.tir else "")
+        lines.append(f"  reflected   {kr}: {fmt_vec(n.reflected)}")
+        lines.append(f"  transmitted kt {n.kt:.4g}: {fmt_vec(n.transmitted)}")
     lines.append(f"  = {fmt_vec(n.total)}")
     for why in n.stop:
         lines.append(f"  stop: {why}")
