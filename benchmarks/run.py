@@ -36,8 +36,11 @@ from scenes import make  # noqa: E402
 from scenes.spheres import SIZES  # noqa: E402
 
 ACCELS = ("bvh", "grid", "octree", "bsphere", "none")
-#: brute force ("none") only up to this many spheres: beyond, it takes minutes
-BRUTE_MAX_N = 1_000
+#: largest spheres-N each contender is run on: brute force and the bounding-sphere
+#: hierarchy take minutes beyond (bsphere: 54 s a frame at N = 100,000, 320x180, measured
+#: here), and the rasteriser tessellates a sphere into 20,480 triangles (N = 100: 2M
+#: triangles, 1.4 GB; N = 1,000 does not fit in 6 GB)
+MAX_N = {"none": 1_000, "bsphere": 10_000, "raster": 100}
 PSNR_TARGET_DB = 30.0
 PIP_HINT = "pip install -e '.[benchmarks]'"
 
@@ -204,7 +207,7 @@ def section_accels(rep: Report, cat, threads: int, runs: int, quick: bool) -> No
         scene = load_scene(cat[f"spheres-{n}"].scene_file)
         row = [f"spheres-{n}"]
         for accel in ACCELS:
-            if accel == "none" and n > BRUTE_MAX_N:
+            if n > MAX_N.get(accel, n):
                 row.append("-")
                 continue
             try:
@@ -218,6 +221,11 @@ def section_accels(rep: Report, cat, threads: int, runs: int, quick: bool) -> No
             except Exception as e:  # accelerators still in progress are reported, not fatal
                 row.append(f"failed ({type(e).__name__})")
                 rep.data.setdefault("accel_errors", []).append(f"{accel} N={n}: {e}")
+        if n > MAX_N["raster"]:
+            row.append("-")
+            print("  " + "  ".join(row), flush=True)
+            rows.append(row)
+            continue
         try:
             r = scanray.render(scene, width=w, height=h, threads=threads, renderer="raster")
             data.setdefault("raster", {})[n] = r.stats["seconds"]
@@ -225,11 +233,13 @@ def section_accels(rep: Report, cat, threads: int, runs: int, quick: bool) -> No
         except Exception as e:
             row.append(f"failed ({type(e).__name__})")
             rep.data.setdefault("accel_errors", []).append(f"raster N={n}: {e}")
+        print("  " + "  ".join(row), flush=True)
         rows.append(row)
     rep.data["accels"] = data
     rep.table(["scene", *[f"{a} s" for a in ACCELS], "raster s"], rows)
     rep.note("seconds = accelerator build + render kernel, warm (the same process rendered "
-             "before); raster = the z-buffer pipeline (no reflections), one frame.")
+             "before); raster = the z-buffer pipeline (no reflections), one frame. '-': not "
+             f"run at this N (limits {MAX_N}: minutes a frame, or memory).")
     for e in rep.data.get("accel_errors", []):
         rep.note(f"  error: {e}")
 
