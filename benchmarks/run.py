@@ -41,6 +41,8 @@ ACCELS = ("bvh", "grid", "octree", "bsphere", "none")
 #: here), and the rasteriser tessellates a sphere into 20,480 triangles (N = 100: 2M
 #: triangles, 1.4 GB; N = 1,000 does not fit in 6 GB)
 MAX_N = {"none": 1_000, "bsphere": 10_000, "raster": 100}
+#: --quick: bsphere at N = 10,000 alone takes 20-45 s here
+QUICK_MAX_N = {**MAX_N, "bsphere": 1_000}
 PSNR_TARGET_DB = 30.0
 PIP_HINT = "pip install -e '.[benchmarks]'"
 
@@ -202,12 +204,13 @@ def section_accels(rep: Report, cat, threads: int, runs: int, quick: bool) -> No
     w, h = (640, 360) if quick else (1280, 720)
     rep.section(f"scanray accelerators on spheres-N, in one process, {w}x{h}, "
                 f"{threads} thread(s), median of {runs}")
+    limits = QUICK_MAX_N if quick else MAX_N
     rows, data = [], {}
     for n in SIZES:
         scene = load_scene(cat[f"spheres-{n}"].scene_file)
         row = [f"spheres-{n}"]
         for accel in ACCELS:
-            if n > MAX_N.get(accel, n):
+            if n > limits.get(accel, n):
                 row.append("-")
                 continue
             try:
@@ -221,7 +224,7 @@ def section_accels(rep: Report, cat, threads: int, runs: int, quick: bool) -> No
             except Exception as e:  # accelerators still in progress are reported, not fatal
                 row.append(f"failed ({type(e).__name__})")
                 rep.data.setdefault("accel_errors", []).append(f"{accel} N={n}: {e}")
-        if n > MAX_N["raster"]:
+        if n > limits["raster"]:
             row.append("-")
             print("  " + "  ".join(row), flush=True)
             rows.append(row)
@@ -239,7 +242,7 @@ def section_accels(rep: Report, cat, threads: int, runs: int, quick: bool) -> No
     rep.table(["scene", *[f"{a} s" for a in ACCELS], "raster s"], rows)
     rep.note("seconds = accelerator build + render kernel, warm (the same process rendered "
              "before); raster = the z-buffer pipeline (no reflections), one frame. '-': not "
-             f"run at this N (limits {MAX_N}: minutes a frame, or memory).")
+             f"run at this N (limits {limits}: minutes a frame, or memory).")
     for e in rep.data.get("accel_errors", []):
         rep.note(f"  error: {e}")
 
