@@ -5,9 +5,16 @@ floor square, one directional light, 1920x1080, Phong shading, one 2048^2 shadow
 3x3 PCF (and the same without shadows). A frame is everything after the scene is loaded:
 shadow pass, view pass, shading, and (for OpenGL) reading the image back, as our pipeline
 produces it in memory. Tessellation (our once-per-scene work) and OpenGL's vertex-buffer
-upload are outside the frame.
+upload are outside the frame. Our frame is the colour image alone, as OpenGL's is
+(``draw_frame(aovs=False)``); the row "+AOVs" also writes depth, normal, id and visibility
+images (what ``scanray render`` returns).
+
+Besides wall-clock frames per second, each row gives the CPU time (``time.process_time``,
+all threads) of the frame and of its stages: on a shared, loaded machine that is the
+figure that does not swing with the other jobs. ``--threads 1`` gives one-core stage costs.
 
     python benchmarks/raster.py [--frames 10] [--width 1920 --height 1080] [--map 2048]
+                                [--threads N]
 
 OpenGL runs through moderngl over EGL (EGL_PLATFORM=surfaceless, standalone context); it is
 skipped with a message when moderngl or an EGL driver is missing (Debian: libegl1 libgl1
@@ -53,18 +60,23 @@ def bunny_scene(width: int, height: int):
     return sc
 
 
-def time_ours(scene, frames: int, opts: dict) -> tuple[list[float], dict, np.ndarray]:
+def time_ours(scene, frames: int, opts: dict, aovs: bool = False):
+    """(wall seconds per frame, CPU seconds per frame, stats of the median-CPU frame, image)."""
     from scanray.raster.pipeline import draw_frame, prepare
     from scanray.scene.pack import pack
 
     prep = prepare(scene, pack(scene), opts)
-    img, _, st = draw_frame(prep, scene.camera)  # compile / load kernels, warm caches
-    times = []
+    img, _, st = draw_frame(prep, scene.camera, aovs)  # compile / load kernels, warm caches
+    times, cpu, sts = [], [], []
     for _ in range(frames):
         t0 = time.perf_counter()
-        img, _, st = draw_frame(prep, scene.camera)
+        c0 = time.process_time()
+        img, _, st = draw_frame(prep, scene.camera, aovs)
+        cpu.append(time.process_time() - c0)
         times.append(time.perf_counter() - t0)
-    return times, st, img
+        sts.append(st)
+    mid = sorted(range(frames), key=cpu.__getitem__)[frames // 2]
+    return times, cpu, sts[mid], img
 
 
 VS_DEPTH = """#version 330
@@ -181,6 +193,7 @@ def main(argv=None) -> int:
     ap.add_argument("--width", type=int, default=1920)
     ap.add_argument("--height", type=int, default=1080)
     ap.add_argument("--map", type=int, default=2048)
+    ap.add_argument("--threads", type=int, default=None, help="Numba threads (default all)")
     ap.add_argument("--png", default=None, help="write our shadowed frame here")
     a = ap.parse_args(argv)
     if not BUNNY.exists():
@@ -188,21 +201,33 @@ def main(argv=None) -> int:
         return 0
     import numba
 
+    if a.threads:
+        numba.set_num_threads(a.threads)
     sc = bunny_scene(a.width, a.height)
     print(f"bunny {a.width}x{a.height}, {numba.get_num_threads()} threads, "
-          f"shadow map {a.map}^2, {a.frames} frames (median)")
-    print(f"{'renderer':<28}{'shadows':>8}{'ms/frame':>10}{'fps':>8}")
+          f"shadow map {a.map}^2, {a.frames} frames (median), load average "
+          f"{os.getloadavg()[0]:.1f}")
+    print(f"{'renderer':<28}{'shadows':>8}{'ms/frame':>10}{'fps':>8}{'cpu ms':>8}")
     rows = {}
     for shadows in (False, True):
         opts = {"shadows": shadows, "shadow_map_size": a.map}
-        times, st, img = time_ours(sc, a.frames, opts)
-        ms = statistics.median(times) * 1e3
-        rows[("ours", shadows)] = ms
-        print(f"{'scanray raster (numba)':<28}{str(shadows):>8}{ms:>10.1f}{1e3 / ms:>8.1f}")
-        stages = {k: round(v * 1e3, 1) for k, v in st.items() if k.startswith("t_")}
-        print(f"    stages (ms): {stages}")
-        print(f"    triangles drawn {st['triangles_drawn']}, culled {st['triangles_culled']}, "
-              f"fragments {st['fragments']}, shadow map bytes {st['shadow_map_bytes']}")
+        for aovs in (False, True):
+            times, cpu, st, img = time_ours(sc, a.frames, opts, aovs)
+            ms = statistics.median(times) * 1e3
+            name = "scanray raster" + (" +AOVs" if aovs else "")
+            if not aovs:
+                rows[("ours", shadows)] = ms
+            print(f"{name:<28}{str(shadows):>8}{ms:>10.1f}{1e3 / ms:>8.1f}"
+                  f"{statistics.median(cpu) * 1e3:>8.1f}")
+            if aovs:
+                continue
+            cpu_st = {k[4:]: round(v * 1e3, 1) for k, v in st.items() if k.startswith("cpu_")}
+            stages = {k[2:]: round(v * 1e3, 1) for k, v in st.items() if k.startswith("t_")}
+            print(f"    cpu ms: {cpu_st}")
+            print(f"    wall ms: {stages}")
+            print(f"    triangles drawn {st['triangles_drawn']}, culled "
+                  f"{st['triangles_culled']}, fragments {st['fragments']}, shadow map bytes "
+                  f"{st['shadow_map_bytes']}")
         if shadows and a.png:
             from PIL import Image
 

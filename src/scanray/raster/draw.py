@@ -24,7 +24,7 @@ class Pass:
     """What a pass leaves: the buffers and the setup triangles they index."""
 
     zbuf: np.ndarray  # (H, W) float32 depth key, -inf = empty
-    tri: np.ndarray  # (H, W) int64 setup triangle, -1 = empty (dummy when depth only)
+    tri: np.ndarray  # (H, W) int32 setup triangle, -1 = empty (dummy when depth only)
     l1: np.ndarray  # (H, W) float32 screen barycentric of setup vertex 1
     l2: np.ndarray
     IW: np.ndarray  # (n, 3) float64 setup 1/w
@@ -34,33 +34,52 @@ class Pass:
     stats: dict = field(default_factory=dict)
 
 
+def scratch(ws: dict | None, name: str, shape: tuple, dtype=np.float64) -> np.ndarray:
+    """An uninitialised array, kept in ``ws`` and handed out again to the next call that asks
+    for the same name, shape and dtype (``ws=None``: a fresh array). Frames of one size then
+    reuse their buffers instead of faulting in ~100 MB of fresh pages each (measured on the
+    development machine: first touch of a new 24 MB array 5-70 ms, a refill 3 ms)."""
+    if ws is None:
+        return np.empty(shape, dtype)
+    a = ws.get(name)
+    if a is None or a.shape != tuple(shape) or a.dtype != dtype:
+        a = ws[name] = np.empty(shape, dtype)
+    return a
+
+
 def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
          cull: bool = True, tile: int = 64, hidden_surface: str = "zbuffer",
-         depth_only: bool = False) -> Pass:
-    """Rasterise ``soup`` through ``M`` (clip_from_world) into a W x H buffer."""
+         depth_only: bool = False, ws: dict | None = None,
+         zbuf: np.ndarray | None = None) -> Pass:
+    """Rasterise ``soup`` through ``M`` (clip_from_world) into a W x H buffer.
+
+    ws   : scratch arrays kept between calls (see :func:`scratch`); the returned Pass then
+           holds views of them, valid until the next call with the same ``ws``
+    zbuf : (H, W) float32 to draw the depth into (a shadow map's slice of its stack)
+    """
     t0 = time.perf_counter()
     nt = soup.n
     planes = clip_planes()
-    C = np.empty((nt, 3, 4))
-    cls = np.empty(nt, np.int8)
+    C = scratch(ws, "C", (nt, 3, 4))
+    cls = scratch(ws, "cls", (nt,), np.int8)
     to_clip(soup.P, M, planes, active, C, cls)
     t1 = time.perf_counter()
     is_clip = cls == CLIP
     n_clip = int(np.count_nonzero(is_clip))
     extra = nt + EXTRA_SLOTS * (np.cumsum(is_clip) - is_clip)
     n = nt + EXTRA_SLOTS * n_clip
-    X = np.empty((n, 3), np.int64)
-    Y = np.empty((n, 3), np.int64)
-    K = np.empty((n, 3))
-    IW = np.empty((n, 3))
-    B = np.empty((n, 3, 3))
-    FL = np.zeros(n, np.int8)
-    SRC = np.zeros(n, np.int64)
-    BB = np.empty((n, 4), np.int64)
-    ZP = np.empty((n, 3))
-    L1P = np.empty((n, 3))
-    L2P = np.empty((n, 3))
-    st = np.empty((nt, 3), np.int64)
+    X = scratch(ws, "X", (n, 3), np.int64)
+    Y = scratch(ws, "Y", (n, 3), np.int64)
+    K = scratch(ws, "K", (n, 3))
+    IW = scratch(ws, "IW", (n, 3))
+    B = scratch(ws, "B", (n, 3, 3))
+    FL = scratch(ws, "FL", (n,), np.int8)
+    SRC = scratch(ws, "SRC", (n,), np.int64)
+    BB = scratch(ws, "BB", (n, 4), np.int64)
+    ZP = scratch(ws, "ZP", (n, 3))
+    L1P = scratch(ws, "L1P", (n, 3))
+    L2P = scratch(ws, "L2P", (n, 3))
+    st = scratch(ws, "st", (nt, 3), np.int64)
     scratch_v = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 4))
     scratch_b = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 3))
     pix = np.array([[W / 2, 0, W / 2], [0, -H / 2, H / 2], [0, 0, 1]], dtype=np.float64)
@@ -73,15 +92,16 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
         order = np.arange(n, dtype=np.int64)
     tile_start, tile_tris = bin_triangles(BB, order, W, H, tile)
     t3 = time.perf_counter()
-    zbuf = np.empty((H, W), np.float32)
+    if zbuf is None:
+        zbuf = scratch(ws, "zbuf", (H, W), np.float32)
     if depth_only:
-        tri = np.empty((1, 1), np.int64)
+        tri = np.empty((1, 1), np.int32)
         l1 = np.empty((1, 1), np.float32)
         l2 = l1
     else:
-        tri = np.empty((H, W), np.int64)
-        l1 = np.empty((H, W), np.float32)
-        l2 = np.empty((H, W), np.float32)
+        tri = scratch(ws, "tri", (H, W), np.int32)
+        l1 = scratch(ws, "l1", (H, W), np.float32)
+        l2 = scratch(ws, "l2", (H, W), np.float32)
     frag = np.zeros((len(tile_start) - 1, 2), np.int64)
     raster_tiles(X, Y, ZP, L1P, L2P, BB, tile_start, tile_tris, W, H, tile,
                  hidden_surface != "painter", depth_only, zbuf, tri, l1, l2, frag)

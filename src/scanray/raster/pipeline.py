@@ -12,15 +12,15 @@ vertex buffers).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from scanray import camera as cm
-from scanray.raster.draw import draw
+from scanray.raster.draw import draw, scratch
 from scanray.raster.options import resolve
-from scanray.raster.shade import GOURAUD, PHONG, shade, vertex_terms
-from scanray.raster.shadowmap import ShadowMaps, build_shadow_maps, scene_extent
+from scanray.raster.shade import GOURAUD, PHONG, shade, soup_normals, vertex_terms
+from scanray.raster.shadowmap import ShadowMaps, build_shadow_maps, directional_bias, scene_extent
 from scanray.raster.tessellate import TriSoup, tessellate
 from scanray.raster.transform import clip_from_world
 from scanray.scene import layout as L
@@ -29,7 +29,8 @@ from scanray.tolerances import RASTER_NEAR_REL
 
 @dataclass
 class Prepared:
-    """Once-per-scene state: the triangle soup and the depth range it needs."""
+    """Once-per-scene state: the triangle soup, its geometric normals, the depth range it
+    needs, and the scratch buffers that frames reuse (``ws``: one dict a pass)."""
 
     packed: object
     soup: TriSoup
@@ -37,6 +38,8 @@ class Prepared:
     near: float
     far: float
     stats: dict
+    NG: np.ndarray  # (nt, 3) float64 unit geometric normal of each soup triangle
+    ws: dict = field(default_factory=dict)
 
 
 def prepare(scene, packed, options: dict | None = None) -> Prepared:
@@ -55,12 +58,24 @@ def prepare(scene, packed, options: dict | None = None) -> Prepared:
     else:
         reach = size
     far = 1.01 * reach + size
+    NG = np.empty((soup.n, 3))
+    if soup.n:
+        soup_normals(soup.P, NG)
     stats = {"triangles_tessellated": soup.n, "t_tessellate": time.perf_counter() - t0}
-    return Prepared(packed, soup, opts, RASTER_NEAR_REL * size, far, stats)
+    return Prepared(packed, soup, opts, RASTER_NEAR_REL * size, far, stats, NG)
 
 
-def draw_frame(prep: Prepared, camera) -> tuple[np.ndarray, dict, dict]:
-    """Render one frame of the prepared scene from ``camera`` (a scene.model.Camera)."""
+def draw_frame(prep: Prepared, camera, aovs: bool = True,
+               out: np.ndarray | None = None) -> tuple[np.ndarray, dict, dict]:
+    """Render one frame of the prepared scene from ``camera`` (a scene.model.Camera).
+
+    aovs : False leaves out the depth, normal, id and visibility images (the returned dict
+           is then empty): the colour alone is what an interactive frame needs, and writing
+           the AOVs is a third of the shading pass's memory traffic
+    out  : (H, W, 3) float32 to draw the image into (a caller's reused frame buffer)
+
+    The image and AOVs are new arrays unless ``out`` is given; the passes' buffers are
+    ``prep.ws``'s, reused by the next frame of the same size."""
     opts = prep.options
     soup = prep.soup
     S = prep.packed.arrays
@@ -68,15 +83,19 @@ def draw_frame(prep: Prepared, camera) -> tuple[np.ndarray, dict, dict]:
     eye = np.asarray(camera.position, dtype=np.float64)
     stats: dict = {}
     t0 = time.perf_counter()
+    c0 = time.process_time()  # CPU seconds of all threads: the cost on a loaded machine
     sm: ShadowMaps = build_shadow_maps(soup, prep.packed, eye, opts["shadow_map_size"],
                                        opts["shadows"], opts["cull"], opts["raster_tile"],
-                                       prep.far)
+                                       prep.far, ws=prep.ws)
     t1 = time.perf_counter()
+    c1 = time.process_time()
     M = clip_from_world(cm.camera_from_world(camera),
                         cm.clip_from_camera(camera, prep.near, prep.far))
     view = draw(soup, M, W, H, True, np.ones(soup.n, np.int8), cull=opts["cull"],
-                tile=opts["raster_tile"], hidden_surface=opts["hidden_surface"])
+                tile=opts["raster_tile"], hidden_surface=opts["hidden_surface"],
+                ws=prep.ws.setdefault("view", {}))
     t2 = time.perf_counter()
+    c2 = time.process_time()
     nl = len(S[L.S_LIGHTS])
     camarr = cm.pack_camera(camera)
     ambient = np.ascontiguousarray(prep.packed.ambient, dtype=np.float64)
@@ -87,23 +106,31 @@ def draw_frame(prep: Prepared, camera) -> tuple[np.ndarray, dict, dict]:
         vertex_terms(S, soup.P, soup.N, soup.UV, soup.PID, eye, ambient, G)
     else:
         G = np.zeros((1, 1, 1, 1), np.float32)
-    img = np.empty((H, W, 3), np.float32)
-    depth = np.empty((H, W), np.float32)
-    normal = np.empty((H, W, 3), np.float32)
-    ids = np.empty((H, W), np.float32)
-    vis = np.empty((H, W, nl), np.float32)
-    shade(S, camarr, soup.P, soup.N, soup.UV, soup.PID, view.zbuf, view.tri, view.l1, view.l2,
-          view.IW, view.B, view.FL, view.SRC, ambient, background, sm.maps, sm.mats, sm.info,
-          float(opts["shadow_bias"]), float(opts["shadow_slope_bias"]), opts["pcf"] // 2, mode,
-          G, img, depth, normal, ids, vis)
+    bias, slope, r = float(opts["shadow_bias"]), float(opts["shadow_slope_bias"]), opts["pcf"] // 2
+    KB = scratch(prep.ws, "KB", (soup.n, max(nl, 1)))
+    if soup.n and nl:
+        directional_bias(prep.NG, S[L.S_LIGHTS], sm.info, bias, slope, r, KB)
+    img = np.empty((H, W, 3), np.float32) if out is None else out
+    if img.shape != (H, W, 3) or img.dtype != np.float32 or not img.flags.c_contiguous:
+        raise ValueError(f"out must be a C-contiguous ({H}, {W}, 3) float32 array")
+    ah, aw = (H, W) if aovs else (1, 1)
+    depth = np.empty((ah, aw), np.float32)
+    normal = np.empty((ah, aw, 3), np.float32)
+    ids = np.empty((ah, aw), np.float32)
+    vis = np.empty((ah, aw, nl), np.float32)
+    shade(S, camarr, soup.P, soup.N, soup.UV, soup.PID, prep.NG, view.zbuf, view.tri, view.l1,
+          view.l2, view.IW, view.B, view.FL, view.SRC, ambient, background, sm.maps, sm.mats,
+          sm.info, KB, bias, slope, r, mode, G, aovs, img, depth, normal, ids, vis)
     t3 = time.perf_counter()
+    c3 = time.process_time()
     stats.update(view.stats)
     stats.update(sm.stats)
     stats.update({"pixels": W * H, "pixels_covered": int(np.count_nonzero(view.tri >= 0)),
                   "t_shadow": t1 - t0, "t_view": t2 - t1, "t_shade": t3 - t2,
-                  "t_frame": t3 - t0})
-    aovs = {"depth": depth, "normal": normal, "id": ids, "visibility": vis}
-    return img, aovs, stats
+                  "t_frame": t3 - t0, "cpu_shadow": c1 - c0, "cpu_view": c2 - c1,
+                  "cpu_shade": c3 - c2, "cpu_frame": c3 - c0})
+    aov = {"depth": depth, "normal": normal, "id": ids, "visibility": vis} if aovs else {}
+    return img, aov, stats
 
 
 def render_raster(scene, packed, options: dict | None = None):

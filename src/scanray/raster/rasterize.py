@@ -30,10 +30,27 @@ from numba import prange
 from scanray._jit import jit
 from scanray.raster.setup import SUB
 
+#: boxes at least this many pixels wide solve each row's run instead of testing every pixel
+#: (three integer divisions a row against a test a pixel)
+SPAN_MIN = 8
+
 
 @jit
 def _top_left(dx, dy):
     return dy < 0 or (dy == 0 and dx > 0)
+
+
+@jit
+def _run(g, s, lo, hi):
+    """The steps k in [lo, hi] with g + s k >= 0 (int64, exact), as (lo', hi');
+    empty when lo' > hi'."""
+    if s > 0:
+        lo = max(lo, -(g // s))  # k >= ceil(-g / s)
+    elif s < 0:
+        hi = min(hi, g // (-s))  # k <= floor(g / -s)
+    elif g < 0:
+        hi = lo - 1
+    return lo, hi
 
 
 @jit(parallel=True)
@@ -46,7 +63,7 @@ def raster_tiles(X, Y, ZP, L1P, L2P, BB, tile_start, tile_tris, W, H, T, ztest, 
     ztest      : False draws in list order without a depth test (painter's algorithm)
     depth_only : write zbuf only (shadow maps); tri, l1, l2 may then be (1, 1) dummies
     zbuf : (H, W) float32 out, depth key, -inf where nothing was drawn
-    tri  : (H, W) int64 out, setup triangle index, -1 where nothing was drawn
+    tri  : (H, W) int32 out, setup triangle index, -1 where nothing was drawn
     l1, l2 : (H, W) float32 out, screen-space barycentrics of setup vertices 1 and 2
     frag : (ntiles, 2) int64 out, fragments inside triangles, fragments that passed
     """
@@ -101,26 +118,49 @@ def raster_tiles(X, Y, ZP, L1P, L2P, BB, tile_start, tile_tris, W, H, T, ztest, 
             za = ZP[t, 0]
             zb = ZP[t, 1]
             zc = ZP[t, 2]
+            pa = L1P[t, 0]
+            pb = L1P[t, 1]
+            pc = L1P[t, 2]
+            qa = L2P[t, 0]
+            qb = L2P[t, 1]
+            qc = L2P[t, 2]
+            wide = x1 - x0 >= SPAN_MIN
             for y in range(y0, y1 + 1):
-                g0 = g0r
-                g1 = g1r
-                g2 = g2r
-                for x in range(x0, x1 + 1):
-                    if (g0 | g1 | g2) >= 0:
-                        n_in += 1
-                        fx = x + 0.5
-                        fy = y + 0.5
-                        z = np.float32(za * fx + zb * fy + zc)
-                        if (not ztest) or z > zbuf[y, x]:
-                            n_pass += 1
-                            zbuf[y, x] = z
-                            if not depth_only:
-                                tri[y, x] = t
-                                l1[y, x] = L1P[t, 0] * fx + L1P[t, 1] * fy + L1P[t, 2]
-                                l2[y, x] = L2P[t, 0] * fx + L2P[t, 1] * fy + L2P[t, 2]
-                    g0 += sx0
-                    g1 += sx1
-                    g2 += sx2
+                fy = y + 0.5
+                if wide:
+                    # the row's covered run, solved from the three edge functions at once
+                    # (exact integer bounds), then filled without per-pixel tests
+                    lo, hi = _run(g0r, sx0, 0, x1 - x0)
+                    lo, hi = _run(g1r, sx1, lo, hi)
+                    lo, hi = _run(g2r, sx2, lo, hi)
+                    xa = x0 + lo
+                    xb = x0 + hi
+                else:
+                    g0 = g0r
+                    g1 = g1r
+                    g2 = g2r
+                    xa = x1 + 1
+                    xb = x1
+                    for x in range(x0, x1 + 1):
+                        if (g0 | g1 | g2) >= 0:
+                            if xa > x1:
+                                xa = x
+                            xb = x
+                        g0 += sx0
+                        g1 += sx1
+                        g2 += sx2
+                # a triangle meets a row in one run (it is convex): fill [xa, xb]
+                for x in range(xa, xb + 1):
+                    n_in += 1
+                    fx = x + 0.5
+                    z = np.float32(za * fx + zb * fy + zc)
+                    if (not ztest) or z > zbuf[y, x]:
+                        n_pass += 1
+                        zbuf[y, x] = z
+                        if not depth_only:
+                            tri[y, x] = t
+                            l1[y, x] = pa * fx + pb * fy + pc
+                            l2[y, x] = qa * fx + qb * fy + qc
                 g0r += sy0
                 g1r += sy1
                 g2r += sy2

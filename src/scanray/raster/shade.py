@@ -97,29 +97,56 @@ def vertex_terms(S, P, N, UV, PID, eye, ambient, G):
 
 
 @jit(parallel=True)
-def shade(S, cam, P, N, UV, PID, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, background,
-          maps, mats, info, bias, slope, r, mode, G, img, depth, normal, ids, vis):
+def soup_normals(P, NG):
+    """NG : (nt, 3) float64 out, the unit geometric normal of every soup triangle (once per
+    scene: the soup does not change between frames)."""
+    for s in prange(P.shape[0]):
+        g = geometric_normal(P, s)
+        NG[s, 0] = g[0]
+        NG[s, 1] = g[1]
+        NG[s, 2] = g[2]
+
+
+@jit(parallel=True)
+def shade(S, cam, P, N, UV, PID, NG, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, background,
+          maps, mats, info, KB, bias, slope, r, mode, G, aov, img, depth, normal, ids, vis):
     """Shade every pixel of the visibility buffer.
 
-    cam : packed camera (camera.pack_camera); P, N, UV, PID : the soup; zbuf .. SRC : the
-    view pass (raster/draw.py); maps, mats, info : shadow maps; mode : PHONG | GOURAUD;
-    G : vertex_terms output ((1, 1, 1, 1) dummy for Phong).
+    cam : packed camera (camera.pack_camera); P, N, UV, PID : the soup; NG : soup_normals;
+    zbuf .. SRC : the view pass (raster/draw.py); maps, mats, info : shadow maps; KB :
+    shadowmap.directional_bias;
+    mode : PHONG | GOURAUD; G : vertex_terms output ((1, 1, 1, 1) dummy for Phong);
+    aov : False writes the image only (depth .. vis may then be (1, 1[, 1]) dummies).
     img (H, W, 3), depth (H, W), normal (H, W, 3), ids (H, W), vis (H, W, nl): float32 out;
     depth is the Euclidean distance from the eye (inf where empty), vis each light's
     shadow-map visibility (1 lit .. 0 shadowed; 0 where the light faces away).
+
+    A plain material's colour is read from the table here; only patterned ones go through
+    ``surface_color``, a call that passes the scene tuple (~65 ns each when not inlined,
+    see _jit.py) -- the same colour either way.
     """
     H, W = tri.shape
     lights = S[L.S_LIGHTS]
     nl = lights.shape[0]
     M = S[L.S_MAT]
+    PM = S[L.S_PRIM_MAT]
+    PO = S[L.S_PRIM_OBJ]
     fx, fy, fz = cam[CAM_FORWARD], cam[CAM_FORWARD + 1], cam[CAM_FORWARD + 2]
+    br = np.float32(background[0])
+    bg = np.float32(background[1])
+    bb = np.float32(background[2])
     for y in prange(H):
         for x in range(W):
             t = tri[y, x]
             if t < 0:
-                for q in range(3):
-                    img[y, x, q] = background[q]
-                    normal[y, x, q] = 0.0
+                img[y, x, 0] = br
+                img[y, x, 1] = bg
+                img[y, x, 2] = bb
+                if not aov:
+                    continue
+                normal[y, x, 0] = 0.0
+                normal[y, x, 1] = 0.0
+                normal[y, x, 2] = 0.0
                 depth[y, x] = np.inf
                 ids[y, x] = -1.0
                 for li in range(nl):
@@ -135,25 +162,26 @@ def shade(S, cam, P, N, UV, PID, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, bac
             w0 = (1.0 - a1 - a2) * IW[t, 0]
             w1 = a1 * IW[t, 1]
             w2 = a2 * IW[t, 2]
-            sw = w0 + w1 + w2
-            w0 /= sw
-            w1 /= sw
-            w2 /= sw
-            if FL[t] & 2:
+            isw = 1.0 / (w0 + w1 + w2)
+            w0 *= isw
+            w1 *= isw
+            w2 *= isw
+            fl = FL[t]
+            if fl & 2:
                 b0 = w0 * B[t, 0, 0] + w1 * B[t, 1, 0] + w2 * B[t, 2, 0]
                 b1 = w0 * B[t, 0, 1] + w1 * B[t, 1, 1] + w2 * B[t, 2, 1]
                 b2 = w0 * B[t, 0, 2] + w1 * B[t, 1, 2] + w2 * B[t, 2, 2]
-            elif FL[t] & 1:
+            elif fl & 1:
                 b0, b1, b2 = w0, w2, w1
             else:
                 b0, b1, b2 = w0, w1, w2
             s = SRC[t]
             pid = PID[s]
-            mi = S[L.S_PRIM_MAT][pid]
+            mi = PM[pid]
             n = _unit(b0 * N[s, 0] + b1 * N[s, 3] + b2 * N[s, 6],
                       b0 * N[s, 1] + b1 * N[s, 4] + b2 * N[s, 7],
                       b0 * N[s, 2] + b1 * N[s, 5] + b2 * N[s, 8])
-            ng = geometric_normal(P, s)
+            ng = (NG[s, 0], NG[s, 1], NG[s, 2])
             v = (-d[0], -d[1], -d[2])
             if ng[0] * v[0] + ng[1] * v[1] + ng[2] * v[2] < 0.0:
                 # seen from behind: both normals face the viewer (two-sided shading)
@@ -162,11 +190,16 @@ def shade(S, cam, P, N, UV, PID, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, bac
             if n[0] * v[0] + n[1] * v[1] + n[2] * v[2] < 0.0:
                 n = ng  # interpolated normal faces away from the viewer: fall back, as the
                 # ray tracer does
-            uv = (b0 * UV[s, 0] + b1 * UV[s, 2] + b2 * UV[s, 4],
-                  b0 * UV[s, 1] + b1 * UV[s, 3] + b2 * UV[s, 5])
             c = (0.0, 0.0, 0.0)
             if mode == PHONG:
-                c = surface_color(S, mi, p, uv)
+                pat = int(M[mi, L.MAT_PATTERN])
+                if pat == L.PATTERN_CHECKER or (pat == L.PATTERN_TEXTURE
+                                                and M[mi, L.MAT_TEXTURE] >= 0):
+                    uv = (b0 * UV[s, 0] + b1 * UV[s, 2] + b2 * UV[s, 4],
+                          b0 * UV[s, 1] + b1 * UV[s, 3] + b2 * UV[s, 5])
+                    c = surface_color(S, mi, p, uv)
+                else:
+                    c = (M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1], M[mi, L.MAT_COLOR + 2])
                 ka = M[mi, L.MAT_KA]
                 cr = ka * c[0] * ambient[0]
                 cg = ka * c[1] * ambient[1]
@@ -176,13 +209,16 @@ def shade(S, cam, P, N, UV, PID, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, bac
                 cg = b0 * G[s, 0, 0, 1] + b1 * G[s, 1, 0, 1] + b2 * G[s, 2, 0, 1]
                 cb = b0 * G[s, 0, 0, 2] + b1 * G[s, 1, 0, 2] + b2 * G[s, 2, 0, 2]
             for li in range(nl):
-                lv, il = light_at(lights[li], p)
+                light = lights[li]
+                lv, il = light_at(light, p)
                 # the light behind the (geometric) surface: unlit, no lookup (as the ray
                 # tracer skips its shadow ray)
                 f = 0.0
                 if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
-                    f = visibility(maps, mats, info, li, lights[li], p, ng, bias, slope, r)
-                vis[y, x, li] = f
+                    f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r,
+                                   KB[s, li])
+                if aov:
+                    vis[y, x, li] = f
                 if f <= 0.0:
                     continue
                 if mode == PHONG:
@@ -200,11 +236,13 @@ def shade(S, cam, P, N, UV, PID, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, bac
             img[y, x, 0] = cr
             img[y, x, 1] = cg
             img[y, x, 2] = cb
+            if not aov:
+                continue
             depth[y, x] = te
             normal[y, x, 0] = n[0]
             normal[y, x, 1] = n[1]
             normal[y, x, 2] = n[2]
-            ids[y, x] = S[L.S_PRIM_OBJ][pid]
+            ids[y, x] = PO[pid]
 
 
 def eye_of(cam: np.ndarray) -> np.ndarray:

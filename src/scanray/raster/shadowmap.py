@@ -29,10 +29,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import prange
 
 from scanray import camera as cm
 from scanray._jit import jit
-from scanray.raster.draw import draw
+from scanray.raster.draw import draw, scratch
 from scanray.raster.transform import clip_from_world, orthographic
 from scanray.scene import layout as L
 from scanray.scene.model import Camera
@@ -105,14 +106,17 @@ def _cube_matrices(p: np.ndarray, near: float, far: float, n: int) -> np.ndarray
 
 
 def build_shadow_maps(soup, packed, eye: np.ndarray, size: int, enabled: bool,
-                      cull: bool, tile: int, far: float) -> ShadowMaps:
-    """Draw every light's shadow map(s) (depth only, opaque casters)."""
+                      cull: bool, tile: int, far: float, ws: dict | None = None) -> ShadowMaps:
+    """Draw every light's shadow map(s) (depth only, opaque casters).
+
+    ws : scratch kept between frames (raster/draw.py :func:`scratch`); the map stack is then
+    reused too, and valid until the next call with the same ``ws``."""
     S = packed.arrays
     lights = S[L.S_LIGHTS]
     nl = len(lights)
     info = np.zeros((max(nl, 1), SI_N))
     info[:, SI_KIND] = -1
-    mats, maps = [], []
+    mats, faces_all = [], []
     stats = {"shadow_maps": 0, "shadow_fragments": 0, "shadow_triangles_drawn": 0,
              "t_shadow_raster": 0.0}
     centre, radius = scene_extent(packed.bounds, eye)
@@ -133,22 +137,25 @@ def build_shadow_maps(soup, packed, eye: np.ndarray, size: int, enabled: bool,
             near = RASTER_NEAR_REL * (size_all + float(np.linalg.norm(p - centre)))
             faces = [(m, True) for m in _cube_matrices(p, near, far, size)]
         for m, persp in faces:
-            ps = draw(soup, m, size, size, persp, cast, cull=cull, tile=tile, depth_only=True)
             mats.append(m)
-            maps.append(ps.zbuf)
+            faces_all.append(persp)
+    if faces_all:
+        stack = scratch(ws, "maps", (len(faces_all), size, size), np.float32)
+        mstack = np.ascontiguousarray(np.stack(mats))
+        pws = None if ws is None else ws.setdefault("pass", {})
+        for f, persp in enumerate(faces_all):
+            ps = draw(soup, mstack[f], size, size, persp, cast, cull=cull, tile=tile,
+                      depth_only=True, ws=pws, zbuf=stack[f])
             stats["shadow_maps"] += 1
             stats["shadow_fragments"] += ps.stats["fragments"]
             stats["shadow_triangles_drawn"] += ps.stats["triangles_drawn"]
             stats["t_shadow_raster"] += sum(ps.stats[k] for k in
                                             ("t_transform", "t_setup", "t_bin", "t_raster"))
-    if maps:
-        stack = np.stack(maps)
-        mstack = np.ascontiguousarray(np.stack(mats))
     else:
         stack = np.full((1, 1, 1), -np.inf, np.float32)
         mstack = np.zeros((1, 4, 4))
     sm = ShadowMaps(stack, mstack, info, stats)
-    stats["shadow_map_bytes"] = sm.nbytes if maps else 0
+    stats["shadow_map_bytes"] = sm.nbytes if faces_all else 0
     return sm
 
 
@@ -163,69 +170,96 @@ def cube_face(dx, dy, dz):
     return (4 if dz > 0 else 5), az
 
 
-@jit
-def visibility(maps, mats, info, li, light, p, ng, bias, slope, r):
+@jit(inline="always")
+def bias_texels(ng, lx, ly, lz, bias, slope, r):
+    """The bias in texels, ``shadow_bias + shadow_slope_bias * tan(a) * (1 + r)``, for unit
+    geometric normal ng and unit direction (lx, ly, lz) to the light; tan(a) is capped at
+    SHADOW_MAX_SLOPE (grazing light)."""
+    cosa = abs(ng[0] * lx + ng[1] * ly + ng[2] * lz)
+    tana = SHADOW_MAX_SLOPE
+    if cosa * SHADOW_MAX_SLOPE > 1.0:
+        tana = min(math.sqrt(max(1.0 - cosa * cosa, 0.0)) / cosa, SHADOW_MAX_SLOPE)
+    return bias + slope * tana * (1.0 + r)
+
+
+@jit(parallel=True)
+def directional_bias(NG, lights, info, bias, slope, r, KB):
+    """KB : (nt, nl) float64 out: for each soup triangle and directional light with a map,
+    its bias as a depth-key offset (``2 texel bias_texels / (far - near)``: the orthographic
+    key is -z_ndc); 0 for other lights. The geometric normal and a directional light's
+    direction are constant over a triangle, so this is done once a triangle, not a pixel."""
+    for s in prange(NG.shape[0]):
+        ng = (NG[s, 0], NG[s, 1], NG[s, 2])
+        for li in range(KB.shape[1]):
+            KB[s, li] = 0.0
+            if int(info[li, 0]) == L.LIGHT_DIRECTIONAL:
+                kb = bias_texels(ng, -lights[li, L.LIGHT_DIR], -lights[li, L.LIGHT_DIR + 1],
+                                 -lights[li, L.LIGHT_DIR + 2], bias, slope, r)
+                KB[s, li] = 2.0 * info[li, 4] * kb / (info[li, 3] - info[li, 2])
+
+
+@jit(inline="always")
+def visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
     """Fraction in [0, 1] of the PCF block that sees light ``li`` from world point p.
 
     light : (LIGHT_N,) float64 light row;  ng : unit geometric normal at p;
-    bias, slope : shadow_bias, shadow_slope_bias in texels;  r : PCF radius (pcf // 2).
+    bias, slope : shadow_bias, shadow_slope_bias in texels;  r : PCF radius (pcf // 2);
+    kbd : a directional light's bias as a key offset (:func:`directional_bias`).
+
+    Inlined into the shading loop (one call a pixel and light). The test ``d_p - bias <=
+    d_s`` is turned once into a threshold on the stored key, so each PCF tap is one
+    float32 load and one compare: ``d_s`` is decreasing in the key (orthographic: ``d_s =
+    near + (1 - key) (far - near) / 2``, so the test reads ``key <= -z_ndc(p) + kbd``;
+    perspective: ``d_s = 1 / key``, key > 0), and an empty texel (-inf) is below every
+    threshold (lit).
     """
     kind = int(info[li, 0])
     if kind < 0:
         return 1.0
     N = maps.shape[1]
     if kind == L.LIGHT_DIRECTIONAL:
-        lx = -light[L.LIGHT_DIR]
-        ly = -light[L.LIGHT_DIR + 1]
-        lz = -light[L.LIGHT_DIR + 2]
         face = int(info[li, 1])
+        m = mats[face]
+        # orthographic: w = 1
+        cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
+        cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
+        cz = m[2, 0] * p[0] + m[2, 1] * p[1] + m[2, 2] * p[2] + m[2, 3]
+        u = (cx + 1.0) * 0.5 * N
+        v = (1.0 - cy) * 0.5 * N
+        kt = kbd - cz
     else:
         dx = p[0] - light[L.LIGHT_POS]
         dy = p[1] - light[L.LIGHT_POS + 1]
         dz = p[2] - light[L.LIGHT_POS + 2]
         f, dmaj = cube_face(dx, dy, dz)
         face = int(info[li, 1]) + f
-        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-        lx = -dx / dist
-        ly = -dy / dist
-        lz = -dz / dist
-    m = mats[face]
-    cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
-    cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
-    cz = m[2, 0] * p[0] + m[2, 1] * p[1] + m[2, 2] * p[2] + m[2, 3]
-    cw = m[3, 0] * p[0] + m[3, 1] * p[1] + m[3, 2] * p[2] + m[3, 3]
-    u = (cx / cw + 1.0) * 0.5 * N
-    v = (1.0 - cy / cw) * 0.5 * N
+        m = mats[face]
+        cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
+        cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
+        cw = m[3, 0] * p[0] + m[3, 1] * p[1] + m[3, 2] * p[2] + m[3, 3]
+        u = (cx / cw + 1.0) * 0.5 * N
+        v = (1.0 - cy / cw) * 0.5 * N
+        idist = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
+        kb = bias_texels(ng, -dx * idist, -dy * idist, -dz * idist, bias, slope, r)
+        e = dmaj - 2.0 * dmaj / N * kb  # a 90-degree face's texel is 2 d / N at distance d
+        kt = 1.0 / e if e > 0.0 else np.inf
     if not (u >= 0.0 and u < N and v >= 0.0 and v < N):
         return 1.0  # outside the map: nothing drawn there casts onto p
-    if kind == L.LIGHT_DIRECTIONAL:
-        near = info[li, 2]
-        far = info[li, 3]
-        dp = near + (cz / cw + 1.0) * 0.5 * (far - near)
-        texel = info[li, 4]
-    else:
-        dp = dmaj
-        texel = 2.0 * dmaj / N  # a 90-degree face spans 2 d at distance d
-    cosa = abs(ng[0] * lx + ng[1] * ly + ng[2] * lz)
-    tana = SHADOW_MAX_SLOPE
-    if cosa * SHADOW_MAX_SLOPE > 1.0:
-        tana = min(math.sqrt(max(1.0 - cosa * cosa, 0.0)) / cosa, SHADOW_MAX_SLOPE)
-    b = texel * (bias + slope * tana * (1.0 + r))
     iu = int(u)
     iv = int(v)
     lit = 0
-    for ky in range(iv - r, iv + r + 1):
-        y = min(max(ky, 0), N - 1)
-        for kx in range(iu - r, iu + r + 1):
-            x = min(max(kx, 0), N - 1)
-            key = maps[face, y, x]
-            if key == -np.inf:
-                lit += 1
-                continue
-            if kind == L.LIGHT_DIRECTIONAL:
-                ds = near + (1.0 - key) * 0.5 * (far - near)
-            else:
-                ds = 1.0 / key
-            if dp - b <= ds:
-                lit += 1
+    mf = maps[face]
+    if iu >= r and iv >= r and iu + r < N and iv + r < N:
+        for y in range(iv - r, iv + r + 1):
+            for x in range(iu - r, iu + r + 1):
+                if mf[y, x] <= kt:
+                    lit += 1
+    else:
+        # at the border: the block is clamped to the map (its edge texels repeat)
+        for ky in range(iv - r, iv + r + 1):
+            y = min(max(ky, 0), N - 1)
+            for kx in range(iu - r, iu + r + 1):
+                x = min(max(kx, 0), N - 1)
+                if mf[y, x] <= kt:
+                    lit += 1
     return lit / ((2 * r + 1) * (2 * r + 1))
