@@ -3,9 +3,9 @@ the leaves a ray crosses are visited front to back.
 
 Glassner (1984), "Space subdivision for fast ray tracing", IEEE CG&A 4(10). A node holding
 more than ``max_prims`` primitives is split at its centre unless it is at depth
-``octree_depth``, or its children would together hold more than SPLIT_GROWTH times its
-primitives (primitives spanning most of the node: splitting copies them instead of
-separating them), or the reference budget MAX_REFS is spent. Primitives go
+``octree_depth``, or the split would not pay by the surface-area rule (TRAVERSAL_COST below:
+its primitives span most of the node, so splitting copies them instead of separating them),
+or the reference budget MAX_REFS is spent. Primitives go
 into every child their padded box overlaps (see :mod:`scanray.accel.cells`).
 
 Traversal is stackless, by restart (Glassner's original scheme; Foley & Sugerman 2005,
@@ -52,13 +52,19 @@ MAX_PRIMS = 8
 #: Default and largest depth limit (cells of 2^-depth of the scene cube).
 OCTREE_DEPTH = 16
 MAX_DEPTH = 40
-#: A split is taken only if the children together hold at most this many times the node's
-#: primitives: a small primitive lands in one child (two, four or eight near the mid-planes),
-#: while one that spans most of the node lands in all eight and splitting it gains nothing.
-SPLIT_GROWTH = 4.0
-#: Reference budget (8 bytes each: 512 MiB). When a level's splits would exceed it, that
-#: level's nodes stay leaves, so pathological scenes get a coarser tree, not an error.
-MAX_REFS = 2**26
+#: Split rule, the surface-area heuristic (Goldsmith & Salmon 1987; MacDonald & Booth 1990):
+#: a ray that crosses a cube crosses a given child with probability about 1/4 (their surface
+#: ratio), so splitting a node of n primitives whose children hold c references in total
+#: costs about TRAVERSAL_COST + c / 4 tests instead of n. Split only when that is smaller:
+#: c < 4 (n - TRAVERSAL_COST). Primitives larger than the node land in every child and stop
+#: the split, as do coincident ones straddling a mid-plane -- without this rule a pair of
+#: coincident triangles under max_prims = 1 would be split down to the depth limit, 4^depth
+#: nodes. (A node visit costs about one primitive test here.)
+TRAVERSAL_COST = 1.0
+#: Reference budget (8 bytes each: 256 MiB; the build's temporaries take a few times more).
+#: When a level's splits would exceed it, that level's nodes stay leaves, so pathological
+#: scenes get a coarser tree, not an error.
+MAX_REFS = 2**25
 
 
 def _int_option(name: str, value, default: int, lo: int, hi: int) -> int:
@@ -118,8 +124,8 @@ def build(packed, max_prims=None, octree_depth=None, **_other) -> tuple:
             in_prim = item_prim[sel]
             ov = _children_overlap(boxes[in_prim], mid[in_node])
             copies = np.bincount(in_node, weights=ov.sum(axis=1), minlength=m)
-            # splits that would copy the node's primitives more than SPLIT_GROWTH-fold
-            split &= copies <= SPLIT_GROWTH * counts
+            # the surface-area rule: split only where it lowers the expected tests
+            split &= copies < 4.0 * (counts - TRAVERSAL_COST)
             if n_leaf_refs + copies[split].sum() + counts[~split].sum() > MAX_REFS:
                 split[:] = False
             else:
