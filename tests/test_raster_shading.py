@@ -117,3 +117,20 @@ def test_stats_count_the_stages():
     _, _, st2 = render_raster(sc, pk, {"sphere_subdiv": 3, "cull": False})
     assert st2["triangles_culled"] == 0
     assert np.all(pk.arrays[L.S_PRIM_FLAGS][1] & L.FLAG_CLOSED)
+
+
+def test_reused_buffers_and_image_only_frames_give_the_same_image():
+    from scanray.raster.pipeline import draw_frame, prepare
+
+    for kind in ("point", "directional"):
+        sc = floor_scene(kind)
+        prep = prepare(sc, pack(sc))
+        img, aovs, _ = draw_frame(prep, sc.camera)
+        out = np.full_like(img, np.nan)
+        img2, aovs2, _ = draw_frame(prep, sc.camera, aovs=False, out=out)  # buffers reused
+        assert img2 is out and aovs2 == {}
+        assert np.array_equal(img, img2)
+        img3, aovs3, _ = draw_frame(prep, sc.camera)
+        assert np.array_equal(img, img3)
+        for k in aovs:
+            assert np.array_equal(aovs[k], aovs3[k])
