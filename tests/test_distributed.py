@@ -23,7 +23,7 @@ from scanray.job import prepare
 from scanray.scene.builtin import default_scene
 from scanray.tiled import render_job
 
-TIMEOUT_S = 120  # no test waits longer than this for a task
+TIMEOUT_S = 300  # no test waits longer than this for a task (a cold worker compiles)
 OPTS = {"width": 48, "height": 32, "tile_size": 8}
 
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import signal
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Iterator
@@ -109,10 +110,16 @@ def connect(spec: str, *, threads: int | None = None,
     local = None
     try:
         if kind == "local":
-            local = LocalCluster(n_workers=arg, threads_per_worker=1, processes=True,
-                                 host="127.0.0.1", dashboard_address=None,
-                                 silence_logs=logging.ERROR)
+            with _sigint_ignored():  # inherited by the spawned workers
+                # no dashboard; the scheduler's own HTTP endpoint on a free loopback port
+                local = LocalCluster(n_workers=arg, threads_per_worker=1, processes=True,
+                                     host="127.0.0.1", dashboard_address=None,
+                                     scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                                     silence_logs=logging.ERROR)
             client = Client(local, timeout=timeout)
+            from scanray._worker_signals import IgnoreSigint
+
+            client.register_plugin(IgnoreSigint())
             if threads is None:
                 threads = max(1, (os.cpu_count() or 1) // arg)
         else:
@@ -128,6 +135,21 @@ def connect(spec: str, *, threads: int | None = None,
         client.close()
         if local is not None:
             local.close()
+
+
+@contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """SIGINT ignored while LocalCluster spawns its workers: an ignored signal survives exec,
+    so the workers (in our process group) do not die of a terminal's Ctrl-C with tracebacks;
+    the client alone handles it and closes the cluster."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def slim_job(job, keep_objects: bool = False):

@@ -71,12 +71,12 @@ def render_job(job, *, checkpoint: str | Path | None = None, cluster=None,
                 progress=(not job.options["quiet"]) if show is None else show,
                 tiles_per_task=tiles_per_task, timeout=timeout)
         else:
-            at = [0]
+            # run_with_progress may visit the tiles in any order: a batch's rows are mapped
+            # back to tile indices by their corners (tiles of one image never share one)
+            index_of = {(int(x0), int(y0)): i for i, (x0, y0, _, _) in enumerate(job.tiles)}
 
             def on_batch(rows: np.ndarray, c: np.ndarray) -> None:
-                # run_with_progress walks the given tiles in order, batch after batch
-                idx = todo[at[0]:at[0] + len(rows)]
-                at[0] += len(rows)
+                idx = np.array([index_of[(int(r[0]), int(r[1]))] for r in rows], np.int64)
                 counters[idx] = c
                 if ck is not None:
                     ck.save(idx, img, aov, c)
