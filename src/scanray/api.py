@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -114,6 +115,22 @@ def render(scene=None, **options) -> RenderResult:
     return RenderResult(image=img, stats=s, aovs=aovs, job=job)
 
 
+#: kernel launches a render is split into (progress bar and checkpoint granularity)
+BATCHES = 32
+
+
+def spread_order(n: int) -> np.ndarray:
+    """A permutation of range(n) taking tiles at a golden-ratio stride, so that any run
+    of consecutive entries samples the whole image: batches (and each thread's share of a
+    batch) then cost about the same, sky and floor alike."""
+    if n < 3:
+        return np.arange(n)
+    k = max(1, round(n * 0.6180339887))
+    while math.gcd(k, n) != 1:
+        k += 1
+    return (np.arange(n) * k) % n
+
+
 def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray | None = None,
                       on_batch=None) -> np.ndarray:
     """Trace ``tiles`` (all by default) in batches, with a progress bar on stderr unless
@@ -121,7 +138,9 @@ def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray |
     import numba
 
     tiles = job.tiles if tiles is None else tiles
-    batch = max(4 * numba.get_num_threads(), len(tiles) // 100, 1)
+    tiles = tiles[spread_order(len(tiles))]
+    # few, large batches: each kernel launch waits for its slowest thread
+    batch = max(8 * numba.get_num_threads(), -(-len(tiles) // BATCHES), 1)
     show = job.options["progress"]
     if show is None:
         show = not job.options["quiet"]

@@ -8,6 +8,7 @@ import dataclasses
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from scanray import stats
@@ -65,8 +66,14 @@ class Job:
         counters = stats.new(len(tile_rows))
         scr = scratch(len(tile_rows), self.options["tile_size"], int(self.settings[SET_MAX_DEPTH]),
                       self.settings[SET_AA] == AA_ADAPTIVE)
-        render_tiles(self.accel, self.packed.arrays, self.cam, self.settings,
-                     np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, counters, *scr)
+        # one tile at a time to whichever thread is free (tiles differ in cost)
+        previous = numba.set_parallel_chunksize(1)
+        try:
+            render_tiles(self.accel, self.packed.arrays, self.cam, self.settings,
+                         np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, counters,
+                         *scr)
+        finally:
+            numba.set_parallel_chunksize(previous)
         return counters
 
 

@@ -149,15 +149,15 @@ def pack(scene: m.Scene) -> PackedScene:
 
     sph, pln, tri, tri_n, tri_uv, boxes = [], [], [], [], [], []
     poly_verts, poly_info, poly_plane = [], [], []
-    kinds, refs, mats, objs, flags = [], [], [], [], []
+    # one run of primitives per object: (kind, first row, count, material, object, flags);
+    # expanded to per-primitive arrays once at the end (a scene of 100,000 spheres must not
+    # build 500,000 tiny arrays)
+    runs: list[tuple[int, int, int, int, int, int]] = []
     n_poly_verts = 0
+    n_tris = 0
 
     def add(kind, ref, mat, obj, flag=0, count=1):
-        kinds.append(np.full(count, kind))
-        refs.append(np.arange(ref, ref + count))
-        mats.append(np.full(count, mat))
-        objs.append(np.full(count, obj))
-        flags.append(np.full(count, flag) if np.isscalar(flag) else flag)
+        runs.append((kind, ref, count, mat, obj, flag))
 
     names = []
     for oi, o in enumerate(scene.objects):
@@ -166,10 +166,12 @@ def pack(scene: m.Scene) -> PackedScene:
         xf = o.transform.matrix() if o.transform is not None and not o.transform.is_identity \
             else None
         if isinstance(o, m.Sphere):
-            c = _xform_points(xf, np.array([o.center]))[0]
-            r = o.radius * (abs(o.transform.scale[0]) if xf is not None else 1.0)
-            add(L.SPHERE, len(sph), mi, oi, L.FLAG_CLOSED)
-            sph.append([*c, r])
+            if xf is None:
+                sph.append([*o.center, o.radius])
+            else:
+                c = _xform_points(xf, np.array([o.center]))[0]
+                sph.append([*c, o.radius * abs(o.transform.scale[0])])
+            add(L.SPHERE, len(sph) - 1, mi, oi, L.FLAG_CLOSED)
         elif isinstance(o, m.Plane):
             p = _xform_points(xf, np.array([o.point]))[0]
             n = _xform_normals(xf, np.array([o.normal], dtype=float))[0]
@@ -214,8 +216,8 @@ def pack(scene: m.Scene) -> PackedScene:
                     fl |= L.FLAG_UV
                 else:
                     uv = np.zeros((len(t), 6))
-            base = sum(len(x) for x in tri)
-            add(L.TRIANGLE, base, mi, oi, fl, count=len(t))
+            add(L.TRIANGLE, n_tris, mi, oi, fl, count=len(t))
+            n_tris += len(t)
             tri.append(t)
             tri_n.append(nrm)
             tri_uv.append(uv)
@@ -227,10 +229,12 @@ def pack(scene: m.Scene) -> PackedScene:
             return np.ascontiguousarray(np.concatenate(rows), dtype=dtype)
         return np.ascontiguousarray(np.asarray(rows, dtype=dtype).reshape(-1, cols))
 
-    def cat1(parts):
-        return np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, np.int64)
-
-    prim_kind = cat1(kinds)
+    r = np.asarray(runs, dtype=np.int64).reshape(-1, 6)
+    counts = r[:, 2]
+    prim_kind = np.repeat(r[:, 0], counts)
+    # row within the kind's table: the run's first row plus the offset inside the run
+    starts = np.cumsum(counts) - counts
+    prim_ref = np.repeat(r[:, 1] - starts, counts) + np.arange(counts.sum(), dtype=np.int64)
     tex_info = np.zeros((len(textures), 4), np.int64)
     off = 0
     for i, t in enumerate(textures):
@@ -256,10 +260,10 @@ def pack(scene: m.Scene) -> PackedScene:
     S[L.S_POLY_PLANE] = cat(poly_plane, 4)
     S[L.S_BOX] = cat(boxes, 6)
     S[L.S_PRIM_KIND] = prim_kind
-    S[L.S_PRIM_REF] = cat1(refs)
-    S[L.S_PRIM_MAT] = cat1(mats)
-    S[L.S_PRIM_OBJ] = cat1(objs)
-    S[L.S_PRIM_FLAGS] = cat1(flags)
+    S[L.S_PRIM_REF] = prim_ref
+    S[L.S_PRIM_MAT] = np.repeat(r[:, 3], counts)
+    S[L.S_PRIM_OBJ] = np.repeat(r[:, 4], counts)
+    S[L.S_PRIM_FLAGS] = np.repeat(r[:, 5], counts)
     S[L.S_UNBOUNDED] = np.flatnonzero(prim_kind == L.PLANE).astype(np.int64)
     S[L.S_BOUNDED] = np.flatnonzero(prim_kind != L.PLANE).astype(np.int64)
     S[L.S_MAT] = cat(mat_rows, L.MAT_N)
