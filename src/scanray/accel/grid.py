@@ -43,7 +43,8 @@ from scanray.errors import SceneError
 from scanray.stats import NODES
 
 #: Default cells per primitive. Ize et al. (2007) find 2..8 best for uniform grids; the
-#: sweep in benchmarks/accel.py (``--sweep``) shows the flat minimum around 2..8 here too.
+#: sweep in benchmarks/accel.py (part b) puts the time minimum between 1 and 4 on the bunny
+#: and on 10k spheres (tests per ray keep falling with lambda, cells per ray keep rising).
 GRID_LAMBDA = 4.0
 #: Largest resolution along one axis, and largest cell count (offsets are int64: 8 bytes a
 #: cell, 256 MiB at this cap).
