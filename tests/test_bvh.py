@@ -220,8 +220,18 @@ def test_describe():
 
 @pytest.mark.parametrize("opts", [{"leaf_size": 0}, {"leaf_size": 2.5}, {"bins": 1},
                                   {"bins": True}, {"traversal_cost": -1.0},
-                                  {"traversal_cost": float("nan")}, {"leafsize": 4}])
+                                  {"traversal_cost": float("nan")}])
 def test_bad_options(opts):
     packed = pack(random_scene(np.random.default_rng(1), n=3))
     with pytest.raises(SceneError, match="accel.bvh"):
         bvh.build(packed, **opts)
+
+
+def test_other_accelerators_options_ignored_typos_refused():
+    # every build gets every accelerator option; names are checked once, by the API
+    packed = pack(random_scene(np.random.default_rng(1), n=3))
+    bvh.build(packed, grid_lambda=2.0, max_prims=4)
+    import scanray
+
+    with pytest.raises(SceneError, match="unknown option"):
+        scanray.render(width=8, height=6, leafsize=4)

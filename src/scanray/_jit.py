@@ -40,6 +40,7 @@ from numba import njit as _njit
 #: front-end modules (paths relative to the package, glob patterns) that no kernel uses
 NOT_KERNEL = ("__init__.py", "__main__.py", "cli.py", "commands/*", "api.py", "job.py",
               "options.py", "compare.py", "distributed.py", "checkpoint.py", "animation.py",
+              "tiled.py", "tileblocks.py", "frames.py", "video.py", "_worker_signals.py",
               "info.py", "heatmap.py", "scene/load.py", "scene/meshes.py", "scene/gltf.py",
               "scene/obj_mtl.py", "scene/framing.py", "scene/builtin.py", "image/*",
               "raytrace/explain*.py")

@@ -58,13 +58,15 @@ def job_fingerprint(job) -> dict[str, Any]:
     """What decides a :class:`~scanray.job.Job`'s pixels, as a JSON-able dict: a hash of the
     scene content (packed scene, camera, settings, tiles) and the options."""
     from scanray import __version__
+    from scanray._jit import _source_hash
 
     h = hashlib.blake2b(digest_size=16)
     # not the accelerator's arrays: they carry their build time; the accelerator is a pure
     # function of the packed scene and the accel options, both hashed
     _hash_arrays(h, (job.packed.arrays, job.cam, job.settings, job.tiles))
     opts = {k: _jsonable(v) for k, v in sorted(job.options.items()) if k not in NEUTRAL_OPTIONS}
-    return {"format": FORMAT, "version": __version__, "scene": h.hexdigest(),
+    # the kernels' source hash too: tiles traced by other renderer code do not mix
+    return {"format": FORMAT, "version": f"{__version__}+{_source_hash()}", "scene": h.hexdigest(),
             "width": job.width, "height": job.height, "tiles": len(job.tiles), "options": opts}
 
 

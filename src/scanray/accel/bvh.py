@@ -48,11 +48,10 @@ assert MAX_DEPTH <= STACK
 
 
 def _options(options: dict) -> dict:
-    unknown = set(options) - set(DEFAULTS)
-    if unknown:
-        raise SceneError(f"unknown option(s) {', '.join(sorted(unknown))} (expected "
-                         f"{', '.join(DEFAULTS)})", field="accel.bvh")
-    o = dict(DEFAULTS, **options)
+    """The BVH's own options, checked; options of the other accelerators are ignored
+    (the caller passes every accelerator option to every build; option names are checked
+    once, in scanray.options)."""
+    o = dict(DEFAULTS, **{k: v for k, v in options.items() if k in DEFAULTS})
     for key, lo, hi in (("leaf_size", 1, 255), ("bins", 2, 256)):
         v = o[key]
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
