@@ -18,6 +18,9 @@ sys.path.insert(0, str(BENCH))
 from scenes import povwriter  # noqa: E402
 from scenes.spheres import HALF, HEIGHT, radius, spheres_scene  # noqa: E402
 
+# off the path again: benchmarks/distributed.py would otherwise shadow dask's `distributed`
+sys.path.remove(str(BENCH))
+
 from scanray.scene import layout as L  # noqa: E402
 from scanray.scene.load import scene_from_dict  # noqa: E402
 from scanray.scene.model import Camera  # noqa: E402
