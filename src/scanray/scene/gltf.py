@@ -200,6 +200,19 @@ class _Reader:
             raise self.fail(field, f"index {i!r} out of range 0..{len(lst) - 1}")
         return i
 
+    def texture_wrap(self, ti, what: str) -> str:
+        """Our wrap mode for texture ``ti``'s sampler: clamp when both axes clamp
+        (CLAMP_TO_EDGE, 33071), else repeat; mirrored repeat (33648) is read as repeat,
+        with a warning."""
+        tex = self.item("textures", ti)
+        if "sampler" not in tex:
+            return "repeat"
+        smp = self.item("samplers", tex["sampler"])
+        modes = (smp.get("wrapS", 10497), smp.get("wrapT", 10497))
+        if 33648 in modes:
+            warn(f"{self.where}: {what}: mirrored-repeat texture wrap is read as repeat")
+        return "clamp" if modes == (33071, 33071) else "repeat"
+
     def image_file(self, ti) -> Path | None:
         """The file of texture ``ti``'s image; embedded images are written once to a cache
         folder named by their hash (the material table refers to textures by path)."""
@@ -327,6 +340,7 @@ def material_from_pbr(r: _Reader, i: int, mat: dict) -> m.Material:
                      "using baseColorFactor alone")
             else:
                 mt.pattern, mt.texture = "texture", str(p.resolve())
+                mt.wrap = r.texture_wrap(bct["index"], f"{w} ({name})")
     return mt
 
 

@@ -104,7 +104,7 @@ RENDER_KEYS = {"max_depth", "background", "ambient", "spp", "aa", "aa_threshold"
                "weight_cutoff", "cull"}
 LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name"}
 MATERIAL_KEYS = {"color", "color2", "pattern", "scale", "ka", "kd", "ks", "shininess", "kr",
-                 "kt", "ior", "texture", "two_sided"}
+                 "kt", "ior", "texture", "wrap", "two_sided"}
 COMMON_KEYS = {"kind", "material", "name", "transform"}
 OBJECT_KEYS = {
     "sphere": {"center", "radius"},
@@ -215,6 +215,8 @@ def _material(ctx, name, d) -> m.Material:
     if "texture" in d:
         tex = _str(ctx, f"{w}.texture", d["texture"])
         mt.texture = str(ctx.base / tex) if ctx.base is not None else tex
+    if "wrap" in d:
+        mt.wrap = _str(ctx, f"{w}.wrap", d["wrap"], ("repeat", "clamp"))
     if "two_sided" in d:
         mt.two_sided = _bool(ctx, f"{w}.two_sided", d["two_sided"])
     if mt.pattern == "texture" and mt.texture is None:
@@ -300,7 +302,7 @@ def _object(ctx, i, d, materials) -> m.Object:
             o.min = _vec(ctx, f"{w}.min", d["min"])
         if "max" in d:
             o.max = _vec(ctx, f"{w}.max", d["max"])
-        if any(a >= b for a, b in zip(o.min, o.max)):
+        if any(a >= b for a, b in zip(o.min, o.max, strict=True)):
             raise ctx.fail(f"{w}.max", f"must exceed min on every axis, got min {list(o.min)}"
                            f" max {list(o.max)}")
     else:

@@ -58,6 +58,7 @@ class Material:
     kt: float = 0.0
     ior: float = 1.0
     texture: str | None = None  # image file for pattern = "texture"
+    wrap: str = "repeat"  # texture coordinates outside [0, 1]: repeat | clamp
     two_sided: bool = True
 
 

@@ -226,9 +226,8 @@ def material_from_mtl(rec: dict, base: Path, where: str, name: str) -> m.Materia
                  "using its Kd colour alone")
         else:
             mt.pattern, mt.texture = "texture", str(p.resolve())
-            if "-clamp" in rec.get("map_kd_opts", {}):
-                warn(f"{where}: material {name!r}: map_Kd -clamp is not supported; the "
-                     "texture repeats")
+            if rec.get("map_kd_opts", {}).get("-clamp") == ["on"]:
+                mt.wrap = "clamp"
     return mt
 
 

@@ -131,20 +131,23 @@ def pack(scene: m.Scene) -> PackedScene:
     mat_names = list(scene.materials)
     mat_index = {n: i for i, n in enumerate(mat_names)}
     textures: list[np.ndarray] = []
-    tex_of: dict[str, int] = {}
+    tex_wrap: list[int] = []  # 0 repeat, 1 clamp (S_TEX_INFO column 3)
+    tex_of: dict[tuple[str, str], int] = {}
     mat_rows = []
     for name in mat_names:
         mt = scene.materials[name]
         ti = -1
         if mt.pattern == "texture" and mt.texture:
-            if mt.texture not in tex_of:
+            key = (mt.texture, mt.wrap)
+            if key not in tex_of:
                 try:
                     textures.append(load_texture(mt.texture))
                 except (OSError, ValueError) as e:
                     raise SceneError(f"cannot read texture {mt.texture!r}: {e}", scene.source,
                                      f"materials.{name}.texture") from None
-                tex_of[mt.texture] = len(textures) - 1
-            ti = tex_of[mt.texture]
+                tex_of[key] = len(textures) - 1
+                tex_wrap.append(1 if mt.wrap == "clamp" else 0)
+            ti = tex_of[key]
         mat_rows.append(_material_row(mt, ti))
 
     sph, pln, tri, tri_n, tri_uv, boxes = [], [], [], [], [], []
@@ -238,7 +241,7 @@ def pack(scene: m.Scene) -> PackedScene:
     tex_info = np.zeros((len(textures), 4), np.int64)
     off = 0
     for i, t in enumerate(textures):
-        tex_info[i] = (off, t.shape[1], t.shape[0], 0)
+        tex_info[i] = (off, t.shape[1], t.shape[0], tex_wrap[i])
         off += t.shape[0] * t.shape[1]
     texels = np.concatenate([t.reshape(-1, 3) for t in textures]) if textures else \
         np.zeros((0, 3))
