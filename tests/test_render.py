@@ -180,3 +180,16 @@ def test_bad_options_are_clear_errors():
         scanray.render(widht=30)
     with pytest.raises(scanray.SceneError, match="accel"):
         scanray.render(accel="kdtree")
+
+
+def test_mesh_scene_same_image_for_every_accelerator():
+    """The bunny scene (69k smooth triangles, a mirror sphere, a floor): grid and octree
+    against the BVH, bit for bit. (Brute force and bounding spheres test every triangle
+    for every ray, too slow here; the property tests hold them to brute force.)"""
+    bunny = Path(__file__).parents[1] / "examples" / "bunny.toml"
+    opts = {"width": 40, "height": 30}
+    ref = scanray.render(bunny, accel="bvh", **opts)
+    for accel in ("grid", "octree"):
+        r = scanray.render(bunny, accel=accel, **opts)
+        assert np.array_equal(r.image, ref.image), accel
+    assert ref.stats["tests_per_ray"] < 50  # far below 69,451: the hierarchy prunes
