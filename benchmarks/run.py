@@ -329,7 +329,7 @@ def section_raster(rep: Report, threads: int, quick: bool) -> None:
     rows = []
     for shadows in (False, True):
         opts = {"shadows": shadows, "shadow_map_size": 2048}
-        times, _, _ = rb.time_ours(sc, frames, opts)
+        times, _, _, _ = rb.time_ours(sc, frames, opts)
         ours = statistics.median(times)
         gl = rb.time_gl(sc, frames, 2048, shadows)
         if isinstance(gl, str):
