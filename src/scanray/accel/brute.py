@@ -13,7 +13,7 @@ from scanray._jit import jit
 from scanray.accel.prims import (
     any_unbounded,
     closer,
-    closest_unbounded,
+    finish_closest,
     intersect_prim,
     is_opaque,
 )
@@ -45,11 +45,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
         t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
         if t < math.inf and closer(t, pid, best_t, best_pid):
             best_t, best_pid, best_u, best_v = t, pid, u, v
-    best_t, best_pid, best_u, best_v = closest_unbounded(S, o, d, tmin, tmax, cull, cnt, best_t,
-                                                         best_pid, best_u, best_v)
-    if best_pid < 0:
-        best_t = math.inf
-    return best_t, best_pid, best_u, best_v
+    return finish_closest(S, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u, best_v)
 
 
 @jit

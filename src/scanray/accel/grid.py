@@ -35,7 +35,7 @@ from scanray.accel.cells import clip_to_box, padded_boxes, skip_tested
 from scanray.accel.prims import (
     any_unbounded,
     closer,
-    closest_unbounded,
+    finish_closest,
     intersect_prim,
     is_opaque,
 )
@@ -323,11 +323,7 @@ def _walk(A, S, o, d, tmin, tmax, cull, any_mode, opaque_only, cnt):
 def closest(A, S, o, d, tmin, tmax, cull, cnt):
     """(t, pid, u, v) of the closest hit; pid -1, t inf if none (same as brute force)."""
     best_t, best_pid, best_u, best_v = _walk(A, S, o, d, tmin, tmax, cull, False, False, cnt)
-    best_t, best_pid, best_u, best_v = closest_unbounded(S, o, d, tmin, tmax, cull, cnt, best_t,
-                                                         best_pid, best_u, best_v)
-    if best_pid < 0:
-        best_t = math.inf
-    return best_t, best_pid, best_u, best_v
+    return finish_closest(S, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u, best_v)
 
 
 @jit

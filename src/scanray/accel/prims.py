@@ -82,6 +82,17 @@ def closest_unbounded(S, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u, 
 
 
 @jit(inline="always")
+def finish_closest(S, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u, best_v):
+    """The last step of every closest-hit query: fold in the unbounded primitives, and
+    return (t, pid, u, v) with t = inf where nothing was hit."""
+    best_t, best_pid, best_u, best_v = closest_unbounded(S, o, d, tmin, tmax, cull, cnt, best_t,
+                                                         best_pid, best_u, best_v)
+    if best_pid < 0:
+        best_t = math.inf
+    return best_t, best_pid, best_u, best_v
+
+
+@jit(inline="always")
 def any_unbounded(S, o, d, tmin, tmax, opaque_only, cnt):
     """pid of an unbounded primitive blocking (o, d) in (tmin, tmax), else -1."""
     unb = S[L.S_UNBOUNDED]
