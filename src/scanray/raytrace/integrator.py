@@ -10,8 +10,6 @@ whose weight falls below the cut-off, or at ``max_depth``, spawns no children.
 
 import math
 
-import numpy as np
-
 from scanray import stats
 from scanray._jit import jit
 from scanray.accel.traverse import any_hit, closest_hit
@@ -29,10 +27,6 @@ from scanray.tolerances import ORIGIN_OFFSET_ABS, ORIGIN_OFFSET_REL
 STACK_PER_DEPTH = 2
 #: A filtered shadow ray crosses at most this many transmissive surfaces.
 MAX_SHADOW_CROSSINGS = 64
-
-
-def stack_rows(max_depth: int) -> int:
-    return STACK_PER_DEPTH * max_depth + 4
 
 
 @jit
@@ -75,6 +69,19 @@ def shadow_transmittance(A, S, st, o, l, tmax, cnt):
             if max(tr[0], tr[1], tr[2]) <= 0.0:
                 break
     return tr, first
+
+
+@jit(inline="always")
+def _push(stk_f, stk_i, sp, o, d, w, kind, depth, parent):
+    """Push a ray (origin, direction, weight, kind, depth, parent record row); new top."""
+    for k in range(3):
+        stk_f[sp, k] = o[k]
+        stk_f[sp, 3 + k] = d[k]
+        stk_f[sp, 6 + k] = w[k]
+    stk_i[sp, 0] = kind
+    stk_i[sp, 1] = depth
+    stk_i[sp, 2] = parent
+    return sp + 1
 
 
 @jit
@@ -129,15 +136,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
     alb_primary = (0.0, 0.0, 0.0)
     tree_depth = 0
     nrec = 0
-    sp = 0
-    for k in range(3):
-        stk_f[0, k] = o0[k]
-        stk_f[0, 3 + k] = d0[k]
-        stk_f[0, 6 + k] = 1.0
-    stk_i[0, 0] = R.RAY_PRIMARY
-    stk_i[0, 1] = 0
-    stk_i[0, 2] = -1
-    sp = 1
+    sp = _push(stk_f, stk_i, 0, o0, d0, (1.0, 1.0, 1.0), R.RAY_PRIMARY, 0, -1)
     while sp > 0:
         sp -= 1
         o = (stk_f[sp, 0], stk_f[sp, 1], stk_f[sp, 2])
@@ -277,15 +276,8 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             else:
                 wt = (w[0] * kt, w[1] * kt, w[2] * kt)
                 if max(wt[0], wt[1], wt[2]) >= cutoff:
-                    p_in = madd(p, ng, -eps)
-                    for k in range(3):
-                        stk_f[sp, k] = p_in[k]
-                        stk_f[sp, 3 + k] = tdir[k]
-                        stk_f[sp, 6 + k] = wt[k]
-                    stk_i[sp, 0] = R.RAY_TRANSMITTED
-                    stk_i[sp, 1] = depth + 1
-                    stk_i[sp, 2] = row
-                    sp += 1
+                    sp = _push(stk_f, stk_i, sp, madd(p, ng, -eps), tdir, wt,
+                               R.RAY_TRANSMITTED, depth + 1, row)
                 elif row >= 0:
                     rec[row, R.REC_STOP] = R.STOP_WEIGHT
         if kr_eff > 0.0:
@@ -294,20 +286,8 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                 rdir = reflect(d, ns)
                 if dot(rdir, ng) <= 0.0:
                     rdir = reflect(d, ng)  # never reflect through the surface
-                for k in range(3):
-                    stk_f[sp, k] = p_out[k]
-                    stk_f[sp, 3 + k] = rdir[k]
-                    stk_f[sp, 6 + k] = wr[k]
-                stk_i[sp, 0] = R.RAY_REFLECTED
-                stk_i[sp, 1] = depth + 1
-                stk_i[sp, 2] = row
-                sp += 1
+                sp = _push(stk_f, stk_i, sp, p_out, rdir, wr, R.RAY_REFLECTED, depth + 1, row)
             elif row >= 0:
                 rec[row, R.REC_STOP] = R.STOP_WEIGHT
     return (r, g, b), t_primary, pid_primary, n_primary, alb_primary, tree_depth, nrec
 
-
-def stacks(max_depth: int) -> tuple[np.ndarray, np.ndarray]:
-    """Stacks for :func:`trace` outside the render kernel (explain, tests)."""
-    n = stack_rows(max_depth)
-    return np.empty((n, 9)), np.empty((n, 3), np.int64)
