@@ -79,7 +79,8 @@ def aovs_from_buffer(buf: np.ndarray, names: tuple[str, ...]) -> dict[str, np.nd
 def summarize(counters: np.ndarray, seconds: float, job) -> dict[str, Any]:
     d = st.to_dict(counters)
     d.update(width=job.width, height=job.height, seconds=seconds,
-             build_seconds=job.build_seconds, accel=job.options["accel"],
+             build_seconds=job.build_seconds,
+             kernel_seconds=job.info.get("kernel_seconds", 0.0), accel=job.options["accel"],
              renderer=job.options["renderer"], primitives=job.packed.n_prims)
     d["mrays_per_s"] = d["rays_total"] / seconds / 1e6 if seconds > 0 else 0.0
     return d
@@ -106,6 +107,7 @@ def render(scene=None, **options) -> RenderResult:
              **rstats}
         return RenderResult(image=img, stats=s, aovs=aovs, job=job)
     img, aov = job.new_buffers()
+    job.load_kernel()
     t0 = time.perf_counter()
     counters = run_with_progress(job, img, aov)
     secs = time.perf_counter() - t0

@@ -60,6 +60,16 @@ class Job:
             else empty_aov()
         return img, aov
 
+    def load_kernel(self) -> float:
+        """Compile the render kernel, or load it from the on-disk cache, by running it on no
+        tiles; seconds taken (tens of seconds the first time on a new machine). Keeps that
+        cost out of the render's own time and rate."""
+        t0 = time.perf_counter()
+        # the kernel's argument types do not depend on the sizes: tiny buffers will do
+        self.run_tiles(np.zeros((0, 4), np.int64), np.zeros((1, 1, 3), np.float32), empty_aov())
+        self.info["kernel_seconds"] = time.perf_counter() - t0
+        return self.info["kernel_seconds"]
+
     def run_tiles(self, tile_rows: np.ndarray, image: np.ndarray, aov: np.ndarray) -> np.ndarray:
         """Trace the tiles ``tile_rows`` ((n, 4)) into ``image`` / ``aov``; returns their
         (n, N_COUNTERS) counters."""

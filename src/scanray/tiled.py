@@ -56,6 +56,8 @@ def render_job(job, *, checkpoint: str | Path | None = None, cluster=None,
     ck = Checkpoint.for_job(checkpoint, job, fp) if checkpoint is not None else None
     resumed = ck.load_into(img, aov, counters) if ck is not None else 0
     todo = ck.missing() if ck is not None else np.arange(len(job.tiles), dtype=np.int64)
+    if cluster is None:
+        job.load_kernel()
     t0 = time.perf_counter()
     try:
         if cluster is not None:
