@@ -24,7 +24,7 @@ from numba import prange
 
 from scanray import stats
 from scanray._jit import jit
-from scanray.accel import BVH, KINDS, bvh, traverse
+from scanray.accel import KINDS, traverse
 from scanray.errors import SceneError
 from scanray.scene.pack import single_mesh
 
@@ -51,11 +51,8 @@ def closest_batch(A, S, O, D, tmin, tmax, cull, T, P, U, V, C):
             d = (D[jd, 0], D[jd, 1], D[jd, 2])
             lo = tmin[i if tmin.shape[0] > 1 else 0]
             hi = tmax[i if tmax.shape[0] > 1 else 0]
-            if A[0] == BVH:
-                # bvh.closest inlines here: no call passing the scene tuple per ray
-                t, pid, u, v = bvh.closest(A, S, o, d, lo, hi, cull, c)
-            else:
-                t, pid, u, v = traverse.closest_hit(A, S, o, d, lo, hi, cull, c)
+            # the dispatch and the BVH walk are both inlined: no call passes the scene tuple
+            t, pid, u, v = traverse.closest_hit(A, S, o, d, lo, hi, cull, c)
             T[i] = t
             P[i] = pid
             U[i] = u
@@ -76,10 +73,7 @@ def occluded_batch(A, S, O, D, tmin, tmax, opaque_only, B, C):
             d = (D[jd, 0], D[jd, 1], D[jd, 2])
             lo = tmin[i if tmin.shape[0] > 1 else 0]
             hi = tmax[i if tmax.shape[0] > 1 else 0]
-            if A[0] == BVH:
-                pid = bvh.any_hit(A, S, o, d, lo, hi, opaque_only, c)
-            else:
-                pid = traverse.any_hit(A, S, o, d, lo, hi, opaque_only, c)
+            pid = traverse.any_hit(A, S, o, d, lo, hi, opaque_only, c)
             B[i] = pid >= 0
 
 
