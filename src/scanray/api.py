@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,6 +11,7 @@ import numpy as np
 
 from scanray import stats as st
 from scanray.raytrace import kernel as K
+from scanray.schedule import spread_order
 
 
 @dataclass
@@ -119,18 +119,6 @@ def render(scene=None, **options) -> RenderResult:
 
 #: kernel launches a render is split into (progress bar and checkpoint granularity)
 BATCHES = 32
-
-
-def spread_order(n: int) -> np.ndarray:
-    """A permutation of range(n) taking tiles at a golden-ratio stride, so that any run
-    of consecutive entries samples the whole image: batches (and each thread's share of a
-    batch) then cost about the same, sky and floor alike."""
-    if n < 3:
-        return np.arange(n)
-    k = max(1, round(n * 0.6180339887))
-    while math.gcd(k, n) != 1:
-        k += 1
-    return (np.arange(n) * k) % n
 
 
 def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray | None = None,

@@ -17,6 +17,7 @@ from scanray.raster.clip import MAX_CLIP_VERTS, clip_planes
 from scanray.raster.rasterize import raster_tiles
 from scanray.raster.setup import EXTRA_SLOTS, setup
 from scanray.raster.transform import CLIP, to_clip
+from scanray.schedule import spread_order
 
 
 @dataclass
@@ -25,11 +26,7 @@ class Pass:
 
     zbuf: np.ndarray  # (H, W) float32 depth key, -inf = empty
     tri: np.ndarray  # (H, W) int32 setup triangle, -1 = empty (dummy when depth only)
-    l1: np.ndarray  # (H, W) float32 screen barycentric of setup vertex 1
-    l2: np.ndarray
-    IW: np.ndarray  # (n, 3) float64 setup 1/w
-    B: np.ndarray  # (n, 3, 3) float64 setup barycentrics in the soup triangle
-    FL: np.ndarray  # (n,) int8 setup flags
+    QP: np.ndarray  # (n, 3, 3) float64 planes of the soup barycentrics times 1/w (setup.py)
     SRC: np.ndarray  # (n,) int64 soup triangle of each setup triangle
     stats: dict = field(default_factory=dict)
 
@@ -77,14 +74,13 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
     SRC = scratch(ws, "SRC", (n,), np.int64)
     BB = scratch(ws, "BB", (n, 4), np.int64)
     ZP = scratch(ws, "ZP", (n, 3))
-    L1P = scratch(ws, "L1P", (n, 3))
-    L2P = scratch(ws, "L2P", (n, 3))
+    QP = scratch(ws, "QP", (1, 3, 3) if depth_only else (n, 3, 3))
     st = scratch(ws, "st", (nt, 3), np.int64)
     scratch_v = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 4))
     scratch_b = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 3))
     pix = np.array([[W / 2, 0, W / 2], [0, -H / 2, H / 2], [0, 0, 1]], dtype=np.float64)
     setup(C, cls, extra.astype(np.int64), planes, soup.CULL, cull, pix, persp, W, H,
-          X, Y, K, IW, B, FL, SRC, BB, ZP, L1P, L2P, st, scratch_v, scratch_b)
+          X, Y, K, IW, B, FL, SRC, BB, ZP, QP, not depth_only, st, scratch_v, scratch_b)
     t2 = time.perf_counter()
     if hidden_surface == "painter":
         order = painter.back_to_front(K, BB)
@@ -96,15 +92,12 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
         zbuf = scratch(ws, "zbuf", (H, W), np.float32)
     if depth_only:
         tri = np.empty((1, 1), np.int32)
-        l1 = np.empty((1, 1), np.float32)
-        l2 = l1
     else:
         tri = scratch(ws, "tri", (H, W), np.int32)
-        l1 = scratch(ws, "l1", (H, W), np.float32)
-        l2 = scratch(ws, "l2", (H, W), np.float32)
     frag = np.zeros((len(tile_start) - 1, 2), np.int64)
-    raster_tiles(X, Y, ZP, L1P, L2P, BB, tile_start, tile_tris, W, H, tile,
-                 hidden_surface != "painter", depth_only, zbuf, tri, l1, l2, frag)
+    order = spread_order(len(tile_start) - 1)
+    raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, tile,
+                 hidden_surface != "painter", depth_only, zbuf, tri, frag)
     t4 = time.perf_counter()
     drawn = int(np.count_nonzero(BB[:, 0] <= BB[:, 1]))
     stot = st.sum(axis=0)
@@ -121,4 +114,4 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
         "fragments_passed": int(frag[:, 1].sum()),
         "t_transform": t1 - t0, "t_setup": t2 - t1, "t_bin": t3 - t2, "t_raster": t4 - t3,
     }
-    return Pass(zbuf, tri, l1, l2, IW, B, FL, SRC, stats)
+    return Pass(zbuf, tri, QP, SRC, stats)

@@ -19,11 +19,12 @@ import numpy as np
 from scanray import camera as cm
 from scanray.raster.draw import draw, scratch
 from scanray.raster.options import resolve
-from scanray.raster.shade import GOURAUD, PHONG, shade, soup_normals, vertex_terms
+from scanray.raster.shade import GOURAUD, PHONG, ROW_BLOCK, shade, soup_normals, vertex_terms
 from scanray.raster.shadowmap import ShadowMaps, build_shadow_maps, directional_bias, scene_extent
 from scanray.raster.tessellate import TriSoup, tessellate
 from scanray.raster.transform import clip_from_world
 from scanray.scene import layout as L
+from scanray.schedule import spread_order
 from scanray.tolerances import RASTER_NEAR_REL
 
 
@@ -118,9 +119,9 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     normal = np.empty((ah, aw, 3), np.float32)
     ids = np.empty((ah, aw), np.float32)
     vis = np.empty((ah, aw, nl), np.float32)
-    shade(S, camarr, soup.P, soup.N, soup.UV, soup.PID, prep.NG, view.zbuf, view.tri, view.l1,
-          view.l2, view.IW, view.B, view.FL, view.SRC, ambient, background, sm.maps, sm.mats,
-          sm.info, KB, bias, slope, r, mode, G, aovs, img, depth, normal, ids, vis)
+    shade(S, camarr, soup.P, soup.N, soup.UV, soup.PID, prep.NG, view.tri, view.QP, view.SRC,
+          ambient, background, sm.maps, sm.mats, sm.info, KB, bias, slope, r, mode, G, aovs,
+          spread_order(-(-H // ROW_BLOCK)), img, depth, normal, ids, vis)
     t3 = time.perf_counter()
     c3 = time.process_time()
     stats.update(view.stats)

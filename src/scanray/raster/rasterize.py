@@ -54,23 +54,27 @@ def _run(g, s, lo, hi):
 
 
 @jit(parallel=True)
-def raster_tiles(X, Y, ZP, L1P, L2P, BB, tile_start, tile_tris, W, H, T, ztest, depth_only,
-                 zbuf, tri, l1, l2, frag):
+def raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, T, ztest, depth_only, zbuf,
+                 tri, frag):
     """Draw the binned setup triangles.
 
-    X, Y, ZP, L1P, L2P, BB : setup arrays (raster/setup.py)
+    X, Y, ZP, BB : setup arrays (raster/setup.py)
     tile_start, tile_tris : from binning.bin_triangles
+    order : (ntiles,) int64 the tiles in the order threads share them out
+            (schedule.spread_order: each thread gets tiles from all over the image)
     ztest      : False draws in list order without a depth test (painter's algorithm)
-    depth_only : write zbuf only (shadow maps); tri, l1, l2 may then be (1, 1) dummies
+    depth_only : write zbuf only (shadow maps); tri may then be a (1, 1) dummy
     zbuf : (H, W) float32 out, depth key, -inf where nothing was drawn
-    tri  : (H, W) int32 out, setup triangle index, -1 where nothing was drawn
-    l1, l2 : (H, W) float32 out, screen-space barycentrics of setup vertices 1 and 2
+    tri  : (H, W) int32 out, setup triangle index, -1 where nothing was drawn: a visibility
+           buffer (Burns & Hunt 2013) -- shading recomputes the barycentrics from the
+           triangle's planes, which is cheaper than storing them per pixel
     frag : (ntiles, 2) int64 out, fragments inside triangles, fragments that passed
     """
     ntx = (W + T - 1) // T
     ntiles = tile_start.shape[0] - 1
     half = SUB // 2
-    for tile in prange(ntiles):
+    for k in prange(ntiles):
+        tile = order[k]
         tx0 = (tile % ntx) * T
         ty0 = (tile // ntx) * T
         tx1 = min(tx0 + T, W) - 1
@@ -118,15 +122,9 @@ def raster_tiles(X, Y, ZP, L1P, L2P, BB, tile_start, tile_tris, W, H, T, ztest, 
             za = ZP[t, 0]
             zb = ZP[t, 1]
             zc = ZP[t, 2]
-            pa = L1P[t, 0]
-            pb = L1P[t, 1]
-            pc = L1P[t, 2]
-            qa = L2P[t, 0]
-            qb = L2P[t, 1]
-            qc = L2P[t, 2]
             wide = x1 - x0 >= SPAN_MIN
             for y in range(y0, y1 + 1):
-                fy = y + 0.5
+                zr = zb * (y + 0.5) + zc
                 if wide:
                     # the row's covered run, solved from the three edge functions at once
                     # (exact integer bounds), then filled without per-pixel tests
@@ -150,17 +148,14 @@ def raster_tiles(X, Y, ZP, L1P, L2P, BB, tile_start, tile_tris, W, H, T, ztest, 
                         g1 += sx1
                         g2 += sx2
                 # a triangle meets a row in one run (it is convex): fill [xa, xb]
+                n_in += max(xb - xa + 1, 0)
                 for x in range(xa, xb + 1):
-                    n_in += 1
-                    fx = x + 0.5
-                    z = np.float32(za * fx + zb * fy + zc)
+                    z = np.float32(za * (x + 0.5) + zr)
                     if (not ztest) or z > zbuf[y, x]:
                         n_pass += 1
                         zbuf[y, x] = z
                         if not depth_only:
                             tri[y, x] = t
-                            l1[y, x] = pa * fx + pb * fy + pc
-                            l2[y, x] = qa * fx + qb * fy + qc
                 g0r += sy0
                 g1r += sy1
                 g2r += sy2

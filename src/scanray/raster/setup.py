@@ -13,8 +13,11 @@ every thread writes only its own slots.
     FL   : (n,) int8       bit 0: vertices 1, 2 swapped; bit 1: clipped (B is valid)
     SRC  : (n,) int64      soup triangle index
     BB   : (n, 4) int64    inclusive pixel box x0, x1, y0, y1; empty (x0 > x1) = not drawn
-    ZP, L1P, L2P : (n, 3) float64  planes a x + b y + c (pixels) of the depth key and of the
-                   screen barycentrics of setup vertices 1 and 2
+    ZP   : (n, 3) float64  plane a x + b y + c (x, y in pixels) of the depth key
+    QP   : (n, 3, 3) float64  planes of the soup barycentrics times 1/w (view passes only):
+           b_j = q_j / (q_0 + q_1 + q_2) with q_j = QP[t, j] . (x, y, 1) are the
+           perspective-correct barycentrics of the pixel in its *soup* triangle, clipping and
+           the winding swap folded in, so shading needs neither B nor FL
 
 Every drawn setup triangle is wound with area > 0 in image coordinates (front faces are
 swapped), so the scan converter needs one orientation only.
@@ -52,12 +55,14 @@ def _plane(fx0, fy0, fx1, fy1, fx2, fy2, q0, q1, q2):
 
 @jit
 def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL, SRC, BB,
-         ZP, L1P, L2P):
+         ZP, QP, attrs):
     """Set up slot ``s`` from clip-space vertices ``cv`` ((3, 4)) with barycentrics ``cb``
     ((3, 3), used if ``clipped``). Returns OK, CULLED or DEGENERATE.
 
-    The depth key and the screen barycentrics are interpolated with planes fitted to the
-    *unsnapped* image positions (ZP, L1P, L2P: (a, b, c) of a x + b y + c, x, y in pixels):
+    attrs : also fit QP (the view pass; a depth-only pass needs ZP alone).
+
+    The depth key and the barycentric numerators are interpolated with planes fitted to the
+    *unsnapped* image positions (ZP, QP: (a, b, c) of a x + b y + c, x, y in pixels):
     1/w is exactly affine there, while snapping by up to 1/512 px would tilt the plane of a
     near-clipped triangle (1/w ~ 1/near at one vertex) far more than float32 depth resolves.
     Coverage uses the snapped coordinates, which keep it exact and watertight.
@@ -111,10 +116,15 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
         fx2, fy2 = X[s, 2] / SUB, Y[s, 2] / SUB
     a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, K[s, 0], K[s, 1], K[s, 2])
     ZP[s, 0], ZP[s, 1], ZP[s, 2] = a, b, c
-    a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, 0.0, 1.0, 0.0)
-    L1P[s, 0], L1P[s, 1], L1P[s, 2] = a, b, c
-    a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, 0.0, 0.0, 1.0)
-    L2P[s, 0], L2P[s, 1], L2P[s, 2] = a, b, c
+    if attrs:
+        # soup barycentric j at setup vertex k: B (clipped) or the identity with the
+        # winding swap; q_j = sum_k l_k IW_k bary_kj is affine in screen space
+        for j in range(3):
+            q0 = IW[s, 0] * (B[s, 0, j] if clipped else (1.0 if j == 0 else 0.0))
+            q1 = IW[s, 1] * (B[s, 1, j] if clipped else (1.0 if j == 1 + fl else 0.0))
+            q2 = IW[s, 2] * (B[s, 2, j] if clipped else (1.0 if j == 2 - fl else 0.0))
+            a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, q0, q1, q2)
+            QP[s, j, 0], QP[s, j, 1], QP[s, j, 2] = a, b, c
     # pixel i has its centre at i * SUB + SUB / 2: the box of centres inside the bounds
     half = SUB // 2
     xmin = min(X[s, 0], min(X[s, 1], X[s, 2]))
@@ -136,13 +146,14 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
 
 @jit(parallel=True)
 def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
-          X, Y, K, IW, B, FL, SRC, BB, ZP, L1P, L2P, st, scratch_v, scratch_b):
+          X, Y, K, IW, B, FL, SRC, BB, ZP, QP, attrs, st, scratch_v, scratch_b):
     """Set up every soup triangle (see the module docstring for the outputs).
 
     C     : (nt, 3, 4) float64 clip coordinates;  cls : (nt,) int8 from transform.to_clip
     extra : (nt,) int64 first extra slot of each clipped triangle
     cullm : (nt,) int8 1 where back faces may be culled;  cull_on : bool
     pix   : (3, 3) float64 pixel_from_ndc;  persp : bool (perspective or orthographic)
+    attrs : bool, fit QP too (QP may be a (1, 3, 3) dummy when False)
     st    : (nt, 3) int64 out: pieces culled, pieces degenerate, pieces emitted
     scratch_v : (max(n_clipped, 1), 3, MAX_CLIP_VERTS, 4) float64, scratch_b :
     (max(n_clipped, 1), 3, MAX_CLIP_VERTS, 3) float64: clipping scratch, one block per
@@ -160,7 +171,7 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
         cullable = cull_on and cullm[t] != 0
         if c == INSIDE:
             r = emit(t, C[t], scratch_b[0, 0], False, t, cullable, pix, persp, W, H,
-                     X, Y, K, IW, B, FL, SRC, BB, ZP, L1P, L2P)
+                     X, Y, K, IW, B, FL, SRC, BB, ZP, QP, attrs)
             st[t, 2] = 1
             if r == 1:
                 st[t, 0] += 1
@@ -189,7 +200,7 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
                     tb[2, r] = bout[k + 2, r]
                 slot = t if k == 0 else base + k - 1
                 r = emit(slot, tv, tb, True, t, cullable, pix, persp, W, H,
-                         X, Y, K, IW, B, FL, SRC, BB, ZP, L1P, L2P)
+                         X, Y, K, IW, B, FL, SRC, BB, ZP, QP, attrs)
                 st[t, 2] += 1
                 if r == 1:
                     st[t, 0] += 1

@@ -23,7 +23,16 @@ import numpy as np
 from numba import prange
 
 from scanray._jit import jit
-from scanray.camera import CAM_EYE, CAM_FORWARD, primary_ray
+from scanray.camera import (
+    CAM_ASPECT,
+    CAM_EYE,
+    CAM_FORWARD,
+    CAM_HEIGHT,
+    CAM_RIGHT,
+    CAM_TAN,
+    CAM_UP,
+    CAM_WIDTH,
+)
 from scanray.raster.shadowmap import visibility
 from scanray.scene import layout as L
 from scanray.shading.pattern import surface_color
@@ -31,6 +40,8 @@ from scanray.shading.whitted import light_terms
 
 PHONG = 0
 GOURAUD = 1
+#: rows a shading task takes at a time (neighbouring rows share their triangles' data)
+ROW_BLOCK = 4
 
 
 @jit
@@ -42,10 +53,9 @@ def light_at(light, p):
     dx = light[L.LIGHT_POS] - p[0]
     dy = light[L.LIGHT_POS + 1] - p[1]
     dz = light[L.LIGHT_POS + 2] - p[2]
-    d2 = dx * dx + dy * dy + dz * dz
-    d = math.sqrt(d2)
-    f = 1.0 / d2 if light[L.LIGHT_FALLOFF] > 0.0 else 1.0
-    return ((dx / d, dy / d, dz / d),
+    k = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
+    f = k * k if light[L.LIGHT_FALLOFF] > 0.0 else 1.0
+    return ((dx * k, dy * k, dz * k),
             (f * light[L.LIGHT_COLOR], f * light[L.LIGHT_COLOR + 1], f * light[L.LIGHT_COLOR + 2]))
 
 
@@ -54,7 +64,8 @@ def _unit(x, y, z):
     ln = math.sqrt(x * x + y * y + z * z)
     if ln == 0.0:
         return 0.0, 0.0, 0.0
-    return x / ln, y / ln, z / ln
+    k = 1.0 / ln  # one division, not three
+    return x * k, y * k, z * k
 
 
 @jit
@@ -108,18 +119,27 @@ def soup_normals(P, NG):
 
 
 @jit(parallel=True)
-def shade(S, cam, P, N, UV, PID, NG, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient, background,
-          maps, mats, info, KB, bias, slope, r, mode, G, aov, img, depth, normal, ids, vis):
+def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, mats, info, KB,
+          bias, slope, r, mode, G, aov, blocks, img, depth, normal, ids, vis):
     """Shade every pixel of the visibility buffer.
 
     cam : packed camera (camera.pack_camera); P, N, UV, PID : the soup; NG : soup_normals;
-    zbuf .. SRC : the view pass (raster/draw.py); maps, mats, info : shadow maps; KB :
+    tri, QP, SRC : the view pass (raster/draw.py); maps, mats, info : shadow maps; KB :
     shadowmap.directional_bias;
     mode : PHONG | GOURAUD; G : vertex_terms output ((1, 1, 1, 1) dummy for Phong);
     aov : False writes the image only (depth .. vis may then be (1, 1[, 1]) dummies).
+    blocks : (nb,) int64 blocks of ROW_BLOCK rows, in the order the threads share them out
+    (schedule.spread_order: each thread gets rows from all over the image).
     img (H, W, 3), depth (H, W), normal (H, W, 3), ids (H, W), vis (H, W, nl): float32 out;
     depth is the Euclidean distance from the eye (inf where empty), vis each light's
     shadow-map visibility (1 lit .. 0 shadowed; 0 where the light faces away).
+
+    Per pixel, the soup barycentrics' numerators q_j come from the triangle's planes, and
+    their sum is the interpolated 1/w: one division gives both the perspective-correct
+    barycentrics and the view depth w, and the visible point is eye + w D on the pixel's
+    ray D = forward + sx right + sy up (D . forward = 1). Divisions and square roots are
+    most of a pixel's arithmetic, so the loop keeps them to one each for the depth, the
+    view vector and the normal.
 
     A plain material's colour is read from the table here; only patterned ones go through
     ``surface_color``, a call that passes the scene tuple (~65 ns each when not inlined,
@@ -131,118 +151,124 @@ def shade(S, cam, P, N, UV, PID, NG, zbuf, tri, l1, l2, IW, B, FL, SRC, ambient,
     M = S[L.S_MAT]
     PM = S[L.S_PRIM_MAT]
     PO = S[L.S_PRIM_OBJ]
-    fx, fy, fz = cam[CAM_FORWARD], cam[CAM_FORWARD + 1], cam[CAM_FORWARD + 2]
+    ex, ey, ez = cam[CAM_EYE], cam[CAM_EYE + 1], cam[CAM_EYE + 2]
+    tv = cam[CAM_TAN]
+    th = tv * cam[CAM_ASPECT]
+    # camera.primary_ray's sx = kx (x + 0.5) - th and sy = tv - ky (y + 0.5)
+    kx = 2.0 * th / cam[CAM_WIDTH]
+    ky = 2.0 * tv / cam[CAM_HEIGHT]
+    rx, ry, rz = kx * cam[CAM_RIGHT], kx * cam[CAM_RIGHT + 1], kx * cam[CAM_RIGHT + 2]
     br = np.float32(background[0])
     bg = np.float32(background[1])
     bb = np.float32(background[2])
-    for y in prange(H):
-        for x in range(W):
-            t = tri[y, x]
-            if t < 0:
-                img[y, x, 0] = br
-                img[y, x, 1] = bg
-                img[y, x, 2] = bb
+    for k in prange(blocks.shape[0]):
+        y0 = blocks[k] * ROW_BLOCK
+        for y in range(y0, min(y0 + ROW_BLOCK, H)):
+            fy = y + 0.5
+            sy = tv - ky * fy
+            # D at x = 0 (sx = -th), then + fx (rx, ry, rz)
+            d0x = cam[CAM_FORWARD] + sy * cam[CAM_UP] - th * cam[CAM_RIGHT]
+            d0y = cam[CAM_FORWARD + 1] + sy * cam[CAM_UP + 1] - th * cam[CAM_RIGHT + 1]
+            d0z = cam[CAM_FORWARD + 2] + sy * cam[CAM_UP + 2] - th * cam[CAM_RIGHT + 2]
+            for x in range(W):
+                t = tri[y, x]
+                if t < 0:
+                    img[y, x, 0] = br
+                    img[y, x, 1] = bg
+                    img[y, x, 2] = bb
+                    if not aov:
+                        continue
+                    normal[y, x, 0] = 0.0
+                    normal[y, x, 1] = 0.0
+                    normal[y, x, 2] = 0.0
+                    depth[y, x] = np.inf
+                    ids[y, x] = -1.0
+                    for li in range(nl):
+                        vis[y, x, li] = 0.0
+                    continue
+                fx = x + 0.5
+                dx = d0x + fx * rx
+                dy = d0y + fx * ry
+                dz = d0z + fx * rz
+                # perspective-correct soup barycentrics and the view depth w
+                q0 = QP[t, 0, 0] * fx + QP[t, 0, 1] * fy + QP[t, 0, 2]
+                q1 = QP[t, 1, 0] * fx + QP[t, 1, 1] * fy + QP[t, 1, 2]
+                q2 = QP[t, 2, 0] * fx + QP[t, 2, 1] * fy + QP[t, 2, 2]
+                w = 1.0 / (q0 + q1 + q2)
+                b0 = q0 * w
+                b1 = q1 * w
+                b2 = q2 * w
+                p = (ex + w * dx, ey + w * dy, ez + w * dz)
+                dl = math.sqrt(dx * dx + dy * dy + dz * dz)
+                idl = 1.0 / dl
+                v = (-dx * idl, -dy * idl, -dz * idl)
+                s = SRC[t]
+                pid = PID[s]
+                mi = PM[pid]
+                n = _unit(b0 * N[s, 0] + b1 * N[s, 3] + b2 * N[s, 6],
+                          b0 * N[s, 1] + b1 * N[s, 4] + b2 * N[s, 7],
+                          b0 * N[s, 2] + b1 * N[s, 5] + b2 * N[s, 8])
+                ng = (NG[s, 0], NG[s, 1], NG[s, 2])
+                if ng[0] * v[0] + ng[1] * v[1] + ng[2] * v[2] < 0.0:
+                    # seen from behind: both normals face the viewer (two-sided shading)
+                    ng = (-ng[0], -ng[1], -ng[2])
+                    n = (-n[0], -n[1], -n[2])
+                if n[0] * v[0] + n[1] * v[1] + n[2] * v[2] < 0.0:
+                    n = ng  # interpolated normal faces away from the viewer: fall back, as the
+                    # ray tracer does
+                c = (0.0, 0.0, 0.0)
+                if mode == PHONG:
+                    pat = int(M[mi, L.MAT_PATTERN])
+                    if pat == L.PATTERN_CHECKER or (pat == L.PATTERN_TEXTURE
+                                                    and M[mi, L.MAT_TEXTURE] >= 0):
+                        uv = (b0 * UV[s, 0] + b1 * UV[s, 2] + b2 * UV[s, 4],
+                              b0 * UV[s, 1] + b1 * UV[s, 3] + b2 * UV[s, 5])
+                        c = surface_color(S, mi, p, uv)
+                    else:
+                        c = (M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1], M[mi, L.MAT_COLOR + 2])
+                    ka = M[mi, L.MAT_KA]
+                    cr = ka * c[0] * ambient[0]
+                    cg = ka * c[1] * ambient[1]
+                    cb = ka * c[2] * ambient[2]
+                else:
+                    cr = b0 * G[s, 0, 0, 0] + b1 * G[s, 1, 0, 0] + b2 * G[s, 2, 0, 0]
+                    cg = b0 * G[s, 0, 0, 1] + b1 * G[s, 1, 0, 1] + b2 * G[s, 2, 0, 1]
+                    cb = b0 * G[s, 0, 0, 2] + b1 * G[s, 1, 0, 2] + b2 * G[s, 2, 0, 2]
+                for li in range(nl):
+                    light = lights[li]
+                    lv, il = light_at(light, p)
+                    # the light behind the (geometric) surface: unlit, no lookup (as the ray
+                    # tracer skips its shadow ray)
+                    f = 0.0
+                    if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
+                        f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r,
+                                       KB[s, li])
+                    if aov:
+                        vis[y, x, li] = f
+                    if f <= 0.0:
+                        continue
+                    if mode == PHONG:
+                        dif, spe = light_terms(n, v, lv, c, M[mi, L.MAT_KD], M[mi, L.MAT_KS],
+                                               M[mi, L.MAT_SHININESS],
+                                               (f * il[0], f * il[1], f * il[2]))
+                        cr += dif[0] + spe[0]
+                        cg += dif[1] + spe[1]
+                        cb += dif[2] + spe[2]
+                    else:
+                        j = 1 + li
+                        cr += f * (b0 * G[s, 0, j, 0] + b1 * G[s, 1, j, 0] + b2 * G[s, 2, j, 0])
+                        cg += f * (b0 * G[s, 0, j, 1] + b1 * G[s, 1, j, 1] + b2 * G[s, 2, j, 1])
+                        cb += f * (b0 * G[s, 0, j, 2] + b1 * G[s, 1, j, 2] + b2 * G[s, 2, j, 2])
+                img[y, x, 0] = cr
+                img[y, x, 1] = cg
+                img[y, x, 2] = cb
                 if not aov:
                     continue
-                normal[y, x, 0] = 0.0
-                normal[y, x, 1] = 0.0
-                normal[y, x, 2] = 0.0
-                depth[y, x] = np.inf
-                ids[y, x] = -1.0
-                for li in range(nl):
-                    vis[y, x, li] = 0.0
-                continue
-            # the visible point, on the pixel's primary ray at view depth 1 / key
-            o, d = primary_ray(cam, x + 0.5, y + 0.5)
-            te = (1.0 / zbuf[y, x]) / (d[0] * fx + d[1] * fy + d[2] * fz)
-            p = (o[0] + te * d[0], o[1] + te * d[1], o[2] + te * d[2])
-            # perspective-correct barycentrics in the soup triangle
-            a1 = l1[y, x]
-            a2 = l2[y, x]
-            w0 = (1.0 - a1 - a2) * IW[t, 0]
-            w1 = a1 * IW[t, 1]
-            w2 = a2 * IW[t, 2]
-            isw = 1.0 / (w0 + w1 + w2)
-            w0 *= isw
-            w1 *= isw
-            w2 *= isw
-            fl = FL[t]
-            if fl & 2:
-                b0 = w0 * B[t, 0, 0] + w1 * B[t, 1, 0] + w2 * B[t, 2, 0]
-                b1 = w0 * B[t, 0, 1] + w1 * B[t, 1, 1] + w2 * B[t, 2, 1]
-                b2 = w0 * B[t, 0, 2] + w1 * B[t, 1, 2] + w2 * B[t, 2, 2]
-            elif fl & 1:
-                b0, b1, b2 = w0, w2, w1
-            else:
-                b0, b1, b2 = w0, w1, w2
-            s = SRC[t]
-            pid = PID[s]
-            mi = PM[pid]
-            n = _unit(b0 * N[s, 0] + b1 * N[s, 3] + b2 * N[s, 6],
-                      b0 * N[s, 1] + b1 * N[s, 4] + b2 * N[s, 7],
-                      b0 * N[s, 2] + b1 * N[s, 5] + b2 * N[s, 8])
-            ng = (NG[s, 0], NG[s, 1], NG[s, 2])
-            v = (-d[0], -d[1], -d[2])
-            if ng[0] * v[0] + ng[1] * v[1] + ng[2] * v[2] < 0.0:
-                # seen from behind: both normals face the viewer (two-sided shading)
-                ng = (-ng[0], -ng[1], -ng[2])
-                n = (-n[0], -n[1], -n[2])
-            if n[0] * v[0] + n[1] * v[1] + n[2] * v[2] < 0.0:
-                n = ng  # interpolated normal faces away from the viewer: fall back, as the
-                # ray tracer does
-            c = (0.0, 0.0, 0.0)
-            if mode == PHONG:
-                pat = int(M[mi, L.MAT_PATTERN])
-                if pat == L.PATTERN_CHECKER or (pat == L.PATTERN_TEXTURE
-                                                and M[mi, L.MAT_TEXTURE] >= 0):
-                    uv = (b0 * UV[s, 0] + b1 * UV[s, 2] + b2 * UV[s, 4],
-                          b0 * UV[s, 1] + b1 * UV[s, 3] + b2 * UV[s, 5])
-                    c = surface_color(S, mi, p, uv)
-                else:
-                    c = (M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1], M[mi, L.MAT_COLOR + 2])
-                ka = M[mi, L.MAT_KA]
-                cr = ka * c[0] * ambient[0]
-                cg = ka * c[1] * ambient[1]
-                cb = ka * c[2] * ambient[2]
-            else:
-                cr = b0 * G[s, 0, 0, 0] + b1 * G[s, 1, 0, 0] + b2 * G[s, 2, 0, 0]
-                cg = b0 * G[s, 0, 0, 1] + b1 * G[s, 1, 0, 1] + b2 * G[s, 2, 0, 1]
-                cb = b0 * G[s, 0, 0, 2] + b1 * G[s, 1, 0, 2] + b2 * G[s, 2, 0, 2]
-            for li in range(nl):
-                light = lights[li]
-                lv, il = light_at(light, p)
-                # the light behind the (geometric) surface: unlit, no lookup (as the ray
-                # tracer skips its shadow ray)
-                f = 0.0
-                if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
-                    f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r,
-                                   KB[s, li])
-                if aov:
-                    vis[y, x, li] = f
-                if f <= 0.0:
-                    continue
-                if mode == PHONG:
-                    dif, spe = light_terms(n, v, lv, c, M[mi, L.MAT_KD], M[mi, L.MAT_KS],
-                                           M[mi, L.MAT_SHININESS],
-                                           (f * il[0], f * il[1], f * il[2]))
-                    cr += dif[0] + spe[0]
-                    cg += dif[1] + spe[1]
-                    cb += dif[2] + spe[2]
-                else:
-                    j = 1 + li
-                    cr += f * (b0 * G[s, 0, j, 0] + b1 * G[s, 1, j, 0] + b2 * G[s, 2, j, 0])
-                    cg += f * (b0 * G[s, 0, j, 1] + b1 * G[s, 1, j, 1] + b2 * G[s, 2, j, 1])
-                    cb += f * (b0 * G[s, 0, j, 2] + b1 * G[s, 1, j, 2] + b2 * G[s, 2, j, 2])
-            img[y, x, 0] = cr
-            img[y, x, 1] = cg
-            img[y, x, 2] = cb
-            if not aov:
-                continue
-            depth[y, x] = te
-            normal[y, x, 0] = n[0]
-            normal[y, x, 1] = n[1]
-            normal[y, x, 2] = n[2]
-            ids[y, x] = PO[pid]
+                depth[y, x] = w * dl
+                normal[y, x, 0] = n[0]
+                normal[y, x, 1] = n[1]
+                normal[y, x, 2] = n[2]
+                ids[y, x] = PO[pid]
 
 
 def eye_of(cam: np.ndarray) -> np.ndarray:

@@ -237,8 +237,9 @@ def visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
         cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
         cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
         cw = m[3, 0] * p[0] + m[3, 1] * p[1] + m[3, 2] * p[2] + m[3, 3]
-        u = (cx / cw + 1.0) * 0.5 * N
-        v = (1.0 - cy / cw) * 0.5 * N
+        iw = 1.0 / cw
+        u = (cx * iw + 1.0) * 0.5 * N
+        v = (1.0 - cy * iw) * 0.5 * N
         idist = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
         kb = bias_texels(ng, -dx * idist, -dy * idist, -dz * idist, bias, slope, r)
         e = dmaj - 2.0 * dmaj / N * kb  # a 90-degree face's texel is 2 d / N at distance d
@@ -262,4 +263,7 @@ def visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
                 x = min(max(kx, 0), N - 1)
                 if mf[y, x] <= kt:
                     lit += 1
-    return lit / ((2 * r + 1) * (2 * r + 1))
+    taps = (2 * r + 1) * (2 * r + 1)
+    if lit == taps:
+        return 1.0
+    return lit * (1.0 / taps)  # a loop-invariant reciprocal, not a division a pixel
