@@ -45,7 +45,8 @@ SI_FACE = 1  # first face in the map stack
 SI_NEAR = 2  # orthographic near and far distances along the light (directional)
 SI_FAR = 3
 SI_TEXEL = 4  # directional: world size of a texel
-SI_N = 5
+SI_UVK = 5  # directional: 3 x 4 affine map world -> (u, v) in texels and the key (-z_ndc)
+SI_N = SI_UVK + 12
 
 # cube faces: major axis and sign, in the order +x, -x, +y, -y, +z, -z
 _CUBE_AXES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]],
@@ -131,6 +132,11 @@ def build_shadow_maps(soup, packed, eye: np.ndarray, size: int, enabled: bool,
             m, near, fr, half = _directional_matrix(d, centre, radius)
             info[i, SI_NEAR], info[i, SI_FAR] = near, fr
             info[i, SI_TEXEL] = 2.0 * half / size
+            # u = (x_ndc + 1) N / 2, v = (1 - y_ndc) N / 2, key = -z_ndc (w = 1)
+            uvk = np.stack([0.5 * size * m[0], -0.5 * size * m[1], -m[2]])
+            uvk[0, 3] += 0.5 * size
+            uvk[1, 3] += 0.5 * size
+            info[i, SI_UVK:SI_UVK + 12] = uvk.ravel()
             faces = [(m, False)]
         else:
             p = lights[i, L.LIGHT_POS:L.LIGHT_POS + 3]
@@ -199,6 +205,71 @@ def directional_bias(NG, lights, info, bias, slope, r, KB):
 
 
 @jit(inline="always")
+def pcf(mf, u, v, kt, r):
+    """Fraction of the (2r + 1)^2 texels of map ``mf`` ((N, N) float32) around texel
+    coordinates (u, v) whose key is <= kt (lit); 1 outside the map, where nothing drawn can
+    cast onto the point. At the border the block is clamped (its edge texels repeat)."""
+    N = mf.shape[0]
+    if not (u >= 0.0 and u < N and v >= 0.0 and v < N):
+        return 1.0
+    iu = int(u)
+    iv = int(v)
+    lit = 0
+    if iu >= r and iv >= r and iu + r < N and iv + r < N:
+        for y in range(iv - r, iv + r + 1):
+            for x in range(iu - r, iu + r + 1):
+                if mf[y, x] <= kt:
+                    lit += 1
+    else:
+        for ky in range(iv - r, iv + r + 1):
+            y = min(max(ky, 0), N - 1)
+            for kx in range(iu - r, iu + r + 1):
+                x = min(max(kx, 0), N - 1)
+                if mf[y, x] <= kt:
+                    lit += 1
+    taps = (2 * r + 1) * (2 * r + 1)
+    if lit == taps:
+        return 1.0
+    return lit * (1.0 / taps)  # a loop-invariant reciprocal, not a division a pixel
+
+
+@jit(inline="always")
+def visibility_directional(mf, row, p, kbd, r):
+    """:func:`pcf` of a directional light's orthographic map ``mf`` at world point p;
+    ``row`` is the light's info row (its SI_UVK affine map), ``kbd`` its bias as a key
+    offset (:func:`directional_bias`): lit iff key <= -z_ndc(p) + kbd."""
+    k = SI_UVK
+    u = row[k] * p[0] + row[k + 1] * p[1] + row[k + 2] * p[2] + row[k + 3]
+    v = row[k + 4] * p[0] + row[k + 5] * p[1] + row[k + 6] * p[2] + row[k + 7]
+    key = row[k + 8] * p[0] + row[k + 9] * p[1] + row[k + 10] * p[2] + row[k + 11]
+    return pcf(mf, u, v, key + kbd, r)
+
+
+@jit(inline="always")
+def visibility_point(maps, mats, first, light, p, ng, bias, slope, r):
+    """:func:`pcf` of a point light's cube (faces ``first`` .. ``first + 5``) at world
+    point p: the face is the major axis of p - light; lit iff 1 / key <= d_p - bias."""
+    N = maps.shape[1]
+    dx = p[0] - light[L.LIGHT_POS]
+    dy = p[1] - light[L.LIGHT_POS + 1]
+    dz = p[2] - light[L.LIGHT_POS + 2]
+    f, dmaj = cube_face(dx, dy, dz)
+    face = first + f
+    m = mats[face]
+    cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
+    cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
+    cw = m[3, 0] * p[0] + m[3, 1] * p[1] + m[3, 2] * p[2] + m[3, 3]
+    iw = 1.0 / cw
+    u = (cx * iw + 1.0) * 0.5 * N
+    v = (1.0 - cy * iw) * 0.5 * N
+    idist = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
+    kb = bias_texels(ng, -dx * idist, -dy * idist, -dz * idist, bias, slope, r)
+    e = dmaj - 2.0 * dmaj / N * kb  # a 90-degree face's texel is 2 d / N at distance d
+    kt = 1.0 / e if e > 0.0 else np.inf
+    return pcf(maps[face], u, v, kt, r)
+
+
+@jit(inline="always")
 def visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
     """Fraction in [0, 1] of the PCF block that sees light ``li`` from world point p.
 
@@ -212,58 +283,15 @@ def visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
     near + (1 - key) (far - near) / 2``, so the test reads ``key <= -z_ndc(p) + kbd``;
     perspective: ``d_s = 1 / key``, key > 0), and an empty texel (-inf) is below every
     threshold (lit).
+
+    Each kind of light has its own function, each ending in :func:`pcf`: merging the two
+    kinds' texel coordinates into one lookup was measured 3x slower (60 against 18 ns a
+    lookup on the bunny), the merged values defeating the compiler.
     """
-    kind = int(info[li, 0])
-    if kind < 0:
-        return 1.0
-    N = maps.shape[1]
+    kind = int(info[li, SI_KIND])
     if kind == L.LIGHT_DIRECTIONAL:
-        face = int(info[li, 1])
-        m = mats[face]
-        # orthographic: w = 1
-        cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
-        cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
-        cz = m[2, 0] * p[0] + m[2, 1] * p[1] + m[2, 2] * p[2] + m[2, 3]
-        u = (cx + 1.0) * 0.5 * N
-        v = (1.0 - cy) * 0.5 * N
-        kt = kbd - cz
-    else:
-        dx = p[0] - light[L.LIGHT_POS]
-        dy = p[1] - light[L.LIGHT_POS + 1]
-        dz = p[2] - light[L.LIGHT_POS + 2]
-        f, dmaj = cube_face(dx, dy, dz)
-        face = int(info[li, 1]) + f
-        m = mats[face]
-        cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
-        cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
-        cw = m[3, 0] * p[0] + m[3, 1] * p[1] + m[3, 2] * p[2] + m[3, 3]
-        iw = 1.0 / cw
-        u = (cx * iw + 1.0) * 0.5 * N
-        v = (1.0 - cy * iw) * 0.5 * N
-        idist = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-        kb = bias_texels(ng, -dx * idist, -dy * idist, -dz * idist, bias, slope, r)
-        e = dmaj - 2.0 * dmaj / N * kb  # a 90-degree face's texel is 2 d / N at distance d
-        kt = 1.0 / e if e > 0.0 else np.inf
-    if not (u >= 0.0 and u < N and v >= 0.0 and v < N):
-        return 1.0  # outside the map: nothing drawn there casts onto p
-    iu = int(u)
-    iv = int(v)
-    lit = 0
-    mf = maps[face]
-    if iu >= r and iv >= r and iu + r < N and iv + r < N:
-        for y in range(iv - r, iv + r + 1):
-            for x in range(iu - r, iu + r + 1):
-                if mf[y, x] <= kt:
-                    lit += 1
-    else:
-        # at the border: the block is clamped to the map (its edge texels repeat)
-        for ky in range(iv - r, iv + r + 1):
-            y = min(max(ky, 0), N - 1)
-            for kx in range(iu - r, iu + r + 1):
-                x = min(max(kx, 0), N - 1)
-                if mf[y, x] <= kt:
-                    lit += 1
-    taps = (2 * r + 1) * (2 * r + 1)
-    if lit == taps:
-        return 1.0
-    return lit * (1.0 / taps)  # a loop-invariant reciprocal, not a division a pixel
+        return visibility_directional(maps[int(info[li, SI_FACE])], info[li], p, kbd, r)
+    if kind == L.LIGHT_POINT:
+        return visibility_point(maps, mats, int(info[li, SI_FACE]), light, p, ng, bias, slope,
+                                r)
+    return 1.0
