@@ -112,7 +112,8 @@ def test_options_defaults_validate_and_resolve():
                                  {"pcf": 4}, {"pcf": 0}, {"shadow_map_size": 8},
                                  {"shadow_map_size": 1.5}, {"shadow_bias": -1},
                                  {"shadow_slope_bias": float("nan")}, {"sphere_subdiv": 12},
-                                 {"shadows": "yes"}, {"raster_tile": 3}])
+                                 {"shadows": "yes"}, {"raster_tile": 3}, {"sphere_lod": "yes"},
+                                 {"sphere_lod": 1}])
 def test_nonsense_options_give_one_line_errors(bad):
     with pytest.raises(SceneError) as e:
         ro.validate(bad)
@@ -126,9 +127,11 @@ def test_cli_flags_have_the_option_names():
     ro.add_arguments(p)
     ns = p.parse_args(["--hidden-surface", "painter", "--shading", "gouraud", "--no-shadows",
                        "--shadow-map-size", "512", "--shadow-bias", "0.5", "--pcf", "5",
-                       "--sphere-subdiv", "3", "--no-cull", "--shadow-slope-bias", "2"])
+                       "--sphere-subdiv", "3", "--no-cull", "--shadow-slope-bias", "2",
+                       "--no-sphere-lod"])
     o = ro.from_namespace(ns)
     assert o == {"hidden_surface": "painter", "shading": "gouraud", "shadows": False,
                  "shadow_map_size": 512, "shadow_bias": 0.5, "shadow_slope_bias": 2.0,
-                 "pcf": 5, "sphere_subdiv": 3, "cull": False}
+                 "pcf": 5, "sphere_subdiv": 3, "cull": False, "sphere_lod": False}
+    assert ro.from_namespace(p.parse_args(["--sphere-lod"])) == {"sphere_lod": True}
     assert ro.from_namespace(p.parse_args([])) == {}

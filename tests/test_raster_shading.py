@@ -109,12 +109,13 @@ def test_stats_count_the_stages():
     sc = floor_scene("point")
     sc.materials["s"].two_sided = False  # the sphere is closed and one-sided: culled
     pk = pack(sc)
-    _, aovs, st = render_raster(sc, pk, {"sphere_subdiv": 3})
+    _, aovs, st = render_raster(sc, pk, {"sphere_subdiv": 3, "sphere_lod": False})
     assert st["triangles_in"] == 2 + 20 * 4 ** 3
     assert st["triangles_culled"] > 0.3 * 20 * 4 ** 3
     assert st["fragments_passed"] <= st["fragments"]
     assert st["pixels_covered"] == np.count_nonzero(aovs["id"] >= 0)
-    _, _, st2 = render_raster(sc, pk, {"sphere_subdiv": 3, "cull": False})
+    _, _, st2 = render_raster(sc, pk, {"sphere_subdiv": 3, "sphere_lod": False,
+                                        "cull": False})
     assert st2["triangles_culled"] == 0
     assert np.all(pk.arrays[L.S_PRIM_FLAGS][1] & L.FLAG_CLOSED)
 

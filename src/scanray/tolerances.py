@@ -52,6 +52,12 @@ SHADOW_MAX_SLOPE = 20.0
 #: Cross-checks of raster against ray-traced depth: relative difference allowed, from the
 #: icosphere's sagitta (2e-4 r at level 5) and float32 depth (6e-8), with margin.
 RASTER_DEPTH_REL = 2e-3
+#: Sphere level of detail: a sphere's icosphere is the coarsest whose sagitta, seen from the
+#: eye at the sphere's nearest point, is under this many pixels. A quarter pixel keeps the
+#: faceted silhouette within a quarter pixel of the round one, under the half-pixel that
+#: one sample per pixel resolves (shading normals are the sphere's own, interpolated), while
+#: a sphere a few pixels wide gets level 0-1.
+RASTER_LOD_PIXELS = 0.25
 
 # --- mesh framing -----------------------------------------------------------------------------
 #: An automatic floor (``--floor``) lies this fraction of the model's size below its lowest

@@ -21,7 +21,8 @@ RASTER_OPTIONS: dict[str, Any] = {
     "shadow_bias": 1.0,  # constant depth bias, in shadow-map texels at the receiver
     "shadow_slope_bias": 1.0,  # slope-scaled bias: texels per unit tan(angle to the light)
     "pcf": 3,  # percentage-closer filtering kernel width in texels (odd; 1 = off)
-    "sphere_subdiv": 5,  # icosphere subdivision level (5: 20480 triangles a sphere)
+    "sphere_subdiv": 5,  # finest icosphere level of a sphere (5: 20480 triangles a sphere)
+    "sphere_lod": True,  # level per sphere from its projected size; off: all at sphere_subdiv
     "cull": True,  # back-face culling of closed, one-sided surfaces
     "raster_tile": 64,  # scan-conversion tile side in pixels (a tile is one parallel task)
 }
@@ -63,7 +64,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add("--pcf", dest="pcf", type=int, default=None, metavar="K",
                    help=f"percentage-closer filter width, odd (default {d['pcf']}; 1 = off)")
     add("--sphere-subdiv", dest="sphere_subdiv", type=int, default=None,
-                   metavar="L", help=f"icosphere level of spheres (default {d['sphere_subdiv']})")
+                   metavar="L", help=f"finest icosphere level of spheres, every sphere's with "
+                                     f"--no-sphere-lod (default {d['sphere_subdiv']})")
+    add("--sphere-lod", dest="sphere_lod", action=argparse.BooleanOptionalAction,
+                   default=None, help="each sphere's level from its size on screen: the "
+                                      "coarsest with facets under 1/4 pixel (default on)")
     add("--cull", dest="cull", action=argparse.BooleanOptionalAction, default=None,
                    help="back-face culling of closed one-sided surfaces (default on)")
     add("--raster-tile", dest="raster_tile", type=int, default=None, metavar="PX",
@@ -100,7 +105,7 @@ def validate(options: dict[str, Any]) -> None:
                                       f"got {o['hidden_surface']!r}")
     if o["shading"] not in SHADING:
         raise _fail("shading", f"expected one of {', '.join(SHADING)}, got {o['shading']!r}")
-    for name in ("shadows", "cull"):
+    for name in ("shadows", "cull", "sphere_lod"):
         if not isinstance(o[name], bool):
             raise _fail(name, f"expected true or false, got {o[name]!r}")
     _int(o, "shadow_map_size", 16, MAX_MAP)

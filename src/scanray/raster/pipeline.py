@@ -48,7 +48,10 @@ def prepare(scene, packed, options: dict | None = None) -> Prepared:
     opts = resolve(options)
     t0 = time.perf_counter()
     eye = np.asarray(scene.camera.position, dtype=np.float64)
-    soup = tessellate(packed, eye, opts["sphere_subdiv"], opts["cull"])
+    # sphere level of detail from the angle a pixel subtends (camera.py's pinhole model)
+    pixel = (2 * float(np.tan(np.radians(scene.camera.fov) / 2)) / scene.camera.height
+             if opts["sphere_lod"] else None)
+    soup = tessellate(packed, eye, opts["sphere_subdiv"], opts["cull"], pixel)
     centre, radius = scene_extent(packed.bounds, eye)
     size = radius + float(np.linalg.norm(eye - centre))
     if soup.n:

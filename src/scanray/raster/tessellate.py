@@ -1,9 +1,20 @@
 """Everything in the packed scene as a triangle soup the rasteriser can draw.
 
 Triangles are copied as they are; spheres become icospheres (vertices on the sphere, so the
-tessellated surface lies inside it by at most the sagitta, ~2e-4 r at level 5); boxes give
-12 triangles; polygons are ear-clipped (concave ones work); a plane becomes one large quad
-centred under the eye, which the homogeneous clipper then cuts to the view volume.
+tessellated surface lies inside it by at most the sagitta s_k r, :func:`sagitta`: 0.21 r at
+level 0, 2.8e-4 r at level 5, a quarter of that a level finer); boxes give 12 triangles;
+polygons are ear-clipped (concave ones work); a plane becomes one large quad centred under
+the eye, which the homogeneous clipper then cuts to the view volume.
+
+Level of detail (:func:`sphere_levels`): each sphere gets the coarsest icosphere whose sagitta,
+seen from the eye at the sphere's nearest distance |c - eye| - r, is under RASTER_LOD_PIXELS
+(a quarter) of a pixel, capped at ``sphere_subdiv``; an eye inside or on a sphere gives it the
+cap. A far sphere of a few pixels then costs 20..80 triangles instead of 20,480, so scenes of
+thousands of spheres fit in memory. The level is fixed for the eye given here (once per scene):
+a frame drawn from a nearer camera, and the shadow maps, see the same polyhedra. The pixel is
+the one at the image centre; a pixel at angle phi off the axis subtends cos^2 phi of that,
+so there the gap covers up to 1 / cos^2 phi quarter pixels (0.43 pixel in the corners of a
+45-degree 16:9 view).
 
 The soup (struct of arrays, one row per triangle, three vertices each, no sharing):
 
@@ -26,7 +37,7 @@ from functools import cache
 import numpy as np
 
 from scanray.scene import layout as L
-from scanray.tolerances import RASTER_PLANE_EXTENT
+from scanray.tolerances import RASTER_LOD_PIXELS, RASTER_PLANE_EXTENT
 
 
 @dataclass
@@ -70,6 +81,61 @@ def icosphere(level: int) -> tuple[np.ndarray, np.ndarray]:
         f = np.concatenate([np.stack([a, m01, m20], 1), np.stack([b, m12, m01], 1),
                             np.stack([c, m20, m12], 1), np.stack([m01, m12, m20], 1)])
     return v, f
+
+
+@cache
+def sagitta(level: int) -> float:
+    """Largest gap between the unit sphere and icosphere(level): 1 - the least distance from
+    the centre to a face. Every face's vertices lie on the sphere, so the foot of the centre
+    on the face's plane is its circumcentre, inside the face because icosphere faces are
+    acute: the plane distance is the face's distance. (About 1 - cos(theta/2) for theta the
+    largest edge angle, a little more: the circumcentre is deeper than the edge midpoints.)"""
+    v, f = icosphere(level)
+    t = v[f]
+    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    d = np.abs(np.sum(n * t[:, 0], axis=1)) / np.linalg.norm(n, axis=1)
+    return float(1.0 - d.min())
+
+
+def sphere_levels(centres: np.ndarray, radii: np.ndarray, eye: np.ndarray,
+                  pixel_angle: float, max_level: int) -> np.ndarray:
+    """(ns,) int64 icosphere level of each sphere: the smallest k <= max_level with
+    s_k r / (|c - eye| - r) < RASTER_LOD_PIXELS * pixel_angle, else max_level.
+
+    centres : (ns, 3) float64, radii : (ns,) float64, eye : (3,) float64
+    pixel_angle : radians a pixel subtends at the image centre, 2 tan(fov/2) / height
+
+    s_k r is the sagitta in scene units, |c - eye| - r the nearest the surface comes to the
+    eye: their ratio bounds the angle the gap subtends (small-angle). An eye inside or on the
+    sphere (nearest distance <= 0) gets max_level, as does one so near that no level is
+    fine enough. Sagittas are computed only for the levels that end up used."""
+    centres = np.asarray(centres, dtype=np.float64).reshape(-1, 3)
+    radii = np.asarray(radii, dtype=np.float64).reshape(-1)
+    near = np.linalg.norm(centres - eye, axis=1) - radii
+    # angle per unit sagitta; inf where the eye is inside or on the sphere
+    with np.errstate(divide="ignore"):
+        rel = np.where(near > 0, radii / np.where(near > 0, near, 1.0), np.inf)
+    limit = RASTER_LOD_PIXELS * pixel_angle
+    level = np.full(len(radii), max_level, dtype=np.int64)
+    todo = np.ones(len(radii), dtype=bool)
+    for k in range(max_level):
+        if not todo.any():
+            break
+        ok = todo & (sagitta(k) * rel < limit)
+        level[ok] = k
+        todo &= ~ok
+    return level
+
+
+def sphere_triangles(centres: np.ndarray, radii: np.ndarray, level: int
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """(ns * 20 * 4**level, 9) float64 positions and unit normals of icospheres of one level
+    around each sphere (centres (ns, 3), radii (ns,)), sphere by sphere: the template is
+    built once and scaled and moved by broadcasting."""
+    iv, ifc = icosphere(level)
+    un = iv[ifc].reshape(1, -1, 9)
+    p = np.tile(centres, 3)[:, None, :] + radii[:, None, None] * un
+    return p.reshape(-1, 9), np.broadcast_to(un, p.shape).reshape(-1, 9)
 
 
 def box_triangles(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -160,8 +226,13 @@ def plane_extent(bounds: np.ndarray, eye: np.ndarray, planes: np.ndarray) -> flo
     return RASTER_PLANE_EXTENT * max(size, h, 1e-3)
 
 
-def tessellate(packed, eye, sphere_subdiv: int = 5, cull: bool = True) -> TriSoup:
-    """The packed scene's primitives as a :class:`TriSoup` (see the module docstring)."""
+def tessellate(packed, eye, sphere_subdiv: int = 5, cull: bool = True,
+               pixel_angle: float | None = None) -> TriSoup:
+    """The packed scene's primitives as a :class:`TriSoup` (see the module docstring).
+
+    sphere_subdiv : icosphere level of every sphere, or with ``pixel_angle`` the finest
+    pixel_angle   : radians a pixel subtends (2 tan(fov/2) / height); given, each sphere's
+                    level comes from :func:`sphere_levels`; None: all at ``sphere_subdiv``"""
     S = packed.arrays
     eye = np.asarray(eye, dtype=np.float64)
     kinds, refs = S[L.S_PRIM_KIND], S[L.S_PRIM_REF]
@@ -191,15 +262,22 @@ def tessellate(packed, eye, sphere_subdiv: int = 5, cull: bool = True) -> TriSou
         nrm[smooth] = S[L.S_TRI_NORMALS][r[smooth]]
         uv = np.where(((flags[tri_pids] & L.FLAG_UV) != 0)[:, None], S[L.S_TRI_UV][r], 0.0)
         add(t, nrm, tri_pids, uv)
-    iv, ifc = icosphere(sphere_subdiv)
+    # the spheres, one block per level, in pid order within a level
+    sph_pids = np.flatnonzero(kinds == L.SPHERE)
+    if len(sph_pids):
+        sph = S[L.S_SPH][refs[sph_pids]]
+        if pixel_angle is None:
+            levels = np.full(len(sph_pids), sphere_subdiv, dtype=np.int64)
+        else:
+            levels = sphere_levels(sph[:, :3], sph[:, 3], eye, pixel_angle, sphere_subdiv)
+        for lv in np.unique(levels):
+            sel = levels == lv
+            t, nrm = sphere_triangles(sph[sel, :3], sph[sel, 3], int(lv))
+            add(t, nrm, np.repeat(sph_pids[sel], 20 * 4 ** int(lv)))
     ext = None
-    for pid in np.flatnonzero(kinds != L.TRIANGLE):
+    for pid in np.flatnonzero((kinds != L.TRIANGLE) & (kinds != L.SPHERE)):
         k, r = kinds[pid], refs[pid]
-        if k == L.SPHERE:
-            c, rad = S[L.S_SPH][r, :3], S[L.S_SPH][r, 3]
-            un = iv[ifc].reshape(-1, 9)
-            add(np.tile(c, 3) + rad * un, un, pid)
-        elif k == L.BOX:
+        if k == L.BOX:
             t = box_triangles(S[L.S_BOX][r, :3], S[L.S_BOX][r, 3:])
             add(t, face_normals(t), pid)
         elif k == L.POLYGON:
