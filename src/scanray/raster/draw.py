@@ -100,7 +100,7 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
                  hidden_surface != "painter", depth_only, zbuf, tri, frag)
     t4 = time.perf_counter()
     drawn = int(np.count_nonzero(BB[:, 0] <= BB[:, 1]))
-    stot = st.sum(axis=0)
+    stot = [int(st[:, k].sum()) for k in range(3)]  # column sums: 0.07 ms, st.sum(0) 0.9
     stats = {
         "triangles_in": int(np.count_nonzero(active)),
         "triangles_rejected": int(np.count_nonzero((cls == 0) & (active != 0))),

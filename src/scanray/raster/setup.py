@@ -44,12 +44,12 @@ DEGENERATE = 2  # zero area after snapping, or no pixel centre in its box
 
 
 @jit
-def _plane(fx0, fy0, fx1, fy1, fx2, fy2, q0, q1, q2):
+def _plane(fx0, fy0, fx1, fy1, fx2, fy2, ia, q0, q1, q2):
     """Coefficients (a, b, c) of the affine q(x, y) = a x + b y + c through the three
-    image points (fx_k, fy_k) with values q_k."""
-    area = (fx1 - fx0) * (fy2 - fy0) - (fy1 - fy0) * (fx2 - fx0)
-    a = ((q1 - q0) * (fy2 - fy0) - (q2 - q0) * (fy1 - fy0)) / area
-    b = ((q2 - q0) * (fx1 - fx0) - (q1 - q0) * (fx2 - fx0)) / area
+    image points (fx_k, fy_k) with values q_k; ``ia`` is 1 / their doubled signed area
+    (one division for all of a triangle's planes)."""
+    a = ((q1 - q0) * (fy2 - fy0) - (q2 - q0) * (fy1 - fy0)) * ia
+    b = ((q2 - q0) * (fx1 - fx0) - (q1 - q0) * (fx2 - fx0)) * ia
     return a, b, q0 - a * fx0 - b * fy0
 
 
@@ -114,7 +114,8 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
         fx0, fy0 = X[s, 0] / SUB, Y[s, 0] / SUB
         fx1, fy1 = X[s, 1] / SUB, Y[s, 1] / SUB
         fx2, fy2 = X[s, 2] / SUB, Y[s, 2] / SUB
-    a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, K[s, 0], K[s, 1], K[s, 2])
+    ia = 1.0 / ((fx1 - fx0) * (fy2 - fy0) - (fy1 - fy0) * (fx2 - fx0))
+    a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, ia, K[s, 0], K[s, 1], K[s, 2])
     ZP[s, 0], ZP[s, 1], ZP[s, 2] = a, b, c
     if attrs:
         # soup barycentric j at setup vertex k: B (clipped) or the identity with the
@@ -123,7 +124,7 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
             q0 = IW[s, 0] * (B[s, 0, j] if clipped else (1.0 if j == 0 else 0.0))
             q1 = IW[s, 1] * (B[s, 1, j] if clipped else (1.0 if j == 1 + fl else 0.0))
             q2 = IW[s, 2] * (B[s, 2, j] if clipped else (1.0 if j == 2 - fl else 0.0))
-            a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, q0, q1, q2)
+            a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, ia, q0, q1, q2)
             QP[s, j, 0], QP[s, j, 1], QP[s, j, 2] = a, b, c
     # pixel i has its centre at i * SUB + SUB / 2: the box of centres inside the bounds
     half = SUB // 2
