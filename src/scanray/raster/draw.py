@@ -94,6 +94,11 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
         tri = np.empty((1, 1), np.int32)
     else:
         tri = scratch(ws, "tri", (H, W), np.int32)
+    # cleared here, in one sweep each: a tile's rows are 64 texels at a row-length stride,
+    # which the kernel cleared 8x slower (4.7 ms against 0.6 ms for a 2048^2 map)
+    zbuf.fill(-np.inf)
+    if not depth_only:
+        tri.fill(-1)
     frag = np.zeros((len(tile_start) - 1, 2), np.int64)
     order = spread_order(len(tile_start) - 1)
     raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, tile,

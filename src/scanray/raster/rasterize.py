@@ -64,10 +64,12 @@ def raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, T, ztest, dep
             (schedule.spread_order: each thread gets tiles from all over the image)
     ztest      : False draws in list order without a depth test (painter's algorithm)
     depth_only : write zbuf only (shadow maps); tri may then be a (1, 1) dummy
-    zbuf : (H, W) float32 out, depth key, -inf where nothing was drawn
-    tri  : (H, W) int32 out, setup triangle index, -1 where nothing was drawn: a visibility
-           buffer (Burns & Hunt 2013) -- shading recomputes the barycentrics from the
-           triangle's planes, which is cheaper than storing them per pixel
+    zbuf : (H, W) float32 in/out, depth key: cleared to -inf by the caller (-inf where
+           nothing was drawn)
+    tri  : (H, W) int32 in/out, cleared to -1 by the caller: the setup triangle index, -1
+           where nothing was drawn; a visibility buffer (Burns & Hunt 2013) -- shading
+           recomputes the barycentrics from the triangle's planes, which is cheaper than
+           storing them per pixel
     frag : (ntiles, 2) int64 out, fragments inside triangles, fragments that passed
     """
     ntx = (W + T - 1) // T
@@ -79,11 +81,6 @@ def raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, T, ztest, dep
         ty0 = (tile // ntx) * T
         tx1 = min(tx0 + T, W) - 1
         ty1 = min(ty0 + T, H) - 1
-        for y in range(ty0, ty1 + 1):
-            for x in range(tx0, tx1 + 1):
-                zbuf[y, x] = -np.inf
-                if not depth_only:
-                    tri[y, x] = -1
         n_in = 0
         n_pass = 0
         for j in range(tile_start[tile], tile_start[tile + 1]):
