@@ -135,3 +135,28 @@ def test_reused_buffers_and_image_only_frames_give_the_same_image():
         assert np.array_equal(img, img3)
         for k in aovs:
             assert np.array_equal(aovs[k], aovs3[k])
+
+
+def test_runs_of_one_triangle_shade_like_single_pixels(monkeypatch):
+    """shade_run (runs of >= RUN_MIN pixels of one triangle, staged so that it vectorises)
+    gives the image and AOVs of the per-pixel path, for both kinds of light, with and
+    without a specular term and with shadows off."""
+    import scanray.raster.pipeline as pl
+
+    for kind in ("point", "directional"):
+        for ks, shadows in ((0.0, True), (0.5, True), (0.0, False)):
+            sc = floor_scene(kind)
+            sc.camera.width, sc.camera.height = 96, 72  # runs of 8 and more on the floor
+            sc.materials["f"].ks = ks
+            sc.lights.append(m.Light(kind="directional", direction=(-0.3, -1.0, 0.2),
+                                     color=(0.3, 0.2, 0.1)))
+            pk = pack(sc)
+            opts = {"shadows": shadows, "shadow_map_size": 256}
+            img, aovs, _ = pl.render_raster(sc, pk, opts)
+            monkeypatch.setattr(pl, "SHADE_RUN_MIN", 1 << 30)
+            img1, aovs1, _ = pl.render_raster(sc, pk, opts)
+            monkeypatch.setattr(pl, "SHADE_RUN_MIN", 8)
+            assert np.array_equal(img, img1), (kind, ks, shadows)
+            for k in aovs:
+                assert np.array_equal(aovs[k], aovs1[k]), (kind, ks, shadows, k)
+            assert np.count_nonzero(aovs["id"] == 0) > 2000  # the floor is in view

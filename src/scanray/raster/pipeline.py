@@ -19,13 +19,24 @@ import numpy as np
 from scanray import camera as cm
 from scanray.raster.draw import draw, scratch
 from scanray.raster.options import resolve
-from scanray.raster.shade import GOURAUD, PHONG, ROW_BLOCK, shade, soup_normals, vertex_terms
+from scanray.raster.shade import (
+    GOURAUD,
+    PHONG,
+    ROW_BLOCK,
+    RUN_MIN,
+    shade,
+    soup_normals,
+    vertex_terms,
+)
 from scanray.raster.shadowmap import ShadowMaps, build_shadow_maps, directional_bias, scene_extent
 from scanray.raster.tessellate import TriSoup, tessellate
 from scanray.raster.transform import clip_from_world
 from scanray.scene import layout as L
 from scanray.schedule import spread_order
 from scanray.tolerances import RASTER_NEAR_REL
+
+#: shade.shade's run_min (tests set it huge to compare with the per-pixel path)
+SHADE_RUN_MIN = RUN_MIN
 
 
 @dataclass
@@ -124,7 +135,7 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     vis = np.empty((ah, aw, nl), np.float32)
     shade(S, camarr, soup.P, soup.N, soup.UV, soup.PID, prep.NG, view.tri, view.QP, view.SRC,
           ambient, background, sm.maps, sm.mats, sm.info, KB, bias, slope, r, mode, G, aovs,
-          spread_order(-(-H // ROW_BLOCK)), img, depth, normal, ids, vis)
+          spread_order(-(-H // ROW_BLOCK)), SHADE_RUN_MIN, img, depth, normal, ids, vis)
     t3 = time.perf_counter()
     c3 = time.process_time()
     stats.update(view.stats)

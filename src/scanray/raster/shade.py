@@ -23,6 +23,7 @@ import numpy as np
 from numba import prange
 
 from scanray._jit import jit
+from scanray.accel.stack import stack_f64
 from scanray.camera import (
     CAM_ASPECT,
     CAM_EYE,
@@ -33,7 +34,7 @@ from scanray.camera import (
     CAM_UP,
     CAM_WIDTH,
 )
-from scanray.raster.shadowmap import visibility
+from scanray.raster.shadowmap import SI_FACE, SI_KIND, directional_texel, pcf, visibility
 from scanray.scene import layout as L
 from scanray.shading.pattern import surface_color
 from scanray.shading.whitted import light_terms
@@ -42,6 +43,11 @@ PHONG = 0
 GOURAUD = 1
 #: rows a shading task takes at a time (neighbouring rows share their triangles' data)
 ROW_BLOCK = 4
+#: runs of at least this many pixels showing one triangle are shaded by shade_run (below,
+#: the staging costs more than it saves)
+RUN_MIN = 8
+#: the longest run shade_run takes at once (its lanes on the stack: NLANES x 8 x CHUNK B)
+CHUNK = 128
 
 
 @jit
@@ -78,6 +84,166 @@ def geometric_normal(P, s):
     e2y = P[s, 7] - P[s, 1]
     e2z = P[s, 8] - P[s, 2]
     return _unit(e1y * e2z - e1z * e2y, e1z * e2x - e1x * e2z, e1x * e2y - e1y * e2x)
+
+
+@jit(inline="always")
+def pixel_geometry(qp, nn, g, fx, fy, d, e):
+    """The visible point at pixel centre (fx, fy) of a triangle -- qp its barycentric
+    planes (QP[t] flattened), nn its vertex normals (N[s]), g its geometric normal -- on the
+    pixel's ray d = D (not unit: D . forward = 1) from the eye e.
+
+    Returns (w, b0, b1, b2, p, dl, v, n, ng): the view depth w, the perspective-correct soup
+    barycentrics, the point, |D|, the unit vector to the eye, and the unit shading and
+    geometric normals, both turned to face the viewer (two-sided shading; an interpolated
+    normal that still faces away falls back to the geometric one, as in the ray tracer).
+    The barycentrics' numerators q_j come from the triangle's planes and sum to the
+    interpolated 1/w: one division gives the barycentrics and the depth."""
+    q0 = qp[0] * fx + qp[1] * fy + qp[2]
+    q1 = qp[3] * fx + qp[4] * fy + qp[5]
+    q2 = qp[6] * fx + qp[7] * fy + qp[8]
+    w = 1.0 / (q0 + q1 + q2)
+    b0 = q0 * w
+    b1 = q1 * w
+    b2 = q2 * w
+    p = (e[0] + w * d[0], e[1] + w * d[1], e[2] + w * d[2])
+    dl = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    idl = 1.0 / dl
+    v = (-d[0] * idl, -d[1] * idl, -d[2] * idl)
+    n = _unit(b0 * nn[0] + b1 * nn[3] + b2 * nn[6],
+              b0 * nn[1] + b1 * nn[4] + b2 * nn[7],
+              b0 * nn[2] + b1 * nn[5] + b2 * nn[8])
+    ng = g
+    if ng[0] * v[0] + ng[1] * v[1] + ng[2] * v[2] < 0.0:
+        ng = (-ng[0], -ng[1], -ng[2])
+        n = (-n[0], -n[1], -n[2])
+    if n[0] * v[0] + n[1] * v[1] + n[2] * v[2] < 0.0:
+        n = ng
+    return w, b0, b1, b2, p, dl, v, n, ng
+
+
+# lanes of shade_run's buffer: one float64 array of NLANES * CHUNK, lane j at j * CHUNK, so
+# that the compiler sees the lanes cannot overlap
+(_PX, _PY, _PZ, _VX, _VY, _VZ, _NX, _NY, _NZ, _GX, _GY, _GZ, _AR, _AG, _AB, _U, _V, _KT, _F,
+ _DE) = [j * CHUNK for j in range(20)]
+NLANES = 20
+LANES = NLANES * CHUNK  # a literal for stack_f64
+
+
+@jit
+def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient, maps, mats,
+              info, bias, slope, r, aov, oid, img, depth, normal, ids, vis):
+    """Phong-shade pixels x0 .. x1 - 1 of row y (at most CHUNK), which all show one
+    triangle (qp, nn, g as in :func:`pixel_geometry`; soup triangle s, plain material mi); d0, dr:
+    the ray D at x = 0 and its step a pixel; e the eye; oid the object id (AOV).
+
+    The same arithmetic as the per-pixel path of :func:`shade`, reordered so that most of
+    it vectorises: the triangle's data are the same for every pixel, so each stage is a
+    loop over the run without gathers -- the geometry, each directional light's texel
+    coordinates, its Whitted terms -- and only the shadow-map taps (gathers) and point
+    lights stay one pixel at a time."""
+    m = x1 - x0
+    nl = lights.shape[0]
+    B = stack_f64(LANES)
+    c = (M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1], M[mi, L.MAT_COLOR + 2])
+    ka = M[mi, L.MAT_KA]
+    kd = M[mi, L.MAT_KD]
+    ks = M[mi, L.MAT_KS]
+    sh = M[mi, L.MAT_SHININESS]
+    a0 = ka * c[0] * ambient[0]
+    a1 = ka * c[1] * ambient[1]
+    a2 = ka * c[2] * ambient[2]
+    for k in range(m):
+        fx = x0 + k + 0.5
+        w, b0, b1, b2, p, dl, v, n, ng = pixel_geometry(
+            qp, nn, g, fx, fy, (d0[0] + fx * dr[0], d0[1] + fx * dr[1], d0[2] + fx * dr[2]), e)
+        B[_PX + k] = p[0]
+        B[_PY + k] = p[1]
+        B[_PZ + k] = p[2]
+        B[_VX + k] = v[0]
+        B[_VY + k] = v[1]
+        B[_VZ + k] = v[2]
+        B[_NX + k] = n[0]
+        B[_NY + k] = n[1]
+        B[_NZ + k] = n[2]
+        B[_GX + k] = ng[0]
+        B[_GY + k] = ng[1]
+        B[_GZ + k] = ng[2]
+        B[_DE + k] = w * dl
+        B[_AR + k] = a0
+        B[_AG + k] = a1
+        B[_AB + k] = a2
+    for li in range(nl):
+        light = lights[li]
+        if int(light[L.LIGHT_KIND]) != L.LIGHT_DIRECTIONAL:
+            # a point light: its direction and the cube lookup change along the run
+            for k in range(m):
+                p = (B[_PX + k], B[_PY + k], B[_PZ + k])
+                ng = (B[_GX + k], B[_GY + k], B[_GZ + k])
+                lv, il = light_at(light, p)
+                f = 0.0
+                if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
+                    f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r,
+                                   KB[s, li])
+                if aov:
+                    vis[y, x0 + k, li] = f
+                if f <= 0.0:
+                    continue
+                dif, spe = light_terms((B[_NX + k], B[_NY + k], B[_NZ + k]),
+                                       (B[_VX + k], B[_VY + k], B[_VZ + k]), lv, c, kd, ks,
+                                       sh, (f * il[0], f * il[1], f * il[2]))
+                B[_AR + k] += dif[0] + spe[0]
+                B[_AG + k] += dif[1] + spe[1]
+                B[_AB + k] += dif[2] + spe[2]
+            continue
+        lv, il = light_at(light, e)  # the same everywhere
+        for k in range(m):
+            facing = B[_GX + k] * lv[0] + B[_GY + k] * lv[1] + B[_GZ + k] * lv[2] > 0.0
+            B[_F + k] = 1.0 if facing else 0.0
+        if int(info[li, SI_KIND]) == L.LIGHT_DIRECTIONAL:
+            row = info[li]
+            kbd = KB[s, li]
+            for k in range(m):
+                u, vv, key = directional_texel(row, (B[_PX + k], B[_PY + k], B[_PZ + k]))
+                B[_U + k] = u
+                B[_V + k] = vv
+                B[_KT + k] = key + kbd
+            mf = maps[int(info[li, SI_FACE])]
+            for k in range(m):
+                if B[_F + k] > 0.0:
+                    B[_F + k] = pcf(mf, B[_U + k], B[_V + k], B[_KT + k], r)
+        if aov:
+            for k in range(m):
+                vis[y, x0 + k, li] = B[_F + k]
+        # a zero visibility adds exactly 0: the same sums as skipping the light
+        if ks > 0.0:
+            for k in range(m):
+                f = B[_F + k]
+                dif, spe = light_terms((B[_NX + k], B[_NY + k], B[_NZ + k]),
+                                       (B[_VX + k], B[_VY + k], B[_VZ + k]), lv, c, kd, ks, sh,
+                                       (f * il[0], f * il[1], f * il[2]))
+                B[_AR + k] += dif[0] + spe[0]
+                B[_AG + k] += dif[1] + spe[1]
+                B[_AB + k] += dif[2] + spe[2]
+        else:
+            for k in range(m):  # ks = 0 as a constant: no pow, and the loop vectorises
+                f = B[_F + k]
+                dif, _ = light_terms((B[_NX + k], B[_NY + k], B[_NZ + k]),
+                                     (B[_VX + k], B[_VY + k], B[_VZ + k]), lv, c, kd, 0.0, sh,
+                                     (f * il[0], f * il[1], f * il[2]))
+                B[_AR + k] += dif[0]
+                B[_AG + k] += dif[1]
+                B[_AB + k] += dif[2]
+    for k in range(m):
+        img[y, x0 + k, 0] = B[_AR + k]
+        img[y, x0 + k, 1] = B[_AG + k]
+        img[y, x0 + k, 2] = B[_AB + k]
+    if aov:
+        for k in range(m):
+            depth[y, x0 + k] = B[_DE + k]
+            normal[y, x0 + k, 0] = B[_NX + k]
+            normal[y, x0 + k, 1] = B[_NY + k]
+            normal[y, x0 + k, 2] = B[_NZ + k]
+            ids[y, x0 + k] = oid
 
 
 @jit(parallel=True)
@@ -120,7 +286,7 @@ def soup_normals(P, NG):
 
 @jit(parallel=True)
 def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, mats, info, KB,
-          bias, slope, r, mode, G, aov, blocks, img, depth, normal, ids, vis):
+          bias, slope, r, mode, G, aov, blocks, run_min, img, depth, normal, ids, vis):
     """Shade every pixel of the visibility buffer.
 
     cam : packed camera (camera.pack_camera); P, N, UV, PID : the soup; NG : soup_normals;
@@ -130,6 +296,8 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
     aov : False writes the image only (depth .. vis may then be (1, 1[, 1]) dummies).
     blocks : (nb,) int64 blocks of ROW_BLOCK rows, in the order the threads share them out
     (schedule.spread_order: each thread gets rows from all over the image).
+    run_min : runs of at least this many pixels of one triangle go to :func:`shade_run`
+    (RUN_MIN; a huge value shades every pixel alone, the same image).
     img (H, W, 3), depth (H, W), normal (H, W, 3), ids (H, W), vis (H, W, nl): float32 out;
     depth is the Euclidean distance from the eye (inf where empty), vis each light's
     shadow-map visibility (1 lit .. 0 shadowed; 0 where the light faces away).
@@ -161,8 +329,8 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
     br = np.float32(background[0])
     bg = np.float32(background[1])
     bb = np.float32(background[2])
-    for k in prange(blocks.shape[0]):
-        y0 = blocks[k] * ROW_BLOCK
+    for kb in prange(blocks.shape[0]):
+        y0 = blocks[kb] * ROW_BLOCK
         for y in range(y0, min(y0 + ROW_BLOCK, H)):
             fy = y + 0.5
             sy = tv - ky * fy
@@ -170,105 +338,106 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
             d0x = cam[CAM_FORWARD] + sy * cam[CAM_UP] - th * cam[CAM_RIGHT]
             d0y = cam[CAM_FORWARD + 1] + sy * cam[CAM_UP + 1] - th * cam[CAM_RIGHT + 1]
             d0z = cam[CAM_FORWARD + 2] + sy * cam[CAM_UP + 2] - th * cam[CAM_RIGHT + 2]
-            for x in range(W):
+            x = 0
+            while x < W:
                 t = tri[y, x]
                 if t < 0:
                     img[y, x, 0] = br
                     img[y, x, 1] = bg
                     img[y, x, 2] = bb
-                    if not aov:
-                        continue
-                    normal[y, x, 0] = 0.0
-                    normal[y, x, 1] = 0.0
-                    normal[y, x, 2] = 0.0
-                    depth[y, x] = np.inf
-                    ids[y, x] = -1.0
-                    for li in range(nl):
-                        vis[y, x, li] = 0.0
+                    if aov:
+                        normal[y, x, 0] = 0.0
+                        normal[y, x, 1] = 0.0
+                        normal[y, x, 2] = 0.0
+                        depth[y, x] = np.inf
+                        ids[y, x] = -1.0
+                        for li in range(nl):
+                            vis[y, x, li] = 0.0
+                    x += 1
                     continue
-                fx = x + 0.5
-                dx = d0x + fx * rx
-                dy = d0y + fx * ry
-                dz = d0z + fx * rz
-                # perspective-correct soup barycentrics and the view depth w
-                q0 = QP[t, 0, 0] * fx + QP[t, 0, 1] * fy + QP[t, 0, 2]
-                q1 = QP[t, 1, 0] * fx + QP[t, 1, 1] * fy + QP[t, 1, 2]
-                q2 = QP[t, 2, 0] * fx + QP[t, 2, 1] * fy + QP[t, 2, 2]
-                w = 1.0 / (q0 + q1 + q2)
-                b0 = q0 * w
-                b1 = q1 * w
-                b2 = q2 * w
-                p = (ex + w * dx, ey + w * dy, ez + w * dz)
-                dl = math.sqrt(dx * dx + dy * dy + dz * dz)
-                idl = 1.0 / dl
-                v = (-dx * idl, -dy * idl, -dz * idl)
+                # the run of pixels showing the same triangle (at most a lane buffer long)
+                x2 = x + 1
+                lim = min(W, x + CHUNK)
+                while x2 < lim and tri[y, x2] == t:
+                    x2 += 1
                 s = SRC[t]
                 pid = PID[s]
                 mi = PM[pid]
-                n = _unit(b0 * N[s, 0] + b1 * N[s, 3] + b2 * N[s, 6],
-                          b0 * N[s, 1] + b1 * N[s, 4] + b2 * N[s, 7],
-                          b0 * N[s, 2] + b1 * N[s, 5] + b2 * N[s, 8])
-                ng = (NG[s, 0], NG[s, 1], NG[s, 2])
-                if ng[0] * v[0] + ng[1] * v[1] + ng[2] * v[2] < 0.0:
-                    # seen from behind: both normals face the viewer (two-sided shading)
-                    ng = (-ng[0], -ng[1], -ng[2])
-                    n = (-n[0], -n[1], -n[2])
-                if n[0] * v[0] + n[1] * v[1] + n[2] * v[2] < 0.0:
-                    n = ng  # interpolated normal faces away from the viewer: fall back, as the
-                    # ray tracer does
-                c = (0.0, 0.0, 0.0)
-                if mode == PHONG:
-                    pat = int(M[mi, L.MAT_PATTERN])
-                    if pat == L.PATTERN_CHECKER or (pat == L.PATTERN_TEXTURE
-                                                    and M[mi, L.MAT_TEXTURE] >= 0):
-                        uv = (b0 * UV[s, 0] + b1 * UV[s, 2] + b2 * UV[s, 4],
-                              b0 * UV[s, 1] + b1 * UV[s, 3] + b2 * UV[s, 5])
-                        c = surface_color(S, mi, p, uv)
-                    else:
-                        c = (M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1], M[mi, L.MAT_COLOR + 2])
-                    ka = M[mi, L.MAT_KA]
-                    cr = ka * c[0] * ambient[0]
-                    cg = ka * c[1] * ambient[1]
-                    cb = ka * c[2] * ambient[2]
-                else:
-                    cr = b0 * G[s, 0, 0, 0] + b1 * G[s, 1, 0, 0] + b2 * G[s, 2, 0, 0]
-                    cg = b0 * G[s, 0, 0, 1] + b1 * G[s, 1, 0, 1] + b2 * G[s, 2, 0, 1]
-                    cb = b0 * G[s, 0, 0, 2] + b1 * G[s, 1, 0, 2] + b2 * G[s, 2, 0, 2]
-                for li in range(nl):
-                    light = lights[li]
-                    lv, il = light_at(light, p)
-                    # the light behind the (geometric) surface: unlit, no lookup (as the ray
-                    # tracer skips its shadow ray)
-                    f = 0.0
-                    if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
-                        f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r,
-                                       KB[s, li])
-                    if aov:
-                        vis[y, x, li] = f
-                    if f <= 0.0:
-                        continue
-                    if mode == PHONG:
-                        dif, spe = light_terms(n, v, lv, c, M[mi, L.MAT_KD], M[mi, L.MAT_KS],
-                                               M[mi, L.MAT_SHININESS],
-                                               (f * il[0], f * il[1], f * il[2]))
-                        cr += dif[0] + spe[0]
-                        cg += dif[1] + spe[1]
-                        cb += dif[2] + spe[2]
-                    else:
-                        j = 1 + li
-                        cr += f * (b0 * G[s, 0, j, 0] + b1 * G[s, 1, j, 0] + b2 * G[s, 2, j, 0])
-                        cg += f * (b0 * G[s, 0, j, 1] + b1 * G[s, 1, j, 1] + b2 * G[s, 2, j, 1])
-                        cb += f * (b0 * G[s, 0, j, 2] + b1 * G[s, 1, j, 2] + b2 * G[s, 2, j, 2])
-                img[y, x, 0] = cr
-                img[y, x, 1] = cg
-                img[y, x, 2] = cb
-                if not aov:
+                pat = int(M[mi, L.MAT_PATTERN])
+                plain = not (pat == L.PATTERN_CHECKER or (pat == L.PATTERN_TEXTURE
+                                                          and M[mi, L.MAT_TEXTURE] >= 0))
+                # what every pixel of the triangle needs, loaded once
+                qp = (QP[t, 0, 0], QP[t, 0, 1], QP[t, 0, 2], QP[t, 1, 0], QP[t, 1, 1],
+                      QP[t, 1, 2], QP[t, 2, 0], QP[t, 2, 1], QP[t, 2, 2])
+                nn = (N[s, 0], N[s, 1], N[s, 2], N[s, 3], N[s, 4], N[s, 5], N[s, 6], N[s, 7],
+                      N[s, 8])
+                g = (NG[s, 0], NG[s, 1], NG[s, 2])
+                if mode == PHONG and plain and x2 - x >= run_min:
+                    shade_run(x, x2, y, fy, qp, nn, g, s, mi, (d0x, d0y, d0z), (rx, ry, rz),
+                              (ex, ey, ez), lights, M, KB, ambient, maps, mats, info, bias,
+                              slope, r, aov, PO[pid], img, depth, normal, ids, vis)
+                    x = x2
                     continue
-                depth[y, x] = w * dl
-                normal[y, x, 0] = n[0]
-                normal[y, x, 1] = n[1]
-                normal[y, x, 2] = n[2]
-                ids[y, x] = PO[pid]
+                for xp in range(x, x2):
+                    fx = xp + 0.5
+                    w, b0, b1, b2, p, dl, v, n, ng = pixel_geometry(
+                        qp, nn, g, fx, fy, (d0x + fx * rx, d0y + fx * ry, d0z + fx * rz),
+                        (ex, ey, ez))
+                    c = (0.0, 0.0, 0.0)
+                    if mode == PHONG:
+                        if plain:
+                            c = (M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1],
+                                 M[mi, L.MAT_COLOR + 2])
+                        else:
+                            uv = (b0 * UV[s, 0] + b1 * UV[s, 2] + b2 * UV[s, 4],
+                                  b0 * UV[s, 1] + b1 * UV[s, 3] + b2 * UV[s, 5])
+                            c = surface_color(S, mi, p, uv)
+                        ka = M[mi, L.MAT_KA]
+                        cr = ka * c[0] * ambient[0]
+                        cg = ka * c[1] * ambient[1]
+                        cb = ka * c[2] * ambient[2]
+                    else:
+                        cr = b0 * G[s, 0, 0, 0] + b1 * G[s, 1, 0, 0] + b2 * G[s, 2, 0, 0]
+                        cg = b0 * G[s, 0, 0, 1] + b1 * G[s, 1, 0, 1] + b2 * G[s, 2, 0, 1]
+                        cb = b0 * G[s, 0, 0, 2] + b1 * G[s, 1, 0, 2] + b2 * G[s, 2, 0, 2]
+                    for li in range(nl):
+                        light = lights[li]
+                        lv, il = light_at(light, p)
+                        # the light behind the (geometric) surface: unlit, no lookup (as the
+                        # ray tracer skips its shadow ray)
+                        f = 0.0
+                        if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
+                            f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r,
+                                           KB[s, li])
+                        if aov:
+                            vis[y, xp, li] = f
+                        if f <= 0.0:
+                            continue
+                        if mode == PHONG:
+                            dif, spe = light_terms(n, v, lv, c, M[mi, L.MAT_KD],
+                                                   M[mi, L.MAT_KS], M[mi, L.MAT_SHININESS],
+                                                   (f * il[0], f * il[1], f * il[2]))
+                            cr += dif[0] + spe[0]
+                            cg += dif[1] + spe[1]
+                            cb += dif[2] + spe[2]
+                        else:
+                            j = 1 + li
+                            cr += f * (b0 * G[s, 0, j, 0] + b1 * G[s, 1, j, 0]
+                                       + b2 * G[s, 2, j, 0])
+                            cg += f * (b0 * G[s, 0, j, 1] + b1 * G[s, 1, j, 1]
+                                       + b2 * G[s, 2, j, 1])
+                            cb += f * (b0 * G[s, 0, j, 2] + b1 * G[s, 1, j, 2]
+                                       + b2 * G[s, 2, j, 2])
+                    img[y, xp, 0] = cr
+                    img[y, xp, 1] = cg
+                    img[y, xp, 2] = cb
+                    if aov:
+                        depth[y, xp] = w * dl
+                        normal[y, xp, 0] = n[0]
+                        normal[y, xp, 1] = n[1]
+                        normal[y, xp, 2] = n[2]
+                        ids[y, xp] = PO[pid]
+                x = x2
 
 
 def eye_of(cam: np.ndarray) -> np.ndarray:

@@ -234,14 +234,22 @@ def pcf(mf, u, v, kt, r):
 
 
 @jit(inline="always")
-def visibility_directional(mf, row, p, kbd, r):
-    """:func:`pcf` of a directional light's orthographic map ``mf`` at world point p;
-    ``row`` is the light's info row (its SI_UVK affine map), ``kbd`` its bias as a key
-    offset (:func:`directional_bias`): lit iff key <= -z_ndc(p) + kbd."""
+def directional_texel(row, p):
+    """(u, v) texel coordinates and key (-z_ndc) of world point p in a directional light's
+    orthographic map; ``row`` is the light's info row (its SI_UVK affine map)."""
     k = SI_UVK
     u = row[k] * p[0] + row[k + 1] * p[1] + row[k + 2] * p[2] + row[k + 3]
     v = row[k + 4] * p[0] + row[k + 5] * p[1] + row[k + 6] * p[2] + row[k + 7]
     key = row[k + 8] * p[0] + row[k + 9] * p[1] + row[k + 10] * p[2] + row[k + 11]
+    return u, v, key
+
+
+@jit(inline="always")
+def visibility_directional(mf, row, p, kbd, r):
+    """:func:`pcf` of a directional light's orthographic map ``mf`` at world point p;
+    ``row`` is the light's info row, ``kbd`` its bias as a key offset
+    (:func:`directional_bias`): lit iff key <= -z_ndc(p) + kbd."""
+    u, v, key = directional_texel(row, p)
     return pcf(mf, u, v, key + kbd, r)
 
 
