@@ -34,7 +34,7 @@ from scanray.camera import (
     CAM_UP,
     CAM_WIDTH,
 )
-from scanray.raster.shadowmap import SI_FACE, SI_KIND, directional_texel, pcf, visibility
+from scanray.raster.shadowmap import SI_FACE, SI_KIND, directional_texel, pcf_lanes, visibility
 from scanray.scene import layout as L
 from scanray.shading.pattern import surface_color
 from scanray.shading.whitted import light_terms
@@ -124,8 +124,8 @@ def pixel_geometry(qp, nn, g, fx, fy, d, e):
 # lanes of shade_run's buffer: one float64 array of NLANES * CHUNK, lane j at j * CHUNK, so
 # that the compiler sees the lanes cannot overlap
 (_PX, _PY, _PZ, _VX, _VY, _VZ, _NX, _NY, _NZ, _GX, _GY, _GZ, _AR, _AG, _AB, _U, _V, _KT, _F,
- _DE) = [j * CHUNK for j in range(20)]
-NLANES = 20
+ _DE, _LIT) = [j * CHUNK for j in range(21)]
+NLANES = 21
 LANES = NLANES * CHUNK  # a literal for stack_f64
 
 
@@ -207,10 +207,7 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
                 B[_U + k] = u
                 B[_V + k] = vv
                 B[_KT + k] = key + kbd
-            mf = maps[int(info[li, SI_FACE])]
-            for k in range(m):
-                if B[_F + k] > 0.0:
-                    B[_F + k] = pcf(mf, B[_U + k], B[_V + k], B[_KT + k], r)
+            pcf_lanes(maps[int(info[li, SI_FACE])], B, _U, _V, _KT, _F, _LIT, m, r)
         if aov:
             for k in range(m):
                 vis[y, x0 + k, li] = B[_F + k]

@@ -205,6 +205,24 @@ def directional_bias(NG, lights, info, bias, slope, r, KB):
 
 
 @jit(inline="always")
+def _tap(mf, iu, iv, kt):
+    """1 if texel (iu, iv) of map ``mf``, clamped to the map (edge texels repeat), has a key
+    <= kt (lit), else 0."""
+    N = mf.shape[0]
+    return 1 if mf[min(max(iv, 0), N - 1), min(max(iu, 0), N - 1)] <= kt else 0
+
+
+@jit(inline="always")
+def _lit_fraction(u, v, lit, r, N):
+    """The PCF result from ``lit`` of the (2r + 1)^2 taps: 1 outside the map (nothing drawn
+    there casts onto the point)."""
+    taps = (2 * r + 1) * (2 * r + 1)
+    if not (u >= 0.0 and u < N and v >= 0.0 and v < N) or lit == taps:
+        return 1.0
+    return lit * (1.0 / taps)  # a loop-invariant reciprocal, not a division a pixel
+
+
+@jit(inline="always")
 def pcf(mf, u, v, kt, r):
     """Fraction of the (2r + 1)^2 texels of map ``mf`` ((N, N) float32) around texel
     coordinates (u, v) whose key is <= kt (lit); 1 outside the map, where nothing drawn can
@@ -215,22 +233,28 @@ def pcf(mf, u, v, kt, r):
     iu = int(u)
     iv = int(v)
     lit = 0
-    if iu >= r and iv >= r and iu + r < N and iv + r < N:
-        for y in range(iv - r, iv + r + 1):
-            for x in range(iu - r, iu + r + 1):
-                if mf[y, x] <= kt:
-                    lit += 1
-    else:
-        for ky in range(iv - r, iv + r + 1):
-            y = min(max(ky, 0), N - 1)
-            for kx in range(iu - r, iu + r + 1):
-                x = min(max(kx, 0), N - 1)
-                if mf[y, x] <= kt:
-                    lit += 1
-    taps = (2 * r + 1) * (2 * r + 1)
-    if lit == taps:
-        return 1.0
-    return lit * (1.0 / taps)  # a loop-invariant reciprocal, not a division a pixel
+    for y in range(iv - r, iv + r + 1):
+        for x in range(iu - r, iu + r + 1):
+            lit += _tap(mf, x, y, kt)
+    return _lit_fraction(u, v, lit, r, N)
+
+
+@jit(inline="always")
+def pcf_lanes(mf, B, ou, ov, okt, of, olit, m, r):
+    """:func:`pcf` of m points at once, in lanes of the buffer B (offsets ou, ov, okt: u, v,
+    kt; of: in, > 0 where to look up, out the fraction (0 where it was 0); olit: scratch).
+    The loop over the points is innermost, so each tap is one vector gather."""
+    N = mf.shape[0]
+    for k in range(m):
+        B[olit + k] = 0.0
+    for dy in range(-r, r + 1):
+        for dx in range(-r, r + 1):
+            for k in range(m):
+                # int() of a point outside the map is clamped by _tap, then discarded
+                B[olit + k] += _tap(mf, int(B[ou + k]) + dx, int(B[ov + k]) + dy, B[okt + k])
+    for k in range(m):
+        f = _lit_fraction(B[ou + k], B[ov + k], B[olit + k], r, N)
+        B[of + k] = f if B[of + k] > 0.0 else 0.0
 
 
 @jit(inline="always")
