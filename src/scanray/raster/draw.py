@@ -14,7 +14,7 @@ import numpy as np
 from scanray.raster import painter
 from scanray.raster.binning import bin_triangles
 from scanray.raster.clip import MAX_CLIP_VERTS, clip_planes
-from scanray.raster.rasterize import raster_tiles
+from scanray.raster.rasterize import fill_rows, raster_tiles
 from scanray.raster.setup import EXTRA_SLOTS, setup
 from scanray.raster.transform import CLIP, to_clip
 from scanray.schedule import spread_order
@@ -94,11 +94,9 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
         tri = np.empty((1, 1), np.int32)
     else:
         tri = scratch(ws, "tri", (H, W), np.int32)
-    # cleared here, in one sweep each: a tile's rows are 64 texels at a row-length stride,
-    # which the kernel cleared 8x slower (4.7 ms against 0.6 ms for a 2048^2 map)
-    zbuf.fill(-np.inf)
+    fill_rows(zbuf, np.float32(-np.inf))
     if not depth_only:
-        tri.fill(-1)
+        fill_rows(tri, np.int32(-1))
     frag = np.zeros((len(tile_start) - 1, 2), np.int64)
     order = spread_order(len(tile_start) - 1)
     raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, tile,

@@ -158,3 +158,13 @@ def raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, T, ztest, dep
                 g2r += sy2
         frag[tile, 0] = n_in
         frag[tile, 1] = n_pass
+
+
+@jit(parallel=True)
+def fill_rows(a, value):
+    """a[...] = value for an (H, W) array, rows shared out to the threads: clearing a buffer
+    before scan conversion (one sweep of whole rows; a tile's rows are short strided runs,
+    which cleared 8x slower, and numpy's fill runs on one thread)."""
+    for y in prange(a.shape[0]):
+        for x in range(a.shape[1]):
+            a[y, x] = value
