@@ -210,8 +210,9 @@ def main(argv=None) -> int:
     print(f"bunny {a.width}x{a.height}, {numba.get_num_threads()} threads, "
           f"shadow map {a.map}^2, {a.frames} frames (median), load average "
           f"{os.getloadavg()[0]:.1f}")
-    print(f"{'renderer':<28}{'shadows':>8}{'ms/frame':>10}{'fps':>8}{'cpu ms':>8}")
-    rows = {}
+    print(f"{'renderer':<28}{'shadows':>8}{'ms/frame':>10}{'fps':>8}{'best ms':>9}"
+          f"{'cpu ms':>8}")
+    rows, best = {}, {}
     for shadows in (False, True):
         opts = {"shadows": shadows, "shadow_map_size": a.map}
         for aovs in (False, True):
@@ -220,8 +221,9 @@ def main(argv=None) -> int:
             name = "scanray raster" + (" +AOVs" if aovs else "")
             if not aovs:
                 rows[("ours", shadows)] = ms
+                best[("ours", shadows)] = min(times) * 1e3
             print(f"{name:<28}{str(shadows):>8}{ms:>10.1f}{1e3 / ms:>8.1f}"
-                  f"{statistics.median(cpu) * 1e3:>8.1f}")
+                  f"{min(times) * 1e3:>9.1f}{statistics.median(cpu) * 1e3:>8.1f}")
             if aovs:
                 continue
             cpu_st = {k[4:]: round(v * 1e3, 1) for k, v in st.items() if k.startswith("cpu_")}
@@ -244,11 +246,14 @@ def main(argv=None) -> int:
         gt, renderer = r
         ms = statistics.median(gt) * 1e3
         rows[("gl", shadows)] = ms
-        print(f"{'OpenGL ' + renderer[:20]:<28}{str(shadows):>8}{ms:>10.1f}{1e3 / ms:>8.1f}")
+        best[("gl", shadows)] = min(gt) * 1e3
+        print(f"{'OpenGL ' + renderer[:20]:<28}{str(shadows):>8}{ms:>10.1f}{1e3 / ms:>8.1f}"
+              f"{min(gt) * 1e3:>9.1f}")
     for shadows in (False, True):
         if ("gl", shadows) in rows:
             print(f"speed vs OpenGL (shadows={shadows}): "
-                  f"{rows[('gl', shadows)] / rows[('ours', shadows)]:.2f}x")
+                  f"{rows[('gl', shadows)] / rows[('ours', shadows)]:.2f}x median, "
+                  f"{best[('gl', shadows)] / best[('ours', shadows)]:.2f}x best frame")
     return 0
 
 

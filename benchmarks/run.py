@@ -38,9 +38,10 @@ from scenes.spheres import SIZES  # noqa: E402
 ACCELS = ("bvh", "grid", "octree", "bsphere", "none")
 #: largest spheres-N each contender is run on: brute force and the bounding-sphere
 #: hierarchy take minutes beyond (bsphere: 54 s a frame at N = 100,000, 320x180, measured
-#: here), and the rasteriser tessellates a sphere into 20,480 triangles (N = 100: 2M
-#: triangles, 1.4 GB; N = 1,000 does not fit in 6 GB)
-MAX_N = {"none": 1_000, "bsphere": 10_000, "raster": 100}
+#: here); the rasteriser's spheres are tessellated by their size on screen (20 to 1,280
+#: triangles each at these sizes), so N = 10,000 is under a million triangles, but
+#: N = 100,000 would hold several GB of triangle soup
+MAX_N = {"none": 1_000, "bsphere": 10_000, "raster": 10_000}
 #: --quick: bsphere at N = 10,000 alone takes 20-45 s here
 QUICK_MAX_N = {**MAX_N, "bsphere": 1_000}
 PSNR_TARGET_DB = 30.0
