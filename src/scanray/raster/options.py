@@ -24,7 +24,9 @@ RASTER_OPTIONS: dict[str, Any] = {
     "sphere_subdiv": 5,  # finest icosphere level of a sphere (5: 20480 triangles a sphere)
     "sphere_lod": True,  # level per sphere from its projected size; off: all at sphere_subdiv
     "cull": True,  # back-face culling of closed, one-sided surfaces
-    "raster_tile": 64,  # scan-conversion tile side in pixels (a tile is one parallel task)
+    # scan-conversion tile side in pixels (a tile is one parallel task); 128 measured 1-3 ms
+    # faster than 64 on a 50 ms 1080p frame (fewer triangle-tile entries and borders)
+    "raster_tile": 128,
 }
 
 HIDDEN_SURFACE = ("zbuffer", "painter")
