@@ -129,6 +129,26 @@ NLANES = 21
 LANES = NLANES * CHUNK  # a literal for stack_f64
 
 
+@jit(inline="always")
+def _put3(B, o, k, a):
+    """Lanes o, o + CHUNK, o + 2 CHUNK of shade_run's buffer at point k = the 3-vector a."""
+    B[o + k] = a[0]
+    B[o + CHUNK + k] = a[1]
+    B[o + 2 * CHUNK + k] = a[2]
+
+
+@jit(inline="always")
+def _add3(B, o, k, a):
+    B[o + k] += a[0]
+    B[o + CHUNK + k] += a[1]
+    B[o + 2 * CHUNK + k] += a[2]
+
+
+@jit(inline="always")
+def _get3(B, o, k):
+    return B[o + k], B[o + CHUNK + k], B[o + 2 * CHUNK + k]
+
+
 @jit
 def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient, maps, mats,
               info, bias, slope, r, aov, oid, img, depth, normal, ids, vis):
@@ -149,36 +169,24 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
     kd = M[mi, L.MAT_KD]
     ks = M[mi, L.MAT_KS]
     sh = M[mi, L.MAT_SHININESS]
-    a0 = ka * c[0] * ambient[0]
-    a1 = ka * c[1] * ambient[1]
-    a2 = ka * c[2] * ambient[2]
+    amb = (ka * c[0] * ambient[0], ka * c[1] * ambient[1], ka * c[2] * ambient[2])
     for k in range(m):
         fx = x0 + k + 0.5
         w, b0, b1, b2, p, dl, v, n, ng = pixel_geometry(
             qp, nn, g, fx, fy, (d0[0] + fx * dr[0], d0[1] + fx * dr[1], d0[2] + fx * dr[2]), e)
-        B[_PX + k] = p[0]
-        B[_PY + k] = p[1]
-        B[_PZ + k] = p[2]
-        B[_VX + k] = v[0]
-        B[_VY + k] = v[1]
-        B[_VZ + k] = v[2]
-        B[_NX + k] = n[0]
-        B[_NY + k] = n[1]
-        B[_NZ + k] = n[2]
-        B[_GX + k] = ng[0]
-        B[_GY + k] = ng[1]
-        B[_GZ + k] = ng[2]
+        _put3(B, _PX, k, p)
+        _put3(B, _VX, k, v)
+        _put3(B, _NX, k, n)
+        _put3(B, _GX, k, ng)
         B[_DE + k] = w * dl
-        B[_AR + k] = a0
-        B[_AG + k] = a1
-        B[_AB + k] = a2
+        _put3(B, _AR, k, amb)
     for li in range(nl):
         light = lights[li]
         if int(light[L.LIGHT_KIND]) != L.LIGHT_DIRECTIONAL:
             # a point light: its direction and the cube lookup change along the run
             for k in range(m):
-                p = (B[_PX + k], B[_PY + k], B[_PZ + k])
-                ng = (B[_GX + k], B[_GY + k], B[_GZ + k])
+                p = _get3(B, _PX, k)
+                ng = _get3(B, _GX, k)
                 lv, il = light_at(light, p)
                 f = 0.0
                 if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
@@ -188,12 +196,9 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
                     vis[y, x0 + k, li] = f
                 if f <= 0.0:
                     continue
-                dif, spe = light_terms((B[_NX + k], B[_NY + k], B[_NZ + k]),
-                                       (B[_VX + k], B[_VY + k], B[_VZ + k]), lv, c, kd, ks,
-                                       sh, (f * il[0], f * il[1], f * il[2]))
-                B[_AR + k] += dif[0] + spe[0]
-                B[_AG + k] += dif[1] + spe[1]
-                B[_AB + k] += dif[2] + spe[2]
+                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ks, sh,
+                                       (f * il[0], f * il[1], f * il[2]))
+                _add3(B, _AR, k, (dif[0] + spe[0], dif[1] + spe[1], dif[2] + spe[2]))
             continue
         lv, il = light_at(light, e)  # the same everywhere
         for k in range(m):
@@ -203,7 +208,7 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
             row = info[li]
             kbd = KB[s, li]
             for k in range(m):
-                u, vv, key = directional_texel(row, (B[_PX + k], B[_PY + k], B[_PZ + k]))
+                u, vv, key = directional_texel(row, _get3(B, _PX, k))
                 B[_U + k] = u
                 B[_V + k] = vv
                 B[_KT + k] = key + kbd
@@ -215,21 +220,15 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
         if ks > 0.0:
             for k in range(m):
                 f = B[_F + k]
-                dif, spe = light_terms((B[_NX + k], B[_NY + k], B[_NZ + k]),
-                                       (B[_VX + k], B[_VY + k], B[_VZ + k]), lv, c, kd, ks, sh,
+                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ks, sh,
                                        (f * il[0], f * il[1], f * il[2]))
-                B[_AR + k] += dif[0] + spe[0]
-                B[_AG + k] += dif[1] + spe[1]
-                B[_AB + k] += dif[2] + spe[2]
+                _add3(B, _AR, k, (dif[0] + spe[0], dif[1] + spe[1], dif[2] + spe[2]))
         else:
             for k in range(m):  # ks = 0 as a constant: no pow, and the loop vectorises
                 f = B[_F + k]
-                dif, _ = light_terms((B[_NX + k], B[_NY + k], B[_NZ + k]),
-                                     (B[_VX + k], B[_VY + k], B[_VZ + k]), lv, c, kd, 0.0, sh,
+                dif, _ = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, 0.0, sh,
                                      (f * il[0], f * il[1], f * il[2]))
-                B[_AR + k] += dif[0]
-                B[_AG + k] += dif[1]
-                B[_AB + k] += dif[2]
+                _add3(B, _AR, k, dif)
     for k in range(m):
         img[y, x0 + k, 0] = B[_AR + k]
         img[y, x0 + k, 1] = B[_AG + k]
