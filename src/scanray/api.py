@@ -98,13 +98,14 @@ def render(scene=None, **options) -> RenderResult:
     t_start = time.perf_counter()
     job = prepare(scene, **options)
     if job.options["renderer"] == "raster":
-        from scanray.raster.pipeline import render_raster
+        from scanray.raster.pipeline import load_kernels, render_raster
 
+        kernel_seconds = load_kernels(job.options)  # compiled or loaded before the timing
         t0 = time.perf_counter()
         img, aovs, rstats = render_raster(job.scene, job.packed, job.options)
         secs = time.perf_counter() - t0
         s = {"renderer": "raster", "width": job.width, "height": job.height, "seconds": secs,
-             **rstats}
+             "kernel_seconds": kernel_seconds, **rstats}
         return RenderResult(image=img, stats=s, aovs=aovs, job=job)
     img, aov = job.new_buffers()
     job.load_kernel()

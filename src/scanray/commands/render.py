@@ -115,13 +115,13 @@ FIRST_RUN_NOTE_SECONDS = 2.0
 
 
 def summary_line(out: str, s: dict) -> str:
-    if s.get("renderer") == "raster":
-        return (f"{out}: {s['width']}x{s['height']} raster, {s['seconds']:.3f} s, "
-                f"{s.get('triangles_drawn', 0):,} triangles drawn")
     first = ""
     if s.get("kernel_seconds", 0.0) > FIRST_RUN_NOTE_SECONDS:
         first = (f"; first run: compiled the kernels in {s['kernel_seconds']:.0f} s (later runs "
                  f"load them from the cache)")
+    if s.get("renderer") == "raster":
+        return (f"{out}: {s['width']}x{s['height']} raster, {s['seconds']:.3f} s, "
+                f"{s.get('triangles_drawn', 0):,} triangles drawn{first}")
     return (f"{out}: {s['width']}x{s['height']}, {s['seconds']:.3f} s, {s['rays_total']:,} rays "
             f"(primary {s['rays_primary']:,}, shadow {s['rays_shadow']:,}, reflected "
             f"{s['rays_reflected']:,}, refracted {s['rays_refracted']:,}), "

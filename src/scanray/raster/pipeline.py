@@ -162,3 +162,23 @@ def render_raster(scene, packed, options: dict | None = None):
     stats.update(prep.stats)
     stats["renderer"] = "raster"
     return img, aovs, stats
+
+
+def load_kernels(options: dict | None = None) -> float:
+    """Compile the rasteriser's kernels, or load them from the on-disk cache, by drawing one
+    triangle into an 8 x 8 image with the same options; seconds taken. Keeps that cost out
+    of a frame's own time (the kernels' argument types do not depend on the scene)."""
+    from scanray.scene import model as m
+    from scanray.scene.pack import pack
+
+    t0 = time.perf_counter()
+    opts = dict(options or {})
+    opts["shadow_map_size"] = 16  # the smallest allowed
+    tri = m.Mesh("mesh", material="d", vertices=np.array([[-1.0, -1, 3], [1, -1, 3], [0, 1, 3]]),
+                 faces=np.array([[0, 1, 2]]))
+    sc = m.Scene(camera=m.Camera(position=(0.0, 0.0, 0.0), look_at=(0.0, 0.0, 1.0), width=8,
+                                 height=8),
+                 lights=[m.Light(kind="directional", direction=(0.0, 0.0, 1.0))],
+                 materials={"d": m.Material()}, objects=[tri])
+    render_raster(sc, pack(sc), opts)
+    return time.perf_counter() - t0
