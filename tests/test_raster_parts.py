@@ -135,3 +135,14 @@ def test_cli_flags_have_the_option_names():
                  "pcf": 5, "sphere_subdiv": 3, "cull": False, "sphere_lod": False}
     assert ro.from_namespace(p.parse_args(["--sphere-lod"])) == {"sphere_lod": True}
     assert ro.from_namespace(p.parse_args([])) == {}
+
+
+def test_raster_render_keeps_kernel_loading_out_of_its_time():
+    import scanray
+    from scanray.commands.render import summary_line
+
+    r = scanray.render(None, renderer="raster", width=32, height=24, shadows=False)
+    assert r.stats["kernel_seconds"] > 0.0 and r.stats["seconds"] > 0.0
+    s = dict(r.stats, kernel_seconds=40.0)
+    assert "first run: compiled the kernels in 40 s" in summary_line("a.png", s)
+    assert "first run" not in summary_line("a.png", dict(r.stats, kernel_seconds=0.1))
