@@ -4,11 +4,13 @@ the same terms the ray tracer uses:
     I = ka C Ia + sum over lights  vis * (kd C (L.N) Il + ks (R.V)^n Il)
 
 No reflection or refraction rays (kr, kt are ignored: this is the local model only).
-The scan converter leaves, per pixel, the nearest triangle and its screen barycentrics;
-shading runs once per pixel, after visibility is known (a "visibility buffer", Burns & Hunt
-2013), so overdraw costs no lighting. The visible point is rebuilt from the depth along the
-pixel's primary ray (camera.primary_ray), the normal and uv from the triangle's vertices with
-perspective-correct barycentrics b_k = (l_k / w_k) / sum_j (l_j / w_j).
+The scan converter leaves, per pixel, the nearest triangle (a "visibility buffer", Burns &
+Hunt 2013); shading runs once per pixel, after visibility is known, so overdraw costs no
+lighting. The perspective-correct barycentrics b_k = (l_k / w_k) / sum_j (l_j / w_j) come
+from the triangle's planes (:func:`pixel_geometry`), the visible point lies on the pixel's
+primary ray (camera.primary_ray) at the view depth they give, and the normal and uv are
+interpolated from the triangle's vertices. Runs of pixels showing one triangle take
+:func:`shade_run`, the same arithmetic staged so that it vectorises.
 
 Phong (default): normal interpolated and lit per pixel. Gouraud: the lighting of each light
 is computed at the vertices (vertex_terms) and interpolated; the shadow test stays per pixel
