@@ -68,9 +68,6 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
     X = scratch(ws, "X", (n, 3), np.int64)
     Y = scratch(ws, "Y", (n, 3), np.int64)
     K = scratch(ws, "K", (n, 3))
-    IW = scratch(ws, "IW", (n, 3))
-    B = scratch(ws, "B", (n, 3, 3))
-    FL = scratch(ws, "FL", (n,), np.int8)
     SRC = scratch(ws, "SRC", (n,), np.int64)
     BB = scratch(ws, "BB", (n, 4), np.int64)
     ZP = scratch(ws, "ZP", (n, 3))
@@ -80,7 +77,7 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
     scratch_b = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 3))
     pix = np.array([[W / 2, 0, W / 2], [0, -H / 2, H / 2], [0, 0, 1]], dtype=np.float64)
     setup(C, cls, extra.astype(np.int64), planes, soup.CULL, cull, pix, persp, W, H,
-          X, Y, K, IW, B, FL, SRC, BB, ZP, QP, not depth_only, st, scratch_v, scratch_b)
+          X, Y, K, SRC, BB, ZP, QP, not depth_only, st, scratch_v, scratch_b)
     t2 = time.perf_counter()
     if hidden_surface == "painter":
         order = painter.back_to_front(K, BB)

@@ -8,16 +8,13 @@ every thread writes only its own slots.
 
     X, Y : (n, 3) int64    snapped image coordinates (units of 1/2^RASTER_SUBPIXEL_BITS px)
     K    : (n, 3) float64  depth key, larger = nearer: 1/w (perspective), -z_ndc (orthographic)
-    IW   : (n, 3) float64  1/w, for perspective-correct interpolation (1 when orthographic)
-    B    : (n, 3, 3) float64  barycentrics of each vertex in the soup triangle (clipped only)
-    FL   : (n,) int8       bit 0: vertices 1, 2 swapped; bit 1: clipped (B is valid)
     SRC  : (n,) int64      soup triangle index
     BB   : (n, 4) int64    inclusive pixel box x0, x1, y0, y1; empty (x0 > x1) = not drawn
     ZP   : (n, 3) float64  plane a x + b y + c (x, y in pixels) of the depth key
     QP   : (n, 3, 3) float64  planes of the soup barycentrics times 1/w (view passes only):
            b_j = q_j / (q_0 + q_1 + q_2) with q_j = QP[t, j] . (x, y, 1) are the
            perspective-correct barycentrics of the pixel in its *soup* triangle, clipping and
-           the winding swap folded in, so shading needs neither B nor FL
+           the winding swap folded in
 
 Every drawn setup triangle is wound with area > 0 in image coordinates (front faces are
 swapped), so the scan converter needs one orientation only.
@@ -54,8 +51,8 @@ def _plane(fx0, fy0, fx1, fy1, fx2, fy2, ia, q0, q1, q2):
 
 
 @jit
-def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL, SRC, BB,
-         ZP, QP, attrs):
+def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, SRC, BB, ZP, QP,
+         attrs):
     """Set up slot ``s`` from clip-space vertices ``cv`` ((3, 4)) with barycentrics ``cb``
     ((3, 3), used if ``clipped``). Returns OK, CULLED or DEGENERATE.
 
@@ -70,23 +67,20 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
     BB[s, 0] = 1
     BB[s, 1] = 0
     fx0 = fy0 = fx1 = fy1 = fx2 = fy2 = 0.0
+    iw0 = iw1 = iw2 = 1.0
     for k in range(3):
         iw = 1.0 / cv[k, 3]
         fx = pix[0, 0] * (cv[k, 0] * iw) + pix[0, 2]
         fy = pix[1, 1] * (cv[k, 1] * iw) + pix[1, 2]
         if k == 0:
-            fx0, fy0 = fx, fy
+            fx0, fy0, iw0 = fx, fy, iw
         elif k == 1:
-            fx1, fy1 = fx, fy
+            fx1, fy1, iw1 = fx, fy, iw
         else:
-            fx2, fy2 = fx, fy
+            fx2, fy2, iw2 = fx, fy, iw
         X[s, k] = np.int64(math.floor(fx * SUB + 0.5))
         Y[s, k] = np.int64(math.floor(fy * SUB + 0.5))
         K[s, k] = iw if persp else -cv[k, 2] * iw
-        IW[s, k] = iw
-        if clipped:
-            for r in range(3):
-                B[s, k, r] = cb[k, r]
     area = signed_area(X[s, 0], Y[s, 0], X[s, 1], Y[s, 1], X[s, 2], Y[s, 2])
     if area == 0:
         return DEGENERATE
@@ -100,13 +94,9 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
         X[s, 1], X[s, 2] = X[s, 2], X[s, 1]
         Y[s, 1], Y[s, 2] = Y[s, 2], Y[s, 1]
         K[s, 1], K[s, 2] = K[s, 2], K[s, 1]
-        IW[s, 1], IW[s, 2] = IW[s, 2], IW[s, 1]
+        iw1, iw2 = iw2, iw1
         fx1, fx2 = fx2, fx1
         fy1, fy2 = fy2, fy1
-        if clipped:
-            for r in range(3):
-                B[s, 1, r], B[s, 2, r] = B[s, 2, r], B[s, 1, r]
-    FL[s] = fl | (2 if clipped else 0)
     SRC[s] = src
     farea = (fx1 - fx0) * (fy2 - fy0) - (fy1 - fy0) * (fx2 - fx0)
     if not farea > 0.0:
@@ -118,12 +108,20 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
     a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, ia, K[s, 0], K[s, 1], K[s, 2])
     ZP[s, 0], ZP[s, 1], ZP[s, 2] = a, b, c
     if attrs:
-        # soup barycentric j at setup vertex k: B (clipped) or the identity with the
-        # winding swap; q_j = sum_k l_k IW_k bary_kj is affine in screen space
+        # setup vertex k is input vertex r_k (1 and 2 swapped for a front face); its soup
+        # barycentrics are row r_k of cb (clipped) or the unit vector e_{r_k}, and
+        # q_j = sum_k l_k / w_k bary_kj is affine in screen space
+        r1 = 2 if fl else 1
+        r2 = 1 if fl else 2
         for j in range(3):
-            q0 = IW[s, 0] * (B[s, 0, j] if clipped else (1.0 if j == 0 else 0.0))
-            q1 = IW[s, 1] * (B[s, 1, j] if clipped else (1.0 if j == 1 + fl else 0.0))
-            q2 = IW[s, 2] * (B[s, 2, j] if clipped else (1.0 if j == 2 - fl else 0.0))
+            if clipped:
+                q0 = iw0 * cb[0, j]
+                q1 = iw1 * cb[r1, j]
+                q2 = iw2 * cb[r2, j]
+            else:
+                q0 = iw0 if j == 0 else 0.0
+                q1 = iw1 if j == r1 else 0.0
+                q2 = iw2 if j == r2 else 0.0
             a, b, c = _plane(fx0, fy0, fx1, fy1, fx2, fy2, ia, q0, q1, q2)
             QP[s, j, 0], QP[s, j, 1], QP[s, j, 2] = a, b, c
     # pixel i has its centre at i * SUB + SUB / 2: the box of centres inside the bounds
@@ -147,7 +145,7 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, IW, B, FL
 
 @jit(parallel=True)
 def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
-          X, Y, K, IW, B, FL, SRC, BB, ZP, QP, attrs, st, scratch_v, scratch_b):
+          X, Y, K, SRC, BB, ZP, QP, attrs, st, scratch_v, scratch_b):
     """Set up every soup triangle (see the module docstring for the outputs).
 
     C     : (nt, 3, 4) float64 clip coordinates;  cls : (nt,) int8 from transform.to_clip
@@ -172,7 +170,7 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
         cullable = cull_on and cullm[t] != 0
         if c == INSIDE:
             r = emit(t, C[t], scratch_b[0, 0], False, t, cullable, pix, persp, W, H,
-                     X, Y, K, IW, B, FL, SRC, BB, ZP, QP, attrs)
+                     X, Y, K, SRC, BB, ZP, QP, attrs)
             st[t, 2] = 1
             if r == 1:
                 st[t, 0] += 1
@@ -201,7 +199,7 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
                     tb[2, r] = bout[k + 2, r]
                 slot = t if k == 0 else base + k - 1
                 r = emit(slot, tv, tb, True, t, cullable, pix, persp, W, H,
-                         X, Y, K, IW, B, FL, SRC, BB, ZP, QP, attrs)
+                         X, Y, K, SRC, BB, ZP, QP, attrs)
                 st[t, 2] += 1
                 if r == 1:
                     st[t, 0] += 1
