@@ -67,6 +67,18 @@ def light_at(light, p):
             (f * light[L.LIGHT_COLOR], f * light[L.LIGHT_COLOR + 1], f * light[L.LIGHT_COLOR + 2]))
 
 
+@jit(inline="always")
+def light_and_shadow(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
+    """(unit vector to light li, its colour, its shadow-map visibility) at point p with
+    geometric normal ng (facing the viewer). A light behind the geometric surface is unlit
+    without a lookup, as the ray tracer skips its shadow ray."""
+    lv, il = light_at(light, p)
+    f = 0.0
+    if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
+        f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd)
+    return lv, il, f
+
+
 @jit
 def _unit(x, y, z):
     ln = math.sqrt(x * x + y * y + z * z)
@@ -187,13 +199,8 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
         if int(light[L.LIGHT_KIND]) != L.LIGHT_DIRECTIONAL:
             # a point light: its direction and the cube lookup change along the run
             for k in range(m):
-                p = _get3(B, _PX, k)
-                ng = _get3(B, _GX, k)
-                lv, il = light_at(light, p)
-                f = 0.0
-                if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
-                    f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r,
-                                   KB[s, li])
+                lv, il, f = light_and_shadow(maps, mats, info, li, light, _get3(B, _PX, k),
+                                             _get3(B, _GX, k), bias, slope, r, KB[s, li])
                 if aov:
                     vis[y, x0 + k, li] = f
                 if f <= 0.0:
@@ -400,13 +407,8 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
                         cb = b0 * G[s, 0, 0, 2] + b1 * G[s, 1, 0, 2] + b2 * G[s, 2, 0, 2]
                     for li in range(nl):
                         light = lights[li]
-                        lv, il = light_at(light, p)
-                        # the light behind the (geometric) surface: unlit, no lookup (as the
-                        # ray tracer skips its shadow ray)
-                        f = 0.0
-                        if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
-                            f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r,
-                                           KB[s, li])
+                        lv, il, f = light_and_shadow(maps, mats, info, li, light, p, ng, bias,
+                                                     slope, r, KB[s, li])
                         if aov:
                             vis[y, xp, li] = f
                         if f <= 0.0:
