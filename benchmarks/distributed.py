@@ -33,9 +33,9 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 
 import numpy as np  # noqa: E402
 
-from scanray.distributed import connect, slim_job  # noqa: E402
 from scanray.job import prepare  # noqa: E402
-from scanray.tiled import render_job  # noqa: E402
+from scanray.tiles.distributed import connect, slim_job  # noqa: E402
+from scanray.tiles.tiled import render_job  # noqa: E402
 
 SCENE = Path(__file__).resolve().parents[1] / "examples" / "showcase.toml"
 

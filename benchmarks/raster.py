@@ -37,7 +37,7 @@ BUNNY = Path("/work/shared/models/stanford-bunny.obj")
 
 def bunny_scene(width: int, height: int):
     from scanray.scene import model as m
-    from scanray.scene.meshes import load_mesh, scene_for_mesh_file
+    from scanray.scene.meshfiles import load_mesh, scene_for_mesh_file
 
     sc = scene_for_mesh_file(BUNNY, auto_light=False)
     mesh = next(o for o in sc.objects if isinstance(o, m.Mesh)) if sc.objects else \

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import scanray
-from scanray.heatmap import KINDS, heatmap_image
+from scanray.inspect.heatmap import KINDS, heatmap_image
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 and not sys.argv[1].startswith("-") else
            "inspect-out")

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from scanray.animation import (
+from scanray.animation.spec import (
     camera_at,
     frame_job,
     frame_path,
@@ -206,7 +206,7 @@ def test_cli_without_animation_table(tmp_path, capsys):
 
 def test_mp4_needs_imageio_ffmpeg(tmp_path, monkeypatch):
     pytest.importorskip("imageio")
-    from scanray.video import check_output
+    from scanray.animation.video import check_output
 
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
     with pytest.raises(SceneError, match=r"needs the imageio-ffmpeg package \(pip install"):

@@ -12,11 +12,11 @@ import pytest
 
 import scanray
 from scanray import stats
-from scanray.checkpoint import Checkpoint, job_fingerprint
 from scanray.cli import main
 from scanray.errors import SceneError
 from scanray.job import prepare
-from scanray.tiled import render_job
+from scanray.tiles.checkpoint import Checkpoint, job_fingerprint
+from scanray.tiles.tiled import render_job
 
 SMALL = {"width": 48, "height": 32, "tile_size": 8}
 # slow enough (about a second on one thread) to be interrupted between batches of 4 tiles

@@ -14,14 +14,14 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from scanray.animation import parse
+from scanray.animation.frames import render_animation
+from scanray.animation.spec import parse
 from scanray.cli import main
-from scanray.distributed import connect, parse_scheduler, render_tiles, tasks_for
 from scanray.errors import SceneError
-from scanray.frames import render_animation
 from scanray.job import prepare
-from scanray.scene.builtin import default_scene
-from scanray.tiled import render_job
+from scanray.scene.load import default_scene
+from scanray.tiles.distributed import connect, parse_scheduler, render_tiles, tasks_for
+from scanray.tiles.tiled import render_job
 
 TIMEOUT_S = 300  # no test waits longer than this for a task (a cold worker compiles)
 OPTS = {"width": 48, "height": 32, "tile_size": 8}

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from scanray.scene import builtin
-from scanray.scene.load import load_scene, scene_from_dict
+from scanray.scene.load import cornell_box, load_scene, scene_from_dict
 from scanray.scene.pack import pack
 
 EXAMPLES = Path(__file__).parents[1] / "examples"
@@ -42,7 +42,7 @@ def test_whitted_example_is_the_builtin_default():
 
 
 def test_cornell_example_is_the_builtin_cornell_box():
-    a, b = load_scene(EXAMPLES / "cornell.toml"), builtin.cornell_box()
+    a, b = load_scene(EXAMPLES / "cornell.toml"), cornell_box()
     assert (a.camera, a.render, a.lights, a.materials) == (b.camera, b.render, b.lights,
                                                            b.materials)
     pa, pb = pack(a), pack(b)

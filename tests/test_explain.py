@@ -12,9 +12,9 @@ import pytest
 import scanray
 from scanray.cli import main
 from scanray.errors import SceneError
+from scanray.inspect.explain_svg import layout
 from scanray.job import prepare
 from scanray.raytrace.explain import explain, record_sample
-from scanray.raytrace.explain_svg import layout
 from scanray.raytrace.record import RAY_SHADOW, REC_KIND, REC_PID
 from scanray.scene.builtin import DEFAULT_SCENE
 

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from scanray.errors import SceneError
-from scanray.scene.framing import scene_for_mesh_file
-from scanray.scene.gltf import SHININESS_RANGE, material_from_pbr
-from scanray.scene.meshes import MeshWarning, load_mesh_file
+from scanray.scene.meshfiles import MeshWarning, load_mesh_file
+from scanray.scene.meshfiles.framing import scene_for_mesh_file
+from scanray.scene.meshfiles.gltf import SHININESS_RANGE, material_from_pbr
 from scanray.scene.pack import pack
 
 EXAMPLE = Path(__file__).parents[1] / "examples" / "textured" / "checker_cube.gltf"

@@ -9,7 +9,14 @@ from PIL import Image
 
 import scanray
 from scanray.cli import main
-from scanray.heatmap import MIN_SIDE, VIRIDIS, false_colour, heatmap_image, nice_ticks, requested
+from scanray.inspect.heatmap import (
+    MIN_SIDE,
+    VIRIDIS,
+    false_colour,
+    heatmap_image,
+    nice_ticks,
+    requested,
+)
 
 W, H = 48, 36
 

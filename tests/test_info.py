@@ -4,9 +4,9 @@ import json
 
 import pytest
 
-from scanray import info as I
 from scanray.cli import main
-from scanray.scene.builtin import cornell_box, default_scene
+from scanray.inspect import info as I
+from scanray.scene.load import cornell_box, default_scene
 
 
 @pytest.fixture(scope="module")

@@ -13,10 +13,10 @@ from hypothesis import strategies as st
 
 from scanray.errors import SceneError
 from scanray.scene import model as m
-from scanray.scene.framing import frame_bounds, nice_step, scene_for_mesh_file
 from scanray.scene.load import load_scene, scene_from_dict
-from scanray.scene.meshes import MeshWarning, checked_mesh, load_mesh, load_mesh_file
-from scanray.scene.meshes import scene_for_mesh_file as reexported
+from scanray.scene.meshfiles import MeshWarning, checked_mesh, load_mesh, load_mesh_file
+from scanray.scene.meshfiles import scene_for_mesh_file as reexported
+from scanray.scene.meshfiles.framing import frame_bounds, nice_step, scene_for_mesh_file
 from scanray.scene.pack import pack
 
 DATA = Path(__file__).parent / "data"

@@ -7,8 +7,8 @@ import pytest
 from PIL import Image
 
 from scanray.errors import SceneError
-from scanray.scene.meshes import MeshWarning, load_mesh_file
-from scanray.scene.obj_mtl import GLASS_IOR, GLASS_KT, material_from_mtl, parse_mtl
+from scanray.scene.meshfiles import MeshWarning, load_mesh_file
+from scanray.scene.meshfiles.obj_mtl import GLASS_IOR, GLASS_KT, material_from_mtl, parse_mtl
 
 DATA = Path(__file__).parent / "data"
 

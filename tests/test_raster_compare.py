@@ -1,4 +1,4 @@
-"""scanray.compare: side-by-side image and agreement figures."""
+"""scanray.inspect.compare: side-by-side image and agreement figures."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from scanray.compare import agreement, compare, heat
+from scanray.inspect.compare import agreement, compare, heat
 from scanray.scene.pack import pack
 from test_raster_crosscheck import SCENES, ray_traced
 

@@ -14,7 +14,7 @@ from scanray.accel import traverse
 from scanray.raster.pipeline import render_raster
 from scanray.scene import layout as L
 from scanray.scene import model as m
-from scanray.scene.builtin import default_scene
+from scanray.scene.load import default_scene
 from scanray.scene.pack import pack
 from scanray.tolerances import RASTER_DEPTH_REL
 

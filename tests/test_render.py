@@ -8,7 +8,7 @@ import pytest
 
 import scanray
 from scanray.camera import pack_camera, primary_ray
-from scanray.scene.builtin import default_scene
+from scanray.scene.load import default_scene
 
 REF = Path(__file__).parent / "references"
 SMALL = {"width": 96, "height": 72}

@@ -62,7 +62,7 @@ def test_bad_wrap_is_an_error(texture):
 
 
 def test_mtl_clamp_on(tmp_path, texture):
-    from scanray.scene.obj_mtl import load_obj
+    from scanray.scene.meshfiles.obj_mtl import load_obj
 
     (tmp_path / "m.mtl").write_text(f"newmtl t\nKd 1 1 1\nmap_Kd -clamp on {texture.name}\n")
     (tmp_path / "m.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\n"

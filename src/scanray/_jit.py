@@ -18,18 +18,21 @@ primitive test or per ray with it (``intersect_prim``, the accelerator dispatch)
 inlined by Numba itself with ``@jit(inline="always")`` (measured: 13 ns a sphere test
 through ``intersect_prim`` instead of 77 ns).
 
-The on-disk cache lives in a folder named by a hash of the package's source files
+The on-disk cache lives in a folder named by a hash of the kernels' source files
 (``~/.cache/scanray/numba-<hash>``, or under ``$SCANRAY_CACHE_DIR``): Numba only checks
 the file of the function itself, so after an edit (or an upgrade) that changes a function
-a cached kernel inlines, the kernel would otherwise load stale code. Modules that no
-kernel reads are left out of the hash (:data:`NOT_KERNEL`) so that editing them does not
-recompile; leaving one in only costs a recompile, never a stale kernel. Folders unused
-for a week are removed. ``NUMBA_CACHE_DIR``, when set, is respected as it is.
+a cached kernel inlines, the kernel would otherwise load stale code. Which files count is
+found, not listed (:func:`kernel_sources`): every module that defines a jitted function,
+and every package module those import at module level, transitively (a kernel can read
+only globals its module imported). A new jitted file anywhere is therefore in the hash by
+default, while editing a front end (CLI, loaders, writers) does not recompile. Counting a
+file too many only costs a recompile, never a stale kernel. Folders unused for a week are
+removed. ``NUMBA_CACHE_DIR``, when set, is respected as it is.
 """
 
-import fnmatch
 import hashlib
 import os
+import re
 import shutil
 import time
 from pathlib import Path
@@ -37,26 +40,50 @@ from pathlib import Path
 import numba
 from numba import njit as _njit
 
-#: front-end modules (paths relative to the package, glob patterns) that no kernel uses
-NOT_KERNEL = ("__init__.py", "__main__.py", "cli.py", "commands/*", "api.py", "job.py",
-              "options.py", "compare.py", "distributed.py", "checkpoint.py", "animation.py",
-              "tiled.py", "tileblocks.py", "frames.py", "video.py", "_worker_signals.py",
-              "info.py", "heatmap.py", "scene/load.py", "scene/meshes.py", "scene/gltf.py",
-              "scene/obj_mtl.py", "scene/framing.py", "scene/builtin.py", "image/*",
-              "raytrace/explain*.py")
+#: a decorator or call that makes a Numba kernel
+_JITTED = re.compile(rb"^\s*@(?:\w+\.)?(?:jit|njit|vectorize|guvectorize|stencil)\b", re.M)
+#: module-level ``from scanray.x import y`` / ``import scanray.x`` (and ``from scanray import x``)
+_IMPORT = re.compile(rb"^(?:from\s+scanray((?:\.\w+)*)\s+import\s+(?:\(([^)]*)\)|([\w ,]+))"
+                     rb"|import\s+scanray((?:\.\w+)+))", re.M)
 #: cache folders not used for this long are removed
 STALE_SECONDS = 7 * 24 * 3600
 
 
+def kernel_sources(root: Path | None = None) -> list[Path]:
+    """The package's files a compiled kernel can depend on, sorted (see the module doc)."""
+    root = root or Path(__file__).resolve().parent
+    files = {p.relative_to(root).with_suffix("").as_posix(): p for p in root.rglob("*.py")}
+    text = {k: p.read_bytes() for k, p in files.items()}
+
+    def module(dotted: str) -> str | None:  # "scene.layout" -> its key in files
+        k = dotted.strip(".").replace(".", "/")
+        return k if k in files else (f"{k}/__init__" if f"{k}/__init__" in files else None)
+
+    todo = [k for k, t in text.items() if _JITTED.search(t)]
+    seen = set(todo)
+    while todo:
+        k = todo.pop()
+        for pkg, wrapped, names, plain in _IMPORT.findall(text[k]):
+            if plain:
+                found = [module(plain.decode())]
+            else:  # ``from scanray.pkg import name`` where a name may be a module
+                pkg = pkg.decode()
+                found = [module(pkg)] + [module(f"{pkg}.{n.split()[0]}")
+                                         for n in (wrapped or names).decode().split(",")
+                                         if n.split()]
+            for dep in found:
+                if dep is not None and dep not in seen:
+                    seen.add(dep)
+                    todo.append(dep)
+    return sorted(files[k] for k in seen)
+
+
 def _source_hash() -> str:
-    """sha1 over the kernel modules' sources (names and contents) and the Numba version."""
+    """sha1 over the kernel sources (names and contents) and the Numba version."""
     root = Path(__file__).resolve().parent
     h = hashlib.sha1(numba.__version__.encode())
-    for p in sorted(root.rglob("*.py")):
-        rel = p.relative_to(root).as_posix()
-        if any(fnmatch.fnmatchcase(rel, pat) for pat in NOT_KERNEL):
-            continue
-        h.update(rel.encode())
+    for p in kernel_sources(root):
+        h.update(p.relative_to(root).as_posix().encode())
         h.update(p.read_bytes())
     return h.hexdigest()[:16]
 

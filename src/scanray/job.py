@@ -35,7 +35,7 @@ class Job:
     scene: Scene
     packed: PackedScene
     options: dict
-    accel: tuple
+    accel: tuple | None  # None for renderer="raster"
     cam: np.ndarray
     settings: np.ndarray
     tiles: np.ndarray
@@ -73,6 +73,8 @@ class Job:
     def run_tiles(self, tile_rows: np.ndarray, image: np.ndarray, aov: np.ndarray) -> np.ndarray:
         """Trace the tiles ``tile_rows`` ((n, 4)) into ``image`` / ``aov``; returns their
         (n, N_COUNTERS) counters."""
+        if self.accel is None:
+            raise ValueError("a raster job has no accelerator to trace tiles with")
         counters = stats.new(len(tile_rows))
         scr = scratch(len(tile_rows), self.options["tile_size"], int(self.settings[SET_MAX_DEPTH]),
                       self.settings[SET_AA] == AA_ADAPTIVE)
@@ -117,8 +119,10 @@ def prepare(scene, **options) -> Job:
         numba.set_num_threads(min(o["threads"], numba.config.NUMBA_NUM_THREADS))
     packed = pack(scene)
     t0 = time.perf_counter()
-    accel_opts = {k: o[k] for k in ACCEL_OPTIONS if o[k] is not None}
-    A = traverse.build(packed, o["accel"], **accel_opts)
+    A = None  # the rasteriser needs no ray-tracing accelerator
+    if o["renderer"] != "raster":
+        accel_opts = {k: o[k] for k in ACCEL_OPTIONS if o[k] is not None}
+        A = traverse.build(packed, o["accel"], **accel_opts)
     build_s = time.perf_counter() - t0
     rs = scene.render
     st = pack_settings(rs, packed, max_depth=rs.max_depth, spp=rs.spp, aa=rs.aa, cull=rs.cull,

@@ -26,6 +26,7 @@ import time
 import numpy as np
 
 from scanray._jit import jit
+from scanray._stack import stack_f64, stack_i64
 from scanray.accel import BVH
 from scanray.accel.bvh_build import MAX_DEPTH, build_kernel, prim_boxes
 from scanray.accel.prims import (
@@ -35,7 +36,6 @@ from scanray.accel.prims import (
     intersect_prim,
     is_opaque,
 )
-from scanray.accel.stack import stack_f64, stack_i64
 from scanray.errors import SceneError
 from scanray.scene import layout as L
 from scanray.stats import NODES

@@ -17,7 +17,7 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from scanray.compare import compare
+    from scanray.inspect.compare import compare
 
     opts = options_from_args(args)
     opts.pop("renderer", None)

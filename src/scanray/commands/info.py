@@ -16,7 +16,7 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from scanray.info import ACCEL_MODULES, format_info, scene_info
+    from scanray.inspect.info import ACCEL_MODULES, format_info, scene_info
     from scanray.options import ACCEL_OPTIONS
 
     opts = options_from_args(args)

@@ -76,7 +76,7 @@ def scene_from_args(args: argparse.Namespace):
 
     path = args.scene
     if path is not None and Path(path).suffix.lower() in MESH_SUFFIXES:
-        from scanray.scene.meshes import scene_for_mesh_file
+        from scanray.scene.meshfiles import scene_for_mesh_file
 
         scene = scene_for_mesh_file(Path(path), floor=args.floor, auto_light=args.auto_light)
     else:
@@ -149,7 +149,7 @@ def write_aovs(out: Path, aovs: dict, image) -> list[Path]:
 
 def save_outputs(args: argparse.Namespace, heat, out: Path, result) -> list[Path]:
     """The image, its AOVs and heat maps; returns the extra files written."""
-    from scanray.heatmap import user_aovs, write_heatmaps
+    from scanray.inspect.heatmap import user_aovs, write_heatmaps
 
     result.save(out, bits=args.bits)
     aovs = user_aovs(result.aovs, args.aov)
@@ -162,7 +162,7 @@ def save_outputs(args: argparse.Namespace, heat, out: Path, result) -> list[Path
 def run(args: argparse.Namespace) -> int:
     opts = options_from_args(args)
     from scanray.commands import render_tiled as tiled
-    from scanray.heatmap import requested
+    from scanray.inspect.heatmap import requested
 
     heat, aov = requested(args.aov, getattr(args, "heatmap", ""))
     if aov:

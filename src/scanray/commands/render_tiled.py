@@ -1,6 +1,6 @@
 """``scanray render``'s options beyond one machine: resumable checkpoints, a Dask cluster,
-animations (frames, GIF, video). The logic lives in scanray.tiled, scanray.distributed,
-scanray.frames and scanray.video; this module only reads the flags."""
+animations (frames, GIF, video). The logic lives in scanray.tiles.tiled, scanray.tiles.distributed,
+scanray.animation.frames and scanray.animation.video; this module only reads the flags."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from scanray.errors import SceneError
-from scanray.tiled import Interrupted
+from scanray.tiles.tiled import Interrupted
 
 __all__ = ["Interrupted", "add_arguments", "animating", "render_still", "render_frames"]
 
@@ -44,7 +44,7 @@ def render_still(args: argparse.Namespace, scene, opts: dict):
         import scanray
 
         return scanray.render(scene, quiet=args.quiet, **opts)
-    from scanray.tiled import render_tiled
+    from scanray.tiles.tiled import render_tiled
 
     return render_tiled(scene, {**opts, "quiet": args.quiet}, checkpoint=args.checkpoint,
                         scheduler=args.scheduler, tiles_per_task=args.tiles_per_task)
@@ -54,9 +54,9 @@ def render_frames(args: argparse.Namespace, scene, opts: dict, out: Path,
                   save: Callable[[Path, object], list]) -> tuple[str, dict, list[Path]]:
     """The frames of ``--frames`` (all when only --video/--gif is given), each saved with
     ``save(path, result)``; then the GIF / video. Returns (pattern, stats, extra files)."""
-    from scanray.animation import frame_pattern, parse, parse_frames
-    from scanray.frames import check_frames_output, render_animation
-    from scanray.video import FrameSink, check_output
+    from scanray.animation.frames import check_frames_output, render_animation
+    from scanray.animation.spec import frame_pattern, parse, parse_frames
+    from scanray.animation.video import FrameSink, check_output
 
     anim = parse(scene)
     frames = parse_frames(args.frames, anim.frames)

@@ -25,7 +25,7 @@ import numpy as np
 from numba import prange
 
 from scanray._jit import jit
-from scanray.accel.stack import stack_f64
+from scanray._stack import stack_f64
 from scanray.camera import (
     CAM_ASPECT,
     CAM_EYE,

@@ -5,7 +5,7 @@ record buffer when it is given one with rows (layout in :mod:`scanray.raytrace.r
 :func:`scanray.raytrace.kernel.trace_sample` runs one camera sample of a pixel through the
 same kernel code as the render with such a buffer. This module turns those rows into a tree
 of :class:`RayNode` and prints it as text, JSON-ready data, or an SVG drawing
-(:mod:`scanray.raytrace.explain_svg`).
+(:mod:`scanray.inspect.explain_svg`).
 
 Every ray carries its weight w, the product of the kr / kt factors above it, so the pixel is
 
@@ -193,12 +193,12 @@ class RayTree:
                 "counters": self.counters, "tree": self.root.to_dict()}
 
     def to_text(self) -> str:
-        from scanray.raytrace.explain_text import tree_text
+        from scanray.inspect.explain_text import tree_text
 
         return tree_text(self)
 
     def to_svg(self) -> str:
-        from scanray.raytrace.explain_svg import tree_svg
+        from scanray.inspect.explain_svg import tree_svg
 
         return tree_svg(self)
 

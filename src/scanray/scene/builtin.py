@@ -1,8 +1,5 @@
-"""The built-in scenes: Whitted's (1980) mirror and glass spheres over a checkerboard."""
-
-from __future__ import annotations
-
-from scanray.scene import model as m
+"""The built-in scenes, as data only (``scene.load.default_scene`` / ``cornell_box`` build
+them): Whitted's (1980) mirror and glass spheres over a checkerboard, and the Cornell box."""
 
 DEFAULT_SCENE = {
     "camera": {"position": [0.0, 1.2, -6.0], "look_at": [0.0, 1.0, 0.0], "up": [0.0, 1.0, 0.0],
@@ -26,15 +23,6 @@ DEFAULT_SCENE = {
          "name": "glass sphere"},
     ],
 }
-
-
-def default_scene() -> m.Scene:
-    """The Whitted scene of the README, as a fresh :class:`Scene`."""
-    import copy
-
-    from scanray.scene.load import scene_from_dict
-
-    return scene_from_dict(copy.deepcopy(DEFAULT_SCENE), source="<default scene>")
 
 
 def _quad(*corners) -> list[list[float]]:
@@ -75,11 +63,3 @@ CORNELL_BOX = {
     ],
 }
 
-
-def cornell_box() -> m.Scene:
-    """The Cornell box (Goral et al. 1984) with a point lamp, as a fresh :class:`Scene`."""
-    import copy
-
-    from scanray.scene.load import scene_from_dict
-
-    return scene_from_dict(copy.deepcopy(CORNELL_BOX), source="<cornell box>")

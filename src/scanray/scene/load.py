@@ -7,6 +7,7 @@ errors: a typo must never be silently ignored.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from pathlib import Path
@@ -15,7 +16,9 @@ from typing import Any
 import numpy as np
 
 from scanray.errors import SceneError
+from scanray.scene import builtin
 from scanray.scene import model as m
+from scanray.scene.meshfiles.base import MESH_SUFFIXES
 from scanray.tolerances import PLANARITY_REL
 
 #: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
@@ -311,7 +314,8 @@ def _object(ctx, i, d, materials) -> m.Object:
 
 
 def _mesh(ctx, w, d, common, materials) -> m.Mesh | list[m.Mesh]:
-    from scanray.scene import meshes
+    from scanray.scene.meshfiles import base as meshes
+    from scanray.scene.meshfiles.read import load_mesh_file
 
     smooth = _bool(ctx, f"{w}.smooth", d["smooth"]) if "smooth" in d else False
     if "file" in d:
@@ -321,7 +325,7 @@ def _mesh(ctx, w, d, common, materials) -> m.Mesh | list[m.Mesh]:
         path = (ctx.base / f) if ctx.base is not None else Path(f)
         # one Mesh per material of the file; the file's materials join the scene's as
         # "<stem>/<name>" unless the object names a material, which then covers every part
-        mf = meshes.load_mesh_file(path, where=f"{ctx.source}: {w}.file")
+        mf = load_mesh_file(path, where=f"{ctx.source}: {w}.file")
         rename = meshes.add_file_materials(mf, materials, path.stem) \
             if common["material"] == "default" else {}
         parts = mf.meshes
@@ -421,14 +425,11 @@ def read_scene_file(path: str | Path) -> dict[str, Any]:
     return d
 
 
-MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")
 
 
 def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
     """A scene from a TOML/JSON file, a mesh file, a dict, or (None) the built-in default."""
     if source is None:
-        from scanray.scene.builtin import default_scene
-
         return default_scene()
     if isinstance(source, m.Scene):
         return source
@@ -436,8 +437,18 @@ def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
         return scene_from_dict(source)
     path = Path(source)
     if path.suffix.lower() in MESH_SUFFIXES:
-        from scanray.scene.meshes import scene_for_mesh_file
+        from scanray.scene.meshfiles import scene_for_mesh_file
 
         return scene_for_mesh_file(path)
     d = read_scene_file(path)
     return scene_from_dict(d, source=str(source), base=path.parent)
+
+
+def default_scene() -> m.Scene:
+    """The Whitted scene of the README (:data:`builtin.DEFAULT_SCENE`), as a fresh Scene."""
+    return scene_from_dict(copy.deepcopy(builtin.DEFAULT_SCENE), source="<default scene>")
+
+
+def cornell_box() -> m.Scene:
+    """The Cornell box (Goral et al. 1984) with a point lamp, as a fresh :class:`Scene`."""
+    return scene_from_dict(copy.deepcopy(builtin.CORNELL_BOX), source="<cornell box>")

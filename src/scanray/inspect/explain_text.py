@@ -3,7 +3,10 @@ notebook)."""
 
 from __future__ import annotations
 
-from scanray.raytrace.explain import RayNode, RayTree
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # types only: explain.py calls these writers, not the other way
+    from scanray.raytrace.explain import RayNode, RayTree
 
 
 def fmt_vec(v, digits: int = 4) -> str:

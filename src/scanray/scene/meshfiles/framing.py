@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from scanray.scene import model as m
-from scanray.scene.meshes import MeshFile, add_file_materials, load_mesh_file
+from scanray.scene.meshfiles.base import MeshFile, add_file_materials
+from scanray.scene.meshfiles.read import load_mesh_file
 from scanray.tolerances import FLOOR_GAP_REL
 
 #: Unit direction from the model's centre to the camera: front (+z), 20 degrees to the

@@ -26,7 +26,7 @@ import numpy as np
 
 from scanray import stats
 from scanray.errors import SceneError
-from scanray.tileblocks import put_blocks, take_blocks
+from scanray.tiles.blocks import put_blocks, take_blocks
 
 FORMAT = 1
 MANIFEST = "manifest.json"

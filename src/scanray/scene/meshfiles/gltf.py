@@ -26,7 +26,7 @@ import numpy as np
 
 from scanray.errors import SceneError
 from scanray.scene import model as m
-from scanray.scene.meshes import MeshFile, checked_mesh, warn
+from scanray.scene.meshfiles.base import MeshFile, checked_mesh, warn
 
 GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A

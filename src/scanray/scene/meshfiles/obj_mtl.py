@@ -18,7 +18,7 @@ import numpy as np
 
 from scanray.errors import SceneError
 from scanray.scene import model as m
-from scanray.scene.meshes import MeshFile, _with_closed, checked_mesh, warn
+from scanray.scene.meshfiles.base import MeshFile, checked_mesh, warn, with_closed
 
 #: illum models whose reflection is ray traced (3: reflection; 4, 6, 7: glass; 5: Fresnel).
 ILLUM_REFLECT = (3, 4, 5, 6, 7)
@@ -276,7 +276,7 @@ def load_obj(path: Path, where: str) -> MeshFile:
                  "texture coordinates; the texture shows one texel")
         name = path.stem if mat == "default" else f"{path.stem}:{mat}"
         mesh = checked_mesh(name, g.vertices, g.faces, normals, uv, where=where, material=mat)
-        meshes.append(_with_closed(mesh, g))
+        meshes.append(with_closed(mesh, g))
     if not meshes:
         raise SceneError("no triangles (empty, truncated or not an OBJ file)", where)
     first_use = {name: k for k, name in enumerate(dict.fromkeys(scan.usemtl))}

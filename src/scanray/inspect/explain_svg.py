@@ -10,10 +10,12 @@ crosses a ray (Knuth's layout of binary trees, "The Art of Computer Programming"
 from __future__ import annotations
 
 from html import escape
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from scanray.raytrace.explain import RayNode, RayTree
+if TYPE_CHECKING:  # types only: explain.py calls these writers, not the other way
+    from scanray.raytrace.explain import RayNode, RayTree
 
 COL_W = 130  # px per column
 ROW_H = 130  # px per tree level

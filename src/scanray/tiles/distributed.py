@@ -36,7 +36,7 @@ import numpy as np
 
 from scanray import stats
 from scanray.errors import SceneError
-from scanray.tileblocks import put_blocks, take_blocks
+from scanray.tiles.blocks import put_blocks, take_blocks
 
 #: reruns of a task that raised (a killed worker's tasks are rescheduled by the scheduler
 #: itself, up to distributed.scheduler.allowed-failures times)
@@ -117,7 +117,7 @@ def connect(spec: str, *, threads: int | None = None,
                                      scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                                      silence_logs=logging.ERROR)
             client = Client(local, timeout=timeout)
-            from scanray._worker_signals import IgnoreSigint
+            from scanray.tiles._worker_signals import IgnoreSigint
 
             client.register_plugin(IgnoreSigint())
             if threads is None:
@@ -231,7 +231,7 @@ def render_frames(cluster: Cluster, base_job, anim, options: dict, frames: list[
     (:func:`scanray.animation.frame_job`)."""
     from distributed import as_completed
 
-    from scanray.checkpoint import fingerprint_key, job_fingerprint
+    from scanray.tiles.checkpoint import fingerprint_key, job_fingerprint
 
     if not frames:
         return
@@ -339,7 +339,7 @@ def tile_task(payload, key: str, rows: np.ndarray, threads: int | None):
 def frame_task(payload, key: str, anim, options: dict, frame: int, threads: int | None):
     """Render frame ``frame`` of ``anim`` from the scattered base job; returns (image,
     aov buffer or None, counters)."""
-    from scanray.animation import frame_job
+    from scanray.animation.spec import frame_job
 
     base = worker_job(key, payload)
     job = frame_job(base, anim, frame, options)

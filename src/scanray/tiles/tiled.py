@@ -1,8 +1,8 @@
 """A render over tiles from anywhere: local batches or a Dask cluster, optionally resumable.
 
 :func:`render_job` is :func:`scanray.render`'s ray-tracing path with two additions: a
-checkpoint folder (:mod:`scanray.checkpoint`) that keeps every finished batch of tiles and
-supplies them again on a rerun, and a cluster (:mod:`scanray.distributed`) that traces the
+checkpoint folder (:mod:`scanray.tiles.checkpoint`) that keeps every finished batch of tiles and
+supplies them again on a rerun, and a cluster (:mod:`scanray.tiles.distributed`) that traces the
 missing tiles as tasks. Either way each tile goes through :meth:`Job.run_tiles`, so the
 image equals an uninterrupted local render bit for bit.
 """
@@ -47,7 +47,7 @@ def render_job(job, *, checkpoint: str | Path | None = None, cluster=None,
     :class:`scanray.api.RenderResult`; its stats add ``tiles_resumed``. Ctrl-C raises
     :class:`Interrupted` when there is a checkpoint to resume from."""
     from scanray.api import RenderResult, aovs_from_buffer, run_with_progress, summarize
-    from scanray.checkpoint import Checkpoint, fingerprint_key, job_fingerprint
+    from scanray.tiles.checkpoint import Checkpoint, fingerprint_key, job_fingerprint
 
     check_tiled(job, checkpoint=checkpoint, scheduler=cluster)
     img, aov = job.new_buffers()
@@ -61,7 +61,7 @@ def render_job(job, *, checkpoint: str | Path | None = None, cluster=None,
     t0 = time.perf_counter()
     try:
         if cluster is not None:
-            from scanray.distributed import render_tiles
+            from scanray.tiles.distributed import render_tiles
 
             def on_done(idx: np.ndarray, c: np.ndarray) -> None:
                 if ck is not None:
@@ -110,7 +110,7 @@ def render_tiled(scene, options: dict, *, checkpoint: str | Path | None = None,
     check_tiled(job, checkpoint=checkpoint, scheduler=scheduler)
     if scheduler is None:
         return render_job(job, checkpoint=checkpoint)
-    from scanray.distributed import connect
+    from scanray.tiles.distributed import connect
 
     with connect(scheduler, threads=job.options["threads"]) as cluster:
         return render_job(job, checkpoint=checkpoint, cluster=cluster,

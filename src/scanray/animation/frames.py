@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 
 from scanray import stats
-from scanray.animation import Animation, camera_at, frame_job, frame_path, transform_at
+from scanray.animation.spec import Animation, camera_at, frame_job, frame_path, transform_at
 from scanray.errors import SceneError
-from scanray.tiled import Interrupted, check_tiled, render_job
+from scanray.tiles.tiled import Interrupted, check_tiled, render_job
 
 
 def frame_fingerprint(base_fp: dict, anim: Animation, scene, frame: int) -> dict:
@@ -46,9 +46,9 @@ def render_animation(scene, options: dict, anim: Animation, frames: list[int], p
     ``pattern``, ``result`` a :class:`scanray.api.RenderResult`) and to every sink
     (:class:`scanray.video.FrameSink`) as 8-bit sRGB. Returns summed stats."""
     from scanray.api import summarize
-    from scanray.checkpoint import Checkpoint, job_fingerprint
     from scanray.image.tonemap import to_8bit
     from scanray.job import prepare
+    from scanray.tiles.checkpoint import Checkpoint, job_fingerprint
 
     sinks = sinks or []
     quiet = bool(options.get("quiet", True))
@@ -91,7 +91,7 @@ def render_animation(scene, options: dict, anim: Animation, frames: list[int], p
             for f in frames:
                 if raster:
                     import scanray
-                    from scanray.animation import scene_at
+                    from scanray.animation.spec import scene_at
 
                     finish(f, scanray.render(scene_at(base.scene, anim, f), **options))
                 else:
@@ -103,7 +103,7 @@ def render_animation(scene, options: dict, anim: Animation, frames: list[int], p
                 if bar is not None:
                     bar.update(1)
         else:
-            from scanray.distributed import connect, render_frames
+            from scanray.tiles.distributed import connect, render_frames
 
             todo = []
             for f in frames:  # frames finished earlier come from their checkpoints
