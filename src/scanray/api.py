@@ -107,6 +107,12 @@ def render(scene=None, **options) -> RenderResult:
         s = {"renderer": "raster", "width": job.width, "height": job.height, "seconds": secs,
              "kernel_seconds": kernel_seconds, **rstats}
         return RenderResult(image=img, stats=s, aovs=aovs, job=job)
+    if job.options["renderer"] == "radiosity":
+        from scanray.radiosity.render import render_radiosity
+
+        img, aovs, s, solved = render_radiosity(job.scene, job.packed, job.options)
+        job.info["radiosity"] = solved
+        return RenderResult(image=img, stats=s, aovs=aovs, job=job)
     img, aov = job.new_buffers()
     job.load_kernel()
     t0 = time.perf_counter()

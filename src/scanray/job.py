@@ -119,8 +119,8 @@ def prepare(scene, **options) -> Job:
         numba.set_num_threads(min(o["threads"], numba.config.NUMBA_NUM_THREADS))
     packed = pack(scene)
     t0 = time.perf_counter()
-    A = None  # the rasteriser needs no ray-tracing accelerator
-    if o["renderer"] != "raster":
+    A = None  # the rasteriser and radiosity need no ray-tracing accelerator
+    if o["renderer"] not in ("raster", "radiosity"):
         accel_opts = {k: o[k] for k in ACCEL_OPTIONS if o[k] is not None}
         A = traverse.build(packed, o["accel"], **accel_opts)
     build_s = time.perf_counter() - t0

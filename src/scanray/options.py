@@ -7,7 +7,7 @@ from typing import Any
 from scanray.errors import SceneError
 from scanray.scene.load import MAX_DEPTH, MAX_SIDE, MAX_SPP
 
-RENDERERS = ("raytrace", "raster")
+RENDERERS = ("raytrace", "raster", "radiosity")
 ACCELS = ("none", "bsphere", "bvh", "grid", "octree")
 AOVS = ("depth", "normal", "albedo", "id", "cost", "tests", "nodes", "tree_depth")
 
@@ -26,9 +26,10 @@ ACCEL_OPTIONS: dict[str, Any] = {
 
 
 def all_defaults() -> dict[str, Any]:
+    from scanray.radiosity.options import RADIOSITY_OPTIONS
     from scanray.raster.options import RASTER_OPTIONS
 
-    return {**CORE_OPTIONS, **ACCEL_OPTIONS, **RASTER_OPTIONS}
+    return {**CORE_OPTIONS, **ACCEL_OPTIONS, **RASTER_OPTIONS, **RADIOSITY_OPTIONS}
 
 
 def _int(name, v, lo, hi):
@@ -71,4 +72,7 @@ def validate(opts: dict[str, Any]) -> dict[str, Any]:
     from scanray.raster.options import validate as validate_raster
 
     validate_raster(o)
+    from scanray.radiosity.options import validate as validate_radiosity
+
+    validate_radiosity(o)
     return o

@@ -30,7 +30,9 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, help="jitter seed")
     p.add_argument("--accel", choices=("none", "bsphere", "bvh", "grid", "octree"),
                    help="ray-tracing accelerator (default bvh)")
-    p.add_argument("--renderer", choices=("raytrace", "raster"), help="pipeline (default raytrace)")
+    from scanray.options import RENDERERS
+
+    p.add_argument("--renderer", choices=RENDERERS, help="pipeline (default raytrace)")
     p.add_argument("--threads", type=int, help="worker threads (default: all cores)")
     p.add_argument("--tile-size", dest="tile_size", type=int, help="tile side in pixels")
     g = p.add_argument_group("accelerator build")
@@ -51,6 +53,9 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     from scanray.raster.options import add_arguments
 
     add_arguments(p)
+    from scanray.radiosity.options import add_arguments as add_radiosity_arguments
+
+    add_radiosity_arguments(p)
 
 
 OPTION_NAMES = ("width", "height", "max_depth", "spp", "aa", "aa_threshold", "aa_levels",
@@ -66,6 +71,9 @@ def options_from_args(args: argparse.Namespace) -> dict:
     if opts.get("grid_resolution") is not None:
         opts["grid_resolution"] = tuple(opts["grid_resolution"])
     opts.update(from_namespace(args))
+    from scanray.radiosity.options import from_namespace as radiosity_from_namespace
+
+    opts.update(radiosity_from_namespace(args))
     return opts
 
 
@@ -119,6 +127,10 @@ def summary_line(out: str, s: dict) -> str:
     if s.get("kernel_seconds", 0.0) > FIRST_RUN_NOTE_SECONDS:
         first = (f"; first run: compiled the kernels in {s['kernel_seconds']:.0f} s (later runs "
                  f"load them from the cache)")
+    if s.get("renderer") == "radiosity":
+        return (f"{out}: {s['width']}x{s['height']} radiosity, {s['seconds']:.3f} s, "
+                f"{s['shots']:,} shots, {s['patches']:,} patches, {s['elements']:,} elements, "
+                f"unshot {s['unshot_energy']:.2e}")
     if s.get("renderer") == "raster":
         return (f"{out}: {s['width']}x{s['height']} raster, {s['seconds']:.3f} s, "
                 f"{s.get('triangles_drawn', 0):,} triangles drawn{first}")

@@ -136,6 +136,7 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     shade(S, camarr, soup.P, soup.N, soup.UV, soup.PID, prep.NG, view.tri, view.QP, view.SRC,
           ambient, background, sm.maps, sm.mats, sm.info, KB, bias, slope, r, mode, G, aovs,
           spread_order(-(-H // ROW_BLOCK)), SHADE_RUN_MIN, img, depth, normal, ids, vis)
+    add_emission(S, soup.PID, view.tri, view.SRC, img)
     t3 = time.perf_counter()
     c3 = time.process_time()
     stats.update(view.stats)
@@ -146,6 +147,17 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
                   "cpu_shade": c3 - c2, "cpu_frame": c3 - c0})
     aov = {"depth": depth, "normal": normal, "id": ids, "visibility": vis} if aovs else {}
     return img, aov, stats
+
+
+def add_emission(S: tuple, PID: np.ndarray, tri: np.ndarray, SRC: np.ndarray,
+                 img: np.ndarray) -> None:
+    """Add each visible emitter's emitted radiance to its pixels (scenes without emitters
+    skip this: one test of the material table)."""
+    em = S[L.S_MAT][:, L.MAT_EMISSION:L.MAT_EMISSION + 3]
+    if not em.any() or not len(PID):
+        return
+    hit = tri >= 0
+    img[hit] += em[S[L.S_PRIM_MAT][PID[SRC[tri[hit]]]]].astype(np.float32)
 
 
 def render_raster(scene, packed, options: dict | None = None):

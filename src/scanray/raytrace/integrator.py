@@ -234,9 +234,10 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             sr += spe[0]
             sg += spe[1]
             sb += spe[2]
-        r += w[0] * (amb_t[0] + dr + sr)
-        g += w[1] * (amb_t[1] + dg + sg)
-        b += w[2] * (amb_t[2] + db + sb)
+        # an emitter shows at its emitted radiance (a ray "strikes a light source")
+        r += w[0] * (amb_t[0] + dr + sr + M[mi, L.MAT_EMISSION])
+        g += w[1] * (amb_t[1] + dg + sg + M[mi, L.MAT_EMISSION + 1])
+        b += w[2] * (amb_t[2] + db + sb + M[mi, L.MAT_EMISSION + 2])
         if kind == R.RAY_PRIMARY:
             t_primary = t
             pid_primary = pid

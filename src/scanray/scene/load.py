@@ -107,7 +107,7 @@ RENDER_KEYS = {"max_depth", "background", "ambient", "spp", "aa", "aa_threshold"
                "weight_cutoff", "cull"}
 LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name"}
 MATERIAL_KEYS = {"color", "color2", "pattern", "scale", "ka", "kd", "ks", "shininess", "kr",
-                 "kt", "ior", "texture", "wrap", "two_sided"}
+                 "kt", "ior", "texture", "wrap", "two_sided", "emission"}
 COMMON_KEYS = {"kind", "material", "name", "transform"}
 OBJECT_KEYS = {
     "sphere": {"center", "radius"},
@@ -116,7 +116,10 @@ OBJECT_KEYS = {
     "box": {"min", "max"},
     "mesh": {"vertices", "faces", "normals", "uvs", "file", "smooth"},
 }
-TOP_KEYS = {"camera", "render", "lights", "materials", "objects", "animation"}
+TOP_KEYS = {"camera", "render", "lights", "materials", "objects", "animation", "radiosity"}
+RADIOSITY_KEYS = {"patch_size", "hemicube", "threshold", "max_shots", "elements_per_patch",
+                  "ambient"}
+MAX_HEMICUBE = 2048
 
 
 def _camera(ctx, d) -> m.Camera:
@@ -173,6 +176,28 @@ def _render(ctx, d) -> m.RenderSettings:
     return r
 
 
+def _radiosity(ctx, d) -> m.RadiositySettings:
+    _table(ctx, "radiosity", d, RADIOSITY_KEYS)
+    r = m.RadiositySettings()
+    if "patch_size" in d:
+        r.patch_size = _num(ctx, "radiosity.patch_size", d["patch_size"], 0.0, lo_open=True)
+    if "hemicube" in d:
+        r.hemicube = _num(ctx, "radiosity.hemicube", d["hemicube"], 8, MAX_HEMICUBE,
+                          integer=True)
+        if r.hemicube % 2:
+            raise ctx.fail("radiosity.hemicube", f"must be even, got {r.hemicube}")
+    if "threshold" in d:
+        r.threshold = _num(ctx, "radiosity.threshold", d["threshold"], 0.0, 1.0)
+    if "max_shots" in d:
+        r.max_shots = _num(ctx, "radiosity.max_shots", d["max_shots"], 0, 10**9, integer=True)
+    if "elements_per_patch" in d:
+        r.elements_per_patch = _num(ctx, "radiosity.elements_per_patch",
+                                    d["elements_per_patch"], 1, 16, integer=True)
+    if "ambient" in d:
+        r.ambient = _bool(ctx, "radiosity.ambient", d["ambient"])
+    return r
+
+
 def _light(ctx, i, d) -> m.Light:
     w = f"lights[{i}]"
     _table(ctx, w, d, LIGHT_KEYS)
@@ -201,7 +226,7 @@ def _material(ctx, name, d) -> m.Material:
     w = f"materials.{name}"
     _table(ctx, w, d, MATERIAL_KEYS)
     mt = m.Material()
-    for k in ("color", "color2"):
+    for k in ("color", "color2", "emission"):
         if k in d:
             setattr(mt, k, _vec(ctx, f"{w}.{k}", d[k], lo=0.0))
     if "pattern" in d:
@@ -387,6 +412,8 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None
     for i, x in enumerate(objs):
         o = _object(ctx, i, x, sc.materials)
         sc.objects.extend(o if isinstance(o, list) else [o])
+    if "radiosity" in d:
+        sc.radiosity = _radiosity(ctx, d["radiosity"])
     if "animation" in d:
         sc.animation = d["animation"]  # validated by the animation module
     return sc

@@ -60,6 +60,19 @@ class Material:
     texture: str | None = None  # image file for pattern = "texture"
     wrap: str = "repeat"  # texture coordinates outside [0, 1]: repeat | clamp
     two_sided: bool = True
+    emission: Vec3 = (0.0, 0.0, 0.0)  # emitted radiance, linear RGB: a light source of area
+
+
+@dataclass
+class RadiositySettings:
+    """The ``[radiosity]`` table (docs/radiosity.md); None: chosen from the scene's size."""
+
+    patch_size: float | None = None  # largest element edge, scene units
+    hemicube: int = 128  # pixels on a side of the hemicube's top face
+    threshold: float = 0.001  # stop when unshot / emitted energy falls below it
+    max_shots: int = 100000
+    elements_per_patch: int = 2  # a patch is split k x k into elements (Cohen et al. 1986)
+    ambient: bool = True  # show the unshot energy as the ambient term (Cohen et al. 1988)
 
 
 @dataclass
@@ -139,3 +152,4 @@ class Scene:
     objects: list[Object] = field(default_factory=list)
     source: str = "<scene>"  # file name for messages
     animation: dict | None = None  # raw [animation] table, read by the animation module
+    radiosity: RadiositySettings = field(default_factory=RadiositySettings)

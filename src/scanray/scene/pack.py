@@ -88,6 +88,7 @@ def _material_row(mt: m.Material, tex_index: int) -> np.ndarray:
     row[L.MAT_KR], row[L.MAT_KT], row[L.MAT_IOR] = mt.kr, mt.kt, mt.ior
     row[L.MAT_TEXTURE] = tex_index
     row[L.MAT_TWO_SIDED] = 1.0 if mt.two_sided else 0.0
+    row[L.MAT_EMISSION:L.MAT_EMISSION + 3] = mt.emission
     return row
 
 
