@@ -1,6 +1,6 @@
 """Regenerate the reference images, deliberately (never to make a failing test pass):
 
-    python tests/make_references.py
+    python tests/raytrace/make_references.py
 
 Each reference was looked at by eye when it was made; look again after regenerating.
 """

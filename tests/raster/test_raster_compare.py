@@ -45,6 +45,6 @@ def test_compare_against_the_ray_tracer(tmp_path):
         pytest.skip("scanray.render not available")
     sc = SCENES["default"]
     # spheres at the finest level: RASTER_DEPTH_REL is its error; at 80x60 the level of
-    # detail's coarse spheres are off by more (tests/test_raster_lod.py bounds that)
+    # detail's coarse spheres are off by more (tests/raster/test_raster_lod.py bounds that)
     f = compare(sc, tmp_path / "c.png", {"shadow_map_size": 256, "sphere_lod": False})
     assert f["id_agreement"] > 0.99 and f["depth_agreement"] > 0.995

@@ -17,7 +17,7 @@ from scanray.scene.meshfiles.framing import scene_for_mesh_file
 from scanray.scene.meshfiles.gltf import SHININESS_RANGE, material_from_pbr
 from scanray.scene.pack import pack
 
-EXAMPLE = Path(__file__).parents[1] / "examples" / "textured" / "checker_cube.gltf"
+EXAMPLE = Path(__file__).parents[2] / "examples" / "textured" / "checker_cube.gltf"
 TRI_POS = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32)
 
 

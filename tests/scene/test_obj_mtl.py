@@ -116,7 +116,7 @@ def test_bad_mtl_value_names_file_and_line(tmp_path):
 
 
 def test_shipped_quad_two_materials(tmp_path):
-    """tests/data/quad.obj: two triangles, two materials, uvs and normals from the file."""
+    """tests/scene/data/quad.obj: two triangles, two materials, uvs and normals from the file."""
     mf = load_mesh_file(DATA / "quad.obj")
     by_mat = {x.material: x for x in mf.meshes}
     assert set(by_mat) == {"red", "checker"} and set(mf.materials) == {"red", "checker"}
@@ -182,7 +182,7 @@ def test_binary_junk_named_obj(tmp_path):
 
 def test_truncated_real_obj(tmp_path):
     """The bunny cut mid-file: either a clear error or a valid smaller mesh, never garbage."""
-    src = Path(__file__).parents[1] / "examples" / "models" / "stanford-bunny.obj"
+    src = Path(__file__).parents[2] / "examples" / "models" / "stanford-bunny.obj"
     if not src.exists():
         pytest.skip("examples/models not present")
     data = src.read_bytes()

@@ -186,7 +186,7 @@ def test_mesh_scene_same_image_for_every_accelerator():
     """The bunny scene (69k smooth triangles, a mirror sphere, a floor): grid and octree
     against the BVH, bit for bit. (Brute force and bounding spheres test every triangle
     for every ray, too slow here; the property tests hold them to brute force.)"""
-    bunny = Path(__file__).parents[1] / "examples" / "bunny.toml"
+    bunny = Path(__file__).parents[2] / "examples" / "bunny.toml"
     opts = {"width": 40, "height": 30}
     ref = scanray.render(bunny, accel="bvh", **opts)
     for accel in ("grid", "octree"):

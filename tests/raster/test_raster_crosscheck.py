@@ -110,7 +110,7 @@ def both(name):
         sc = SCENES[name]
         pk = pack(sc)
         # spheres at the finest level: the pipeline's own depth error, not the level of
-        # detail's (tests/test_raster_lod.py checks that against its bound)
+        # detail's (tests/raster/test_raster_lod.py checks that against its bound)
         rimg, raovs, rstats = render_raster(sc, pk, {"shadow_map_size": 512,
                                                      "sphere_lod": False})
         _cache[name] = (ray_traced(sc, pk), (rimg, raovs, rstats))
