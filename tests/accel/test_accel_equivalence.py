@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from accel_cast import cast
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from accel_cast import cast
 from scanray import stats
 from scanray.accel import KINDS, traverse
 from scanray.scene import layout as L

@@ -6,10 +6,10 @@ import itertools
 
 import numpy as np
 import pytest
+from accel_cast import cast
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from accel_cast import cast
 from scanray import stats
 from scanray.accel import BSPHERE, bsphere
 from scanray.geometry.bsphere import (

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from accel_cast import cast
+
 from scanray import stats
 from scanray.accel import OCTREE, octree
 from scanray.accel.cells import padded_boxes

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from PIL import Image
+from test_raster_crosscheck import SCENES, ray_traced
 
 from scanray.inspect.compare import agreement, compare, heat
 from scanray.scene.pack import pack
-from test_raster_crosscheck import SCENES, ray_traced
 
 
 def test_heat_map_runs_black_to_white():

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_raster_crosscheck import SCENES, both, interior, points
 
 from scanray.raster.options import MAX_SUBDIV
 from scanray.raster.pipeline import prepare, render_raster
@@ -17,7 +18,6 @@ from scanray.scene import layout as L
 from scanray.scene import model as m
 from scanray.scene.pack import pack
 from scanray.tolerances import RASTER_DEPTH_REL, RASTER_LOD_PIXELS
-from test_raster_crosscheck import SCENES, both, interior, points
 
 FOV = 45.0
 

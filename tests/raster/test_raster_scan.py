@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_raster_crosscheck import interior, ray_traced
 
 from scanray import camera as cm
 from scanray.raster.draw import draw
@@ -13,7 +14,6 @@ from scanray.raster.tessellate import TriSoup
 from scanray.raster.transform import clip_from_world
 from scanray.scene import model as m
 from scanray.scene.pack import pack
-from test_raster_crosscheck import interior, ray_traced
 
 W, H = 48, 32
 CAM = m.Camera(position=(0.0, 0.0, 0.0), look_at=(0.0, 0.0, 1.0), fov=60.0, width=W, height=H)

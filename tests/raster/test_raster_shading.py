@@ -4,12 +4,12 @@ Phong, and the counters the pipeline reports."""
 from __future__ import annotations
 
 import numpy as np
+from test_raster_crosscheck import interior, ray_traced
 
 from scanray.raster.pipeline import render_raster
 from scanray.scene import layout as L
 from scanray.scene import model as m
 from scanray.scene.pack import pack
-from test_raster_crosscheck import interior, ray_traced
 
 W, H = 48, 36
 
