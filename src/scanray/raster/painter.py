@@ -4,8 +4,9 @@ paint over farther ones.
 
 This is exactly where it fails: two triangles that interpenetrate, or three that overlap
 cyclically, have no correct back-to-front order -- one of them is painted wholly over the
-other where it should be partly behind it (tests/test_raster_painter.py shows the case and
-the z-buffer getting it right).
+other where it should be partly behind it (tests/raster/test_raster_shading.py,
+``test_painter_gets_interpenetration_wrong_and_the_zbuffer_right``, shows the case and the
+z-buffer getting it right).
 """
 
 from __future__ import annotations
