@@ -1,4 +1,4 @@
-"""One pixel's Whitted ray tree, as the render traced it.
+"""One pixel's Whitted ray tree (its intersection tree), as the render traced it.
 
 The integrator (:func:`scanray.raytrace.integrator.trace`) writes one row per ray into a
 record buffer when it is given one with rows (layout in :mod:`scanray.raytrace.record`);

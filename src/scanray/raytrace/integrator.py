@@ -1,4 +1,5 @@
-"""The Whitted ray tree of one camera ray, iterative with an explicit stack.
+"""The Whitted ray tree (the lecture's "intersection tree") of one camera ray, iterative
+with an explicit stack.
 
     I = ka C Ia + sum over visible lights [kd C (L.N) + ks (R.V)^n] Il + kr I_r + kt I_t
 
