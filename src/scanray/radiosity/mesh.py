@@ -61,6 +61,7 @@ class RadMesh:
     patch_area: np.ndarray  # (np,) float64
     patch_centre: np.ndarray  # (np, 3) float64
     patch_normal: np.ndarray  # (np, 3) float64
+    patch_P: np.ndarray  # (np, 9) float64 the patch triangles
     size: float  # the scene's bounding-box diagonal
     patch_size: float
 
@@ -202,7 +203,8 @@ def build_mesh(packed, patch_size: float | None = None, elements_per_patch: int 
     key, nv = vertex_keys(ET, enormal, emi, epid, eback, S, size)
     return RadMesh(P=np.ascontiguousarray(ET), normal=enormal, area=earea, rho=rho, emit=emit,
                    patch=epatch, pid=epid, key=key, n_vertices=nv, patch_first=first,
-                   patch_area=parea, patch_centre=pcentre, patch_normal=pnormal, size=size,
+                   patch_area=parea, patch_centre=pcentre, patch_normal=pnormal,
+                   patch_P=np.ascontiguousarray(PT), size=size,
                    patch_size=ps)
 
 

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from scanray.radiosity.analytic import point_to_triangle
 from scanray.radiosity.hemicube import Hemicube
 from scanray.radiosity.mesh import RadMesh
 from scanray.scene import layout as L
@@ -121,6 +122,47 @@ def direct_light(mesh: RadMesh, packed, accel) -> np.ndarray:
     return out
 
 
+#: receivers closer to the shooter's centre than this many patch edges take the closed form
+NEAR_PATCHES = 2.0
+
+
+def near_receivers(mesh: RadMesh, p: int, seen: np.ndarray, F: np.ndarray,
+                   f: np.ndarray) -> None:
+    """Correct ``f`` (F_jp of the elements ``seen`` from patch p, by reciprocity from the
+    hemicube at p's centre) for receivers near p: scale it by the closed-form area mean of
+    F(j -> p) over the closed-form F(p's centre -> j) A_p / A_j (radiosity/analytic.py).
+    The hemicube still decides what is hidden (and keeps its unbiased pixel noise); the
+    ratio removes the bias of seeing a whole patch from its centre. Only where each lies
+    wholly above the other's plane."""
+    c = mesh.P[seen].reshape(-1, 3, 3).mean(axis=1)
+    x, nrm = mesh.patch_centre[p], mesh.patch_normal[p]
+    edge = np.sqrt(4.0 * mesh.patch_area[p])
+    near = np.flatnonzero(np.linalg.norm(c - x, axis=1) < NEAR_PATCHES * edge)
+    if not len(near):
+        return
+    j = seen[near]
+    tol = 1e-9 * mesh.size
+    PT = mesh.patch_P[p].reshape(3, 3)
+    above = ((mesh.P[j].reshape(-1, 3, 3) - x) @ nrm).min(axis=1) >= -tol
+    above &= np.einsum("kvi,ki->kv", PT[None] - c[near][:, None, :],
+                       mesh.normal[j]).min(axis=1) >= -tol
+    near, j = near[above], j[above]
+    if not len(near):
+        return
+    k = len(j)
+    f_open = point_to_triangle(np.broadcast_to(x, (k, 3)), np.broadcast_to(nrm, (k, 3)),
+                               mesh.P[j])
+    # the receiver's area mean by the 3-point rule of degree 2 (Strang & Fix), not its
+    # centroid alone: next to a shared edge the factor varies steeply across the element
+    V = mesh.P[j].reshape(-1, 3, 3)
+    PTk = np.broadcast_to(mesh.patch_P[p], (k, 9))
+    g = np.zeros(k)
+    for w in ((2 / 3, 1 / 6, 1 / 6), (1 / 6, 2 / 3, 1 / 6), (1 / 6, 1 / 6, 2 / 3)):
+        q = w[0] * V[:, 0] + w[1] * V[:, 1] + w[2] * V[:, 2]
+        g += point_to_triangle(q, mesh.normal[j], PTk) / 3.0
+    f[near] = F[j] * g / np.maximum(f_open, 1e-300)
+
+
 def solve(mesh: RadMesh, hemicube: int = 128, threshold: float = 1e-3,
           max_shots: int = 100000, direct: np.ndarray | None = None,
           on_shot: Callable[[Solution], None] | None = None) -> Solution:
@@ -157,8 +199,9 @@ def solve(mesh: RadMesh, hemicube: int = 128, threshold: float = 1e-3,
         hc.form_factors(mesh.patch_centre[p], mesh.patch_normal[p], F)
         t_hc += time.perf_counter() - th
         seen = np.flatnonzero(F)
-        dL = mesh.rho[seen] * dLp[None, :] * (F[seen] * mesh.patch_area[p] / mesh.area[seen]
-                                              )[:, None]
+        f = F[seen] * mesh.patch_area[p] / mesh.area[seen]  # F_jp by reciprocity
+        near_receivers(mesh, p, seen, F, f)
+        dL = mesh.rho[seen] * dLp[None, :] * f[:, None]
         L_[seen] += dL
         U[seen] += dL
         power = unshot_power(mesh, U)
