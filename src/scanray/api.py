@@ -28,11 +28,14 @@ class RenderResult:
     aovs: dict[str, np.ndarray] = field(default_factory=dict)
     job: Any = None  # the prepared render (scene, packed arrays, accelerator)
 
-    def save(self, path: str | Path, bits: int = 8) -> None:
-        """Write the image (PNG sRGB 8/16 bit, PFM, EXR by suffix), atomically."""
+    def save(self, path: str | Path, bits: int = 8, exposure: float = 0.0,
+             tonemap: str = "clamp") -> None:
+        """Write the image (PNG sRGB 8/16 bit, PFM, EXR by suffix), atomically; a PNG after
+        ``exposure`` stops and the tone map ``tonemap`` (clamp | reinhard,
+        image/tonemap.py), the linear formats untouched."""
         from scanray.image.io import write_image
 
-        write_image(path, self.image, bits=bits)
+        write_image(path, self.image, bits=bits, exposure=exposure, tonemap=tonemap)
 
     def explain(self, x: int, y: int, sample: int = 0):
         """The ray tree of pixel (x, y) (column from the left, row from the top), traced

@@ -104,6 +104,11 @@ def add_parser(sub) -> None:
     p.add_argument("-o", "--output", default="render.png",
                    help="output image: .png (sRGB), .pfm / .exr (linear) (default render.png)")
     p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bits per channel")
+    p.add_argument("--exposure", type=float, default=0.0, metavar="EV",
+                   help="PNG: scale by 2^EV before the tone map (stops, default 0)")
+    p.add_argument("--tonemap", choices=("clamp", "reinhard"), default="clamp",
+                   help="PNG: radiances past 1 clipped, or rolled off by Reinhard's operator "
+                        "on the luminance (default clamp); PFM/EXR stay linear")
     p.add_argument("--aov", default="", help="extra outputs beside the image, comma separated: "
                    "depth,normal,albedo,id,cost (layers of OUT when it is .exr, "
                    "else OUT.<name>.pfm)")
@@ -163,7 +168,7 @@ def save_outputs(args: argparse.Namespace, heat, out: Path, result) -> list[Path
     """The image, its AOVs and heat maps; returns the extra files written."""
     from scanray.inspect.heatmap import user_aovs, write_heatmaps
 
-    result.save(out, bits=args.bits)
+    result.save(out, bits=args.bits, exposure=args.exposure, tonemap=args.tonemap)
     aovs = user_aovs(result.aovs, args.aov)
     extra = write_aovs(out, aovs, result.image) if aovs else []
     if heat and result.stats.get("renderer") != "raster":
@@ -172,6 +177,11 @@ def save_outputs(args: argparse.Namespace, heat, out: Path, result) -> list[Path
 
 
 def run(args: argparse.Namespace) -> int:
+    import math
+
+    if not math.isfinite(args.exposure) or abs(args.exposure) > 64:
+        raise SceneError(f"expected a finite number of stops in -64..64, got {args.exposure}",
+                         "options", "exposure")
     opts = options_from_args(args)
     from scanray.commands import render_tiled as tiled
     from scanray.inspect.heatmap import requested

@@ -39,10 +39,15 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         raise
 
 
-def png_bytes(img: np.ndarray, bits: int = 8) -> bytes:
-    """Linear float (H, W, 3) to sRGB PNG bytes, 8 or 16 bits a channel."""
+def png_bytes(img: np.ndarray, bits: int = 8, exposure: float = 0.0,
+              tonemap: str = "clamp") -> bytes:
+    """Linear float (H, W, 3) to sRGB PNG bytes, 8 or 16 bits a channel, after the exposure
+    and tone map of image/tonemap.py."""
     from PIL import Image
 
+    from scanray.image.tonemap import tonemap as tone
+
+    img = tone(img, exposure, tonemap)
     buf = io.BytesIO()
     if bits == 16:
         return _png16(to_16bit(img))
@@ -95,12 +100,14 @@ def read_pfm(path: str | Path) -> np.ndarray:
     return a[::-1].copy()
 
 
-def write_image(path: str | Path, img: np.ndarray, bits: int = 8) -> None:
-    """Write linear float RGB by the file's suffix: .png (sRGB, 8/16 bit), .pfm, .exr, .npy."""
+def write_image(path: str | Path, img: np.ndarray, bits: int = 8, exposure: float = 0.0,
+                tonemap: str = "clamp") -> None:
+    """Write linear float RGB by the file's suffix: .png (sRGB, 8/16 bit, after ``exposure``
+    stops and ``tonemap``), .pfm, .exr, .npy (linear, untouched)."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".png":
-        data = png_bytes(img, bits)
+        data = png_bytes(img, bits, exposure, tonemap)
     elif suffix == ".pfm":
         data = pfm_bytes(img)
     elif suffix == ".exr":

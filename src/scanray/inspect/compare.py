@@ -31,6 +31,12 @@ def heat(err: np.ndarray, vmax: float) -> np.ndarray:
                     axis=-1)
 
 
+def psnr(a: np.ndarray, b: np.ndarray) -> float:
+    """PSNR in dB of two linear images clipped to [0, 1] (a peak of 1)."""
+    mse = float(np.mean((np.clip(a, 0, 1) - np.clip(b, 0, 1)) ** 2))
+    return float(10 * np.log10(1.0 / mse)) if mse > 0 else float("inf")
+
+
 def agreement(rt_img, rt_aovs, ra_img, ra_aovs, depth_rel: float) -> dict:
     """Agreement figures of two renders of one scene (images (H, W, 3), aovs with 'depth'
     and 'id')."""
@@ -43,7 +49,6 @@ def agreement(rt_img, rt_aovs, ra_img, ra_aovs, depth_rel: float) -> dict:
     rd = np.asarray(ra_aovs["depth"], dtype=np.float64)
     rel = np.abs(rd[hit] - td[hit]) / np.maximum(td[hit], 1e-30)
     diff = np.abs(np.asarray(rt_img, np.float64) - np.asarray(ra_img, np.float64)).max(axis=-1)
-    mse = float(np.mean((np.clip(rt_img, 0, 1) - np.clip(ra_img, 0, 1)) ** 2))
     return {
         "pixels": int(tid.size),
         "id_agreement": float(same.sum() / max(inner.sum(), 1)),
@@ -51,7 +56,7 @@ def agreement(rt_img, rt_aovs, ra_img, ra_aovs, depth_rel: float) -> dict:
         "depth_max_rel_error": float(rel.max()) if rel.size else 0.0,
         "color_mean_abs_diff": float(diff.mean()),
         "color_within_0.02": float(np.mean(diff <= 0.02)),
-        "psnr_db": float(10 * np.log10(1.0 / mse)) if mse > 0 else float("inf"),
+        "psnr_db": psnr(rt_img, ra_img),
     }
 
 

@@ -88,16 +88,29 @@ def solve_scene(scene, packed, options: dict | None = None) -> Solved:
                   stats)
 
 
-def draw_view(solved: Solved, camera, tile: int = 128) -> tuple[np.ndarray, np.ndarray, dict]:
-    """(image, element buffer, stats) of ``camera`` from a solved scene."""
+def draw_view(solved: Solved, camera, tile: int = 128,
+              spp: int = 1) -> tuple[np.ndarray, np.ndarray, dict]:
+    """(image, element buffer, stats) of ``camera`` from a solved scene. ``spp`` > 1 draws
+    floor(sqrt(spp))^2 samples a pixel on a regular grid (a frame that many times larger,
+    box-filtered in linear radiance, as a path tracer's box filter averages); the element
+    buffer is then the larger frame's top-left sample of each pixel."""
+    import dataclasses
+
     t0 = time.perf_counter()
+    sub = max(1, int(np.sqrt(spp)))
+    camera = dataclasses.replace(camera, width=camera.width * sub, height=camera.height * sub)
     size = solved.solution.mesh.size
     eye = np.asarray(camera.position, dtype=np.float64)
     reach = float(np.sqrt(((solved.soup.P.reshape(-1, 3) - eye) ** 2).sum(1).max())) \
         if solved.soup.n else size
     img, elem, st = draw_solution(solved.soup, solved.VL, camera, solved.background,
                                   1e-4 * max(size, 1e-9), 1.01 * reach + 1e-9, tile)
-    st = {"t_display": time.perf_counter() - t0, "triangles_drawn": st["triangles_drawn"]}
+    if sub > 1:
+        h, w = img.shape[0] // sub, img.shape[1] // sub
+        img = np.ascontiguousarray(img.reshape(h, sub, w, sub, 3).mean(axis=(1, 3)))
+        elem = np.ascontiguousarray(elem[::sub, ::sub])
+    st = {"t_display": time.perf_counter() - t0, "triangles_drawn": st["triangles_drawn"],
+          "display_spp": sub * sub}
     return img, elem, st
 
 
@@ -107,7 +120,9 @@ def render_radiosity(scene, packed, options: dict | None = None):
     drawn, unshot energy left (a fraction of the emitted), seconds by stage."""
     t0 = time.perf_counter()
     solved = solve_scene(scene, packed, options)
-    img, elem, st = draw_view(solved, scene.camera, (options or {}).get("raster_tile", 128))
+    o = options or {}
+    img, elem, st = draw_view(solved, scene.camera, o.get("raster_tile", 128),
+                              o.get("spp") or scene.render.spp)
     stats = {**solved.stats, **st, "width": int(scene.camera.width),
              "height": int(scene.camera.height), "seconds": time.perf_counter() - t0}
     return img, {"element": elem}, stats, solved

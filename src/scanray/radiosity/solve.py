@@ -124,6 +124,8 @@ def direct_light(mesh: RadMesh, packed, accel) -> np.ndarray:
 
 #: receivers closer to the shooter's centre than this many patch edges take the closed form
 NEAR_PATCHES = 2.0
+#: the largest correction (two unit squares at a right angle need 1.43)
+NEAR_RATIO_MAX = 3.0
 
 
 def near_receivers(mesh: RadMesh, p: int, seen: np.ndarray, F: np.ndarray,
@@ -160,7 +162,10 @@ def near_receivers(mesh: RadMesh, p: int, seen: np.ndarray, F: np.ndarray,
     for w in ((2 / 3, 1 / 6, 1 / 6), (1 / 6, 2 / 3, 1 / 6), (1 / 6, 1 / 6, 2 / 3)):
         q = w[0] * V[:, 0] + w[1] * V[:, 1] + w[2] * V[:, 2]
         g += point_to_triangle(q, mesh.normal[j], PTk) / 3.0
-    f[near] = F[j] * g / np.maximum(f_open, 1e-300)
+    # the correction of the reciprocity estimate, capped: an element seen almost edge-on
+    # from p's centre has f_open ~ 0 and a noisy F
+    ratio = g * mesh.area[j] / np.maximum(f_open * mesh.patch_area[p], 1e-300)
+    f[near] *= np.minimum(ratio, NEAR_RATIO_MAX)
 
 
 def solve(mesh: RadMesh, hemicube: int = 128, threshold: float = 1e-3,
