@@ -40,14 +40,14 @@ def _progress(show: bool, threshold: float):
 
     goal = -math.log10(max(threshold, 1e-12))
     bar = tqdm(total=round(goal, 2), unit="digit", delay=0.5, leave=False, dynamic_ncols=True,
-               bar_format="{l_bar}{bar}| shots {postfix}")
+               bar_format="{l_bar}{bar}| {postfix}")
 
     def on_shot(sol):
         if sol.shots % 16:
             return
         f = max(sol.history[-1], 1e-12)
         bar.n = round(min(goal, -math.log10(f)), 2)
-        bar.set_postfix_str(f"{sol.shots}, unshot {f:.2e}", refresh=True)
+        bar.set_postfix_str(f"shots {sol.shots}, unshot {f:.2e}", refresh=True)
 
     return bar, on_shot
 
