@@ -1,0 +1,391 @@
+"""The interpreted POV-Ray scene as a scanray :class:`Scene` (docs/povray.md, "What maps
+how").
+
+POV-Ray's space is left-handed (x right, y up, z into the screen); scanray's is
+right-handed. Mirroring z (``F = diag(1, 1, -1)``) maps one onto the other and keeps the
+picture: every point, normal, camera vector and pattern transform goes through ``F``.
+Each distinct texture (pigment, finish, interior, no_shadow) becomes one material.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from scanray.scene import model as m
+from scanray.scene.pov.objects import SceneParser, angle_to_fov
+from scanray.scene.pov.values import Camera, Light, PovObject, Texture
+
+F = np.diag([1.0, 1.0, -1.0, 1.0])
+#: Segments round the axis when a cylinder, cone or disc is tessellated (no native
+#: primitive in this build) and for a sphere under a non-uniform scale.
+ROUND_SEGMENTS = 48
+
+
+def _pt(mx: np.ndarray, p) -> tuple:
+    q = mx[:3, :3] @ np.asarray(p, dtype=float) + mx[:3, 3]
+    return tuple(float(c) for c in q)
+
+
+def _dirv(mx: np.ndarray, d) -> np.ndarray:
+    return mx[:3, :3] @ np.asarray(d, dtype=float)
+
+
+def _similarity(lin: np.ndarray) -> float | None:
+    """The uniform scale of a rotation-and-uniform-scale matrix, else None."""
+    g = lin.T @ lin
+    s2 = g[0, 0]
+    if s2 <= 0 or not np.allclose(g, s2 * np.eye(3), rtol=1e-9, atol=1e-12 * s2):
+        return None
+    return math.sqrt(s2)
+
+
+class Builder:
+    def __init__(self, p: SceneParser, width: int, height: int, source: str):
+        self.p = p
+        self.width = width
+        self.height = height
+        self.source = source
+        self.materials: dict[str, m.Material] = {}
+        self.mat_keys: dict[tuple, str] = {}
+        self.objects: list[m.Object] = []
+
+    # ---- warnings ------------------------------------------------------------------
+    def notes(self, *items) -> None:
+        for it in items:
+            for feature, where in getattr(it, "unsupported", ()) or ():
+                self.p.unsupported(feature, where)
+
+    # ---- materials -----------------------------------------------------------------
+    def material(self, tex: Texture, o: PovObject) -> str:
+        pig, fin = tex.pigment, tex.finish
+        self.notes(tex, pig, fin, o.interior)
+        c = pig.color
+        mt = m.Material()
+        mt.color = tuple(float(v) for v in c[:3])
+        mt.filter = float(c[3])
+        mt.transmit = float(c[4])
+        if pig.pattern == "checker":
+            mt.pattern = "checker"
+            mt.color2 = tuple(float(v) for v in pig.color2[:3])
+            pm = np.linalg.inv(pig.matrix) @ F  # pattern space from scanray's world
+            mt.pattern_matrix = tuple(float(v) for v in pm[:3, :4].ravel())
+        mt.ka = float(np.mean(fin.ambient))
+        mt.kd = float(fin.diffuse)
+        mt.brilliance = float(fin.brilliance)
+        mt.ks = float(fin.phong)
+        mt.shininess = float(fin.phong_size)
+        mt.specular = float(fin.specular)
+        mt.roughness = float(fin.roughness)
+        mt.kr = float(np.mean(fin.reflection))
+        mt.metallic = float(fin.metallic)
+        if any(fin.emission):
+            self.p.unsupported("finish emission", o.where)
+        it = o.interior
+        if it is not None:
+            mt.ior = float(it.ior)
+            mt.fade_distance = float(it.fade_distance)
+            mt.fade_power = float(it.fade_power)
+        mt.casts_shadow = not o.no_shadow
+        key = tuple(sorted((k, v) for k, v in vars(mt).items()))
+        name = self.mat_keys.get(key)
+        if name is None:
+            name = f"pov{len(self.mat_keys)}"
+            self.mat_keys[key] = name
+            self.materials[name] = mt
+        return name
+
+    # ---- objects -------------------------------------------------------------------
+    def add(self, o: PovObject, parent_tex: Texture | None, parent_no_shadow: bool) -> None:
+        self.notes(o)
+        if o.kind in ("unsupported", "difference", "intersection"):
+            return
+        tex = o.texture or parent_tex or self.p.default_texture
+        if parent_no_shadow:
+            o.no_shadow = True
+        if o.kind == "union":
+            for c in o.children:
+                if c.interior is None:
+                    c.interior = o.interior
+                self.add(c, o.texture or parent_tex, o.no_shadow)
+            return
+        mat = self.material(tex, o)
+        w = F @ o.matrix
+        name = None
+        getattr(self, "add_" + o.kind)(o, w, mat, name)
+
+    def add_sphere(self, o, w, mat, name):
+        c, r = o.params["center"], o.params["radius"]
+        s = _similarity(w[:3, :3])
+        if s is not None:
+            self.objects.append(m.Sphere("sphere", material=mat, center=_pt(w, c),
+                                         radius=float(r * s)))
+            return
+        # an ellipsoid: a smooth UV sphere through the full matrix
+        n = ROUND_SEGMENTS
+        th = np.linspace(0, np.pi, n // 2 + 1)
+        ph = np.linspace(0, 2 * np.pi, n + 1)
+        tt, pp = np.meshgrid(th, ph, indexing="ij")
+        unit = np.stack([np.sin(tt) * np.cos(pp), np.cos(tt), np.sin(tt) * np.sin(pp)], -1)
+        verts = (np.asarray(c) + r * unit).reshape(-1, 3)
+        faces = _grid_faces(len(th), len(ph))
+        self._mesh(w, verts, faces, unit.reshape(-1, 3), mat, closed=True)
+
+    def add_box(self, o, w, mat, name):
+        a = np.asarray(o.params["corner1"], dtype=float)
+        b = np.asarray(o.params["corner2"], dtype=float)
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        lin = w[:3, :3]
+        if np.count_nonzero(lin - np.diag(np.diag(lin))) == 0:
+            p0, p1 = np.array(_pt(w, lo)), np.array(_pt(w, hi))
+            mn, mx = np.minimum(p0, p1), np.maximum(p0, p1)
+            if np.all(mx > mn):
+                self.objects.append(m.Box("box", material=mat, min=tuple(map(float, mn)),
+                                          max=tuple(map(float, mx))))
+            return
+        from scanray.scene.pack import _box_triangles
+
+        tris = _box_triangles(lo, hi).reshape(-1, 3)
+        faces = np.arange(len(tris)).reshape(-1, 3)
+        self._mesh(w, tris, faces, None, mat, closed=True)
+
+    def add_plane(self, o, w, mat, name):
+        n = np.asarray(o.params["normal"], dtype=float)
+        ln = np.linalg.norm(n)
+        if ln == 0:
+            raise self.p.error("plane normal is the zero vector")
+        n = n / ln
+        p = n * o.params["distance"]
+        nw = np.linalg.inv(w[:3, :3]).T @ n
+        self.objects.append(m.Plane("plane", material=mat, point=_pt(w, p),
+                                    normal=tuple(float(c) for c in nw / np.linalg.norm(nw))))
+
+    def add_polygon(self, o, w, mat, name):
+        pts = o.params["points"]
+        v = pts @ w[:3, :3].T + w[:3, 3]
+        self.objects.append(m.Polygon("polygon", material=mat, vertices=v))
+
+    def add_mesh(self, o, w, mat, name):
+        pr = o.params
+        if "triangles" in pr:
+            tris = pr["triangles"]
+            if not tris:
+                return
+            verts = np.array([v for vs, _ in tris for v in vs], dtype=float)
+            faces = np.arange(len(verts)).reshape(-1, 3)
+            normals = None
+            if any(ns is not None for _, ns in tris):
+                normals = []
+                for vs, ns in tris:
+                    if ns is None:
+                        fn = np.cross(np.subtract(vs[1], vs[0]), np.subtract(vs[2], vs[0]))
+                        ns = [fn] * 3
+                    normals.extend(ns)
+                normals = np.array(normals, dtype=float)
+            self._mesh(w, verts, faces, normals, mat)
+            return
+        verts, faces = pr["vertices"], pr["faces"]
+        normals = None
+        if "normals" in pr:
+            nf = pr["normal_faces"]
+            if nf.shape == faces.shape and np.array_equal(nf, faces):
+                normals = pr["normals"]
+            else:  # normals indexed apart from the vertices: one vertex per corner
+                verts = verts[faces].reshape(-1, 3)
+                normals = pr["normals"][nf].reshape(-1, 3)
+                faces = np.arange(len(verts)).reshape(-1, 3)
+        self._mesh(w, verts, faces, normals, mat, uvs=pr.get("uvs"))
+
+    def _mesh(self, w, verts, faces, normals, mat, closed=False, uvs=None):
+        v = np.asarray(verts, dtype=float) @ w[:3, :3].T + w[:3, 3]
+        mesh = m.Mesh("mesh", material=mat, vertices=v, faces=np.asarray(faces, np.int64))
+        if normals is not None:
+            nn = np.asarray(normals, dtype=float) @ np.linalg.inv(w[:3, :3])
+            ln = np.linalg.norm(nn, axis=1, keepdims=True)
+            mesh.normals = np.where(ln > 0, nn / np.where(ln > 0, ln, 1), 0.0)
+            mesh.smooth = True
+        if uvs is not None and len(uvs) == len(v):
+            mesh.uvs = np.asarray(uvs, dtype=float)
+        mesh.closed = closed
+        self.objects.append(mesh)
+
+    def _round(self, o, w, mat, kind):
+        """Cylinder, cone and disc: scanray's own primitive where this build has it (the
+        scene format's ``cylinder``/``cone``/``disc``), else a fine triangle mesh."""
+        pr = o.params
+        s = _similarity(w[:3, :3])
+        cls = getattr(m, kind.capitalize(), None)
+        if cls is not None and s is not None:
+            if kind == "disc":
+                nw = np.linalg.inv(w[:3, :3]).T @ np.asarray(pr["normal"], dtype=float)
+                obj = cls(kind, material=mat, center=_pt(w, pr["center"]),
+                          normal=tuple(float(c) for c in nw / np.linalg.norm(nw)),
+                          radius=float(pr["radius"] * s),
+                          hole_radius=float(pr["hole_radius"] * s))
+            elif kind == "cylinder":
+                obj = cls(kind, material=mat, base=_pt(w, pr["base"]), cap=_pt(w, pr["cap"]),
+                          radius=float(pr["radius"] * s), open=bool(pr.get("open", False)))
+            else:
+                obj = cls(kind, material=mat, base=_pt(w, pr["base"]),
+                          base_radius=float(pr["base_radius"] * s), cap=_pt(w, pr["cap"]),
+                          cap_radius=float(pr["cap_radius"] * s),
+                          open=bool(pr.get("open", False)))
+            self.objects.append(obj)
+            return
+        verts, faces, normals = _round_mesh(kind, pr)
+        self._mesh(w, verts, faces, normals, mat, closed=not pr.get("open", False))
+
+    def add_cylinder(self, o, w, mat, name):
+        self._round(o, w, mat, "cylinder")
+
+    def add_cone(self, o, w, mat, name):
+        self._round(o, w, mat, "cone")
+
+    def add_disc(self, o, w, mat, name):
+        self._round(o, w, mat, "disc")
+
+    # ---- camera and lights ----------------------------------------------------------
+    def camera(self, c: Camera | None) -> m.Camera:
+        c = c or Camera()
+        self.notes(c)
+        loc = np.asarray(c.location, dtype=float)
+        d = np.asarray(c.direction, dtype=float)
+        up = np.asarray(c.up, dtype=float)
+        right = np.asarray(c.right, dtype=float)
+        rl, ul = np.linalg.norm(right), np.linalg.norm(up)
+        dl = np.linalg.norm(d)
+        if c.angle is not None and c.kind == "perspective":
+            dl = 0.5 * rl / math.tan(math.radians(c.angle) / 2)
+        if c.look_at is not None:
+            # POV-Ray's look_at: direction toward the point, right = sky x direction
+            d = np.asarray(c.look_at, dtype=float) - loc
+            sky = np.asarray(c.sky, dtype=float)
+            r = np.cross(sky, d)
+            if np.linalg.norm(r) == 0:
+                raise self.p.error(f"{c.where}: camera look_at is along the sky vector")
+            up = np.cross(d, r)
+        d = d / np.linalg.norm(d) * dl
+        up = up / np.linalg.norm(up)
+        mx = F @ c.matrix
+        pos = _pt(mx, loc)
+        fwd = _dirv(mx, d)
+        upw = _dirv(mx, up)
+        out = m.Camera(position=pos, look_at=tuple(float(a + b) for a, b in zip(pos, fwd,
+                                                                                  strict=True)),
+                       up=tuple(float(u) for u in upw), width=self.width, height=self.height)
+        if c.kind == "orthographic":
+            out.projection = "orthographic"
+            out.view_height = float(ul * _similarity(c.matrix[:3, :3]) or ul)
+            if c.angle is not None:  # POV-Ray: the view as wide as a perspective one
+                out.view_height = float(2 * np.linalg.norm(d) * math.tan(
+                    math.radians(c.angle) / 2) * ul / rl)
+        else:
+            out.fov = math.degrees(2 * math.atan(0.5 * ul / np.linalg.norm(fwd)))
+            if c.angle is not None:
+                out.fov = angle_to_fov(rl, ul, c.angle)
+        return out
+
+    def light(self, lt: Light) -> m.Light:
+        self.notes(lt)
+        mx = F @ lt.matrix
+        col = tuple(float(max(v, 0.0)) for v in lt.color[:3])
+        if lt.parallel:
+            d = _dirv(mx, np.subtract(lt.point_at, lt.location))
+            out = m.Light(kind="directional", direction=tuple(float(v) for v in d), color=col)
+        else:
+            out = m.Light(kind="point", position=_pt(mx, lt.location), color=col)
+        out.shadows = not lt.shadowless
+        if lt.fade_distance > 0 and lt.fade_power > 0:
+            out.fade_distance = float(lt.fade_distance)
+            out.fade_power = float(lt.fade_power)
+        return out
+
+
+def _grid_faces(nr: int, nc: int) -> np.ndarray:
+    i, j = np.meshgrid(np.arange(nr - 1), np.arange(nc - 1), indexing="ij")
+    a = (i * nc + j).ravel()
+    b, c, d = a + 1, a + nc, a + nc + 1
+    return np.concatenate([np.stack([a, c, d], 1), np.stack([a, d, b], 1)])
+
+
+def _round_mesh(kind, pr):
+    """(vertices, faces, normals) of a cylinder, cone or disc (caps flat, sides smooth)."""
+    n = ROUND_SEGMENTS
+    if kind == "disc":
+        c = np.asarray(pr["center"], dtype=float)
+        ax = np.asarray(pr["normal"], dtype=float)
+        r0, r1 = pr["hole_radius"], pr["radius"]
+        base = cap = c
+        ax = ax / np.linalg.norm(ax)
+    else:
+        base = np.asarray(pr["base"], dtype=float)
+        cap = np.asarray(pr["cap"], dtype=float)
+        ax = cap - base
+        ax = ax / np.linalg.norm(ax)
+        r0 = pr.get("base_radius", pr.get("radius"))
+        r1 = pr.get("cap_radius", pr.get("radius"))
+    e1 = np.cross(ax, [1.0, 0, 0] if abs(ax[0]) < 0.9 else [0, 1.0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(ax, e1)
+    ang = np.linspace(0, 2 * np.pi, n + 1)
+    ring = np.cos(ang)[:, None] * e1 + np.sin(ang)[:, None] * e2
+    if kind == "disc":
+        verts = np.concatenate([c + r0 * ring, c + r1 * ring])
+        faces = _grid_faces(2, n + 1)
+        return verts, faces, np.repeat(ax[None], len(verts), 0)
+    h = np.linalg.norm(cap - base)
+    slope = (r0 - r1) / h
+    side_n = ring + slope * ax
+    verts = np.concatenate([base + r0 * ring, cap + r1 * ring])
+    normals = np.concatenate([side_n, side_n])
+    faces = [_grid_faces(2, n + 1)]
+    vs, ns = [verts], [normals]
+    off = len(verts)
+    if not pr.get("open", False):
+        for p0, rr, nn in ((base, r0, -ax), (cap, r1, ax)):
+            if rr <= 0:
+                continue
+            centre = off
+            vs.append(np.concatenate([p0[None], p0 + rr * ring]))
+            ns.append(np.repeat(nn[None], n + 2, 0))
+            k = np.arange(n)
+            faces.append(np.stack([np.full(n, centre), centre + 1 + k, centre + 2 + k], 1))
+            off += n + 2
+    return np.concatenate(vs), np.concatenate(faces), np.concatenate(ns)
+
+
+def build_scene(p: SceneParser, width: int, height: int, source: str) -> m.Scene:
+    b = Builder(p, width, height, source)
+    for o in p.objects:
+        b.add(o, None, False)
+    sc = m.Scene(source=source)
+    sc.camera = b.camera(p.camera)
+    sc.lights = [b.light(lt) for lt in p.lights]
+    rs = m.RenderSettings()
+    rs.background = tuple(float(c) for c in (p.background or (0.0, 0.0, 0.0))[:3])
+    if p.sky is not None:
+        b.notes(p.sky)
+        if p.sky.gradient is not None and p.sky.color_map:
+            rs.sky = _sky(p.sky)
+            rs.background = tuple(float(c) for c in p.sky.color_map[0][1][:3])
+        else:
+            rs.background = tuple(float(c) for c in p.sky.color[:3])
+    s = p.settings
+    rs.ambient = tuple(float(c) for c in s.get("ambient_light", (1.0, 1.0, 1.0)))
+    rs.max_depth = int(s.get("max_trace_level", 5))
+    rs.weight_cutoff = float(s.get("adc_bailout", 1.0 / 255.0))
+    g = s.get("assumed_gamma")
+    if g is not None and abs(g - 1.0) > 1e-6:
+        p.unsupported(f"assumed_gamma {g:g} (colours are read as linear, as with 1.0)",
+                      source)
+    sc.render = rs
+    sc.materials = {"default": m.Material(), **b.materials}
+    sc.objects = b.objects
+    return sc
+
+
+def _sky(sky) -> dict:
+    d = np.asarray(sky.gradient, dtype=float)
+    return {"axis": tuple(float(c) for c in _dirv(F, d)),
+            "stops": [(float(v), tuple(float(x) for x in c[:3])) for v, c in sky.color_map]}

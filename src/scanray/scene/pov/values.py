@@ -1,0 +1,162 @@
+"""The interpreter's values besides floats, vectors (tuples) and strings: what POV-Ray's
+blocks build. Geometry stays in POV-Ray's own left-handed space here; ``toscene.py`` maps
+it to scanray's. Every transform is a 4x4 ``world_from_local`` matrix, composed eagerly."""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+
+import numpy as np
+
+Color5 = tuple[float, float, float, float, float]  # r, g, b, filter, transmit
+
+
+def identity() -> np.ndarray:
+    return np.eye(4)
+
+
+@dataclass
+class Pigment:
+    color: Color5 = (0.0, 0.0, 0.0, 0.0, 0.0)
+    pattern: str = "solid"  # solid | checker
+    color2: Color5 = (1.0, 1.0, 1.0, 0.0, 0.0)
+    matrix: np.ndarray = field(default_factory=identity)  # world_from_pattern
+    unsupported: list = field(default_factory=list)  # (feature, where) met while parsing
+
+
+@dataclass
+class Finish:
+    ambient: tuple = (0.1, 0.1, 0.1)
+    diffuse: float = 0.6
+    brilliance: float = 1.0
+    phong: float = 0.0
+    phong_size: float = 40.0
+    specular: float = 0.0
+    roughness: float = 0.05
+    reflection: tuple = (0.0, 0.0, 0.0)
+    metallic: float = 0.0
+    conserve_energy: bool = False
+    emission: tuple = (0.0, 0.0, 0.0)
+    unsupported: list = field(default_factory=list)
+
+
+@dataclass
+class Interior:
+    ior: float = 1.0
+    fade_distance: float = 0.0
+    fade_power: float = 0.0
+    unsupported: list = field(default_factory=list)
+
+
+@dataclass
+class Texture:
+    pigment: Pigment
+    finish: Finish
+    unsupported: list = field(default_factory=list)
+
+    def transformed(self, m: np.ndarray) -> Texture:
+        t = copy.copy(self)
+        t.pigment = copy.copy(self.pigment)
+        t.pigment.matrix = m @ self.pigment.matrix
+        return t
+
+
+@dataclass
+class Transform:
+    matrix: np.ndarray = field(default_factory=identity)
+
+
+@dataclass
+class PovObject:
+    kind: str  # sphere, box, plane, polygon, mesh, union, cylinder, cone, disc, unsupported
+    where: str  # file:line of the keyword
+    params: dict = field(default_factory=dict)
+    children: list = field(default_factory=list)
+    matrix: np.ndarray = field(default_factory=identity)  # world_from_object
+    texture: Texture | None = None
+    interior: Interior | None = None
+    no_shadow: bool = False
+    unsupported: list = field(default_factory=list)
+
+    def transform(self, m: np.ndarray) -> None:
+        """Apply ``m`` after every transform so far, to the object and its textures."""
+        self.matrix = m @ self.matrix
+        if self.texture is not None:
+            self.texture = self.texture.transformed(m)
+        for c in self.children:
+            c.transform(m)
+
+    def copy(self) -> PovObject:
+        o = copy.copy(self)
+        o.params = dict(self.params)
+        o.children = [c.copy() for c in self.children]
+        o.unsupported = list(self.unsupported)
+        return o
+
+
+@dataclass
+class Camera:
+    where: str = ""
+    kind: str = "perspective"  # perspective | orthographic
+    location: tuple = (0.0, 0.0, 0.0)
+    direction: tuple = (0.0, 0.0, 1.0)
+    up: tuple = (0.0, 1.0, 0.0)
+    right: tuple = (1.33, 0.0, 0.0)
+    sky: tuple = (0.0, 1.0, 0.0)
+    look_at: tuple | None = None
+    angle: float | None = None
+    matrix: np.ndarray = field(default_factory=identity)
+    unsupported: list = field(default_factory=list)
+
+
+@dataclass
+class Light:
+    where: str
+    location: tuple = (0.0, 0.0, 0.0)
+    color: Color5 = (1.0, 1.0, 1.0, 0.0, 0.0)
+    parallel: bool = False
+    point_at: tuple = (0.0, 0.0, 1.0)
+    shadowless: bool = False
+    fade_distance: float = 0.0
+    fade_power: float = 0.0
+    matrix: np.ndarray = field(default_factory=identity)
+    unsupported: list = field(default_factory=list)
+
+
+@dataclass
+class Sky:
+    """``sky_sphere``: a solid colour, or a ``gradient`` axis with a colour map."""
+    color: Color5 = (0.0, 0.0, 0.0, 0.0, 0.0)
+    gradient: tuple | None = None
+    color_map: list = field(default_factory=list)  # [(value, Color5)]
+    unsupported: list = field(default_factory=list)
+
+
+@dataclass
+class PovArray:
+    dims: tuple
+    items: list
+
+    def flat_index(self, idx: list[int], where: str) -> int:
+        from scanray.errors import SceneError
+
+        if len(idx) != len(self.dims):
+            raise SceneError(f"array has {len(self.dims)} dimensions, got {len(idx)} "
+                             f"indices", where)
+        k = 0
+        for i, n in zip(idx, self.dims, strict=True):
+            if not 0 <= i < n:
+                raise SceneError(f"array index {i} out of range 0..{n - 1}", where)
+            k = k * n + i
+        return k
+
+
+@dataclass
+class Macro:
+    name: str
+    params: list
+    tokens: list
+    start: int  # index of the body's first token
+    file: str
+    where: str
