@@ -26,7 +26,8 @@ CAM_TAN = 12  # tan(fov / 2)
 CAM_ASPECT = 13  # width / height
 CAM_WIDTH = 14
 CAM_HEIGHT = 15
-CAM_N = 16
+CAM_ORTHO = 16  # 1: orthographic (parallel rays along forward; CAM_TAN = half view height)
+CAM_N = 17
 
 
 def basis(cam: Camera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -47,7 +48,11 @@ def pack_camera(cam: Camera) -> np.ndarray:
     a[CAM_FORWARD:CAM_FORWARD + 3] = f
     a[CAM_RIGHT:CAM_RIGHT + 3] = r
     a[CAM_UP:CAM_UP + 3] = u
-    a[CAM_TAN] = math.tan(math.radians(cam.fov) / 2)
+    if cam.projection == "orthographic":
+        a[CAM_ORTHO] = 1.0
+        a[CAM_TAN] = cam.view_height / 2
+    else:
+        a[CAM_TAN] = math.tan(math.radians(cam.fov) / 2)
     a[CAM_ASPECT] = cam.width / cam.height
     a[CAM_WIDTH] = cam.width
     a[CAM_HEIGHT] = cam.height
@@ -56,9 +61,17 @@ def pack_camera(cam: Camera) -> np.ndarray:
 
 @jit
 def primary_ray(cam, x, y):
-    """Origin and unit direction of the ray through image point (x, y) in pixels."""
+    """Origin and unit direction of the ray through image point (x, y) in pixels.
+
+    Orthographic: the ray leaves eye + sx right + sy up along forward (sx, sy in scene units:
+    CAM_TAN is half the view's height)."""
     sx = (2.0 * x / cam[CAM_WIDTH] - 1.0) * cam[CAM_TAN] * cam[CAM_ASPECT]
     sy = (1.0 - 2.0 * y / cam[CAM_HEIGHT]) * cam[CAM_TAN]
+    if cam[CAM_ORTHO] > 0.0:
+        return ((cam[CAM_EYE] + sx * cam[CAM_RIGHT] + sy * cam[CAM_UP],
+                 cam[CAM_EYE + 1] + sx * cam[CAM_RIGHT + 1] + sy * cam[CAM_UP + 1],
+                 cam[CAM_EYE + 2] + sx * cam[CAM_RIGHT + 2] + sy * cam[CAM_UP + 2]),
+                (cam[CAM_FORWARD], cam[CAM_FORWARD + 1], cam[CAM_FORWARD + 2]))
     dx = cam[CAM_FORWARD] + sx * cam[CAM_RIGHT] + sy * cam[CAM_UP]
     dy = cam[CAM_FORWARD + 1] + sx * cam[CAM_RIGHT + 1] + sy * cam[CAM_UP + 1]
     dz = cam[CAM_FORWARD + 2] + sx * cam[CAM_RIGHT + 2] + sy * cam[CAM_UP + 2]

@@ -59,8 +59,9 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
 
 @jit(inline="always")
 def is_opaque(S, pid):
-    """A blocker for shadow rays: its material transmits nothing (kt == 0)."""
-    return S[L.S_MAT][S[L.S_PRIM_MAT][pid], L.MAT_KT] <= 0.0
+    """A blocker for shadow rays: its material lets no light through (kt, filter and
+    transmit 0, and it casts shadows; MAT_PASSES)."""
+    return S[L.S_MAT][S[L.S_PRIM_MAT][pid], L.MAT_PASSES] <= 0.0
 
 
 @jit(inline="always")

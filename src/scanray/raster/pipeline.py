@@ -56,6 +56,12 @@ class Prepared:
 
 def prepare(scene, packed, options: dict | None = None) -> Prepared:
     """Validate options and tessellate ``packed`` for the scene's camera position."""
+    if getattr(scene.camera, "projection", "perspective") != "perspective":
+        from scanray.errors import SceneError
+
+        raise SceneError("the rasteriser draws perspective cameras only (use --renderer "
+                         "raytrace for an orthographic camera)", scene.source,
+                         "camera.projection")
     opts = resolve(options)
     t0 = time.perf_counter()
     eye = np.asarray(scene.camera.position, dtype=np.float64)

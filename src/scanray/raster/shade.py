@@ -39,7 +39,7 @@ from scanray.camera import (
 from scanray.raster.shadowmap import SI_FACE, SI_KIND, directional_texel, pcf_lanes, visibility
 from scanray.scene import layout as L
 from scanray.shading.pattern import surface_color
-from scanray.shading.whitted import light_terms
+from scanray.shading.whitted import distance_factor, finish_terms, light_terms, opacity
 
 PHONG = 0
 GOURAUD = 1
@@ -62,7 +62,8 @@ def light_at(light, p):
     dy = light[L.LIGHT_POS + 1] - p[1]
     dz = light[L.LIGHT_POS + 2] - p[2]
     k = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-    f = k * k if light[L.LIGHT_FALLOFF] > 0.0 else 1.0
+    f = k * k if light[L.LIGHT_FALLOFF] > 0.0 else (
+        1.0 if light[L.LIGHT_FADE_DIST] <= 0.0 else distance_factor(light, 1.0 / k))
     return ((dx * k, dy * k, dz * k),
             (f * light[L.LIGHT_COLOR], f * light[L.LIGHT_COLOR + 1], f * light[L.LIGHT_COLOR + 2]))
 
@@ -75,7 +76,8 @@ def light_and_shadow(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
     lv, il = light_at(light, p)
     f = 0.0
     if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
-        f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd)
+        f = 1.0 if light[L.LIGHT_SHADOWLESS] > 0.0 else \
+            visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd)
     return lv, il, f
 
 
@@ -196,6 +198,7 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
         _put3(B, _AR, k, amb)
     for li in range(nl):
         light = lights[li]
+        ksl = ks if light[L.LIGHT_NO_HIGHLIGHTS] == 0.0 else 0.0  # a fill light: no highlight
         if int(light[L.LIGHT_KIND]) != L.LIGHT_DIRECTIONAL:
             # a point light: its direction and the cube lookup change along the run
             for k in range(m):
@@ -205,7 +208,7 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
                     vis[y, x0 + k, li] = f
                 if f <= 0.0:
                     continue
-                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ks, sh,
+                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ksl, sh,
                                        (f * il[0], f * il[1], f * il[2]))
                 _add3(B, _AR, k, (dif[0] + spe[0], dif[1] + spe[1], dif[2] + spe[2]))
             continue
@@ -226,10 +229,10 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
             for k in range(m):
                 vis[y, x0 + k, li] = B[_F + k]
         # a zero visibility adds exactly 0: the same sums as skipping the light
-        if ks > 0.0:
+        if ksl > 0.0:
             for k in range(m):
                 f = B[_F + k]
-                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ks, sh,
+                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ksl, sh,
                                        (f * il[0], f * il[1], f * il[2]))
                 _add3(B, _AR, k, (dif[0] + spe[0], dif[1] + spe[1], dif[2] + spe[2]))
         else:
@@ -268,12 +271,15 @@ def vertex_terms(S, P, N, UV, PID, eye, ambient, G):
                 n = (-n[0], -n[1], -n[2])
             c = surface_color(S, mi, p, (UV[s, 2 * k], UV[s, 2 * k + 1]))
             ka = M[mi, L.MAT_KA]
+            if M[mi, L.MAT_EXT] > 0.0:
+                ka *= opacity(M, mi)
             for q in range(3):
                 G[s, k, 0, q] = ka * c[q] * ambient[q]
             for li in range(lights.shape[0]):
                 lv, il = light_at(lights[li], p)
-                dif, spe = light_terms(n, v, lv, c, M[mi, L.MAT_KD], M[mi, L.MAT_KS],
-                                       M[mi, L.MAT_SHININESS], il)
+                dif, spe = finish_terms(n, v, lv, c, M, mi, il)
+                if lights[li, L.LIGHT_NO_HIGHLIGHTS] > 0.0:
+                    spe = (0.0, 0.0, 0.0)
                 for q in range(3):
                     G[s, k, 1 + li, q] = dif[q] + spe[q]
 
@@ -371,13 +377,15 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
                 pat = int(M[mi, L.MAT_PATTERN])
                 plain = not (pat == L.PATTERN_CHECKER or (pat == L.PATTERN_TEXTURE
                                                           and M[mi, L.MAT_TEXTURE] >= 0))
+                # POV-Ray's finish terms are shaded a pixel at a time (finish_terms)
+                classic = M[mi, L.MAT_EXT] == 0.0
                 # what every pixel of the triangle needs, loaded once
                 qp = (QP[t, 0, 0], QP[t, 0, 1], QP[t, 0, 2], QP[t, 1, 0], QP[t, 1, 1],
                       QP[t, 1, 2], QP[t, 2, 0], QP[t, 2, 1], QP[t, 2, 2])
                 nn = (N[s, 0], N[s, 1], N[s, 2], N[s, 3], N[s, 4], N[s, 5], N[s, 6], N[s, 7],
                       N[s, 8])
                 g = (NG[s, 0], NG[s, 1], NG[s, 2])
-                if mode == PHONG and plain and x2 - x >= run_min:
+                if mode == PHONG and plain and classic and x2 - x >= run_min:
                     shade_run(x, x2, y, fy, qp, nn, g, s, mi, (d0x, d0y, d0z), (rx, ry, rz),
                               (ex, ey, ez), lights, M, KB, ambient, maps, mats, info, bias,
                               slope, r, aov, PO[pid], img, depth, normal, ids, vis)
@@ -398,6 +406,8 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
                                   b0 * UV[s, 1] + b1 * UV[s, 3] + b2 * UV[s, 5])
                             c = surface_color(S, mi, p, uv)
                         ka = M[mi, L.MAT_KA]
+                        if not classic:
+                            ka *= opacity(M, mi)
                         cr = ka * c[0] * ambient[0]
                         cg = ka * c[1] * ambient[1]
                         cb = ka * c[2] * ambient[2]
@@ -414,9 +424,10 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
                         if f <= 0.0:
                             continue
                         if mode == PHONG:
-                            dif, spe = light_terms(n, v, lv, c, M[mi, L.MAT_KD],
-                                                   M[mi, L.MAT_KS], M[mi, L.MAT_SHININESS],
-                                                   (f * il[0], f * il[1], f * il[2]))
+                            dif, spe = finish_terms(n, v, lv, c, M, mi,
+                                                    (f * il[0], f * il[1], f * il[2]))
+                            if light[L.LIGHT_NO_HIGHLIGHTS] > 0.0:
+                                spe = (0.0, 0.0, 0.0)
                             cr += dif[0] + spe[0]
                             cg += dif[1] + spe[1]
                             cb += dif[2] + spe[2]

@@ -302,4 +302,4 @@ def tessellate(packed, eye, sphere_subdiv: int = 5, cull: bool = True,
                    N=np.ascontiguousarray(np.concatenate(N)),
                    UV=np.ascontiguousarray(np.concatenate(UV)), PID=pid,
                    CULL=(closed & one_sided & cull).astype(np.int8),
-                   CAST=(mats[mi, L.MAT_KT] <= 0).astype(np.int8))
+                   CAST=(mats[mi, L.MAT_PASSES] <= 0).astype(np.int8))

@@ -21,7 +21,7 @@ from scanray.raytrace.surface import surface_at
 from scanray.scene import layout as L
 from scanray.shading.optics import reflect, refract
 from scanray.shading.pattern import surface_color
-from scanray.shading.whitted import light_terms
+from scanray.shading.whitted import distance_factor, finish_terms, interior_fade, opacity
 from scanray.tolerances import ORIGIN_OFFSET_ABS, ORIGIN_OFFSET_REL
 
 #: Stack rows per unit of max_depth: each popped ray pushes at most two children.
@@ -55,6 +55,7 @@ def shadow_transmittance(A, S, st, o, l, tmax, cnt):
     if transmissive:
         M = S[L.S_MAT]
         tcur = 0.0
+        t_in = 0.0
         for _ in range(MAX_SHADOW_CROSSINGS):
             t, pid, u, v = closest_hit(A, S, o, l, tcur, tmax, False, cnt)
             if pid < 0:
@@ -62,11 +63,25 @@ def shadow_transmittance(A, S, st, o, l, tmax, cnt):
             if first < 0:
                 first = pid
             mi = S[L.S_PRIM_MAT][pid]
+            tcur = t
+            if M[mi, L.MAT_CASTS] <= 0.0:
+                continue  # POV-Ray's no_shadow: invisible to shadow rays
             p, ng, ns, uv = surface_at(S, pid, o, l, t, u, v)
             c = surface_color(S, mi, p, uv)
             kt = M[mi, L.MAT_KT]
-            tr = (tr[0] * kt * c[0], tr[1] * kt * c[1], tr[2] * kt * c[2])
-            tcur = t
+            if M[mi, L.MAT_EXT] == 0.0:
+                tr = (tr[0] * kt * c[0], tr[1] * kt * c[1], tr[2] * kt * c[2])
+            else:
+                # POV-Ray: each crossing lets through filter * C + transmit (and kt C)
+                ft = M[mi, L.MAT_FILTER] + kt
+                tt = M[mi, L.MAT_TRANSMIT]
+                tr = (tr[0] * (ft * c[0] + tt), tr[1] * (ft * c[1] + tt),
+                      tr[2] * (ft * c[2] + tt))
+            if dot(l, ng) < 0.0:
+                t_in = t
+            elif M[mi, L.MAT_FADE_POW] > 0.0:
+                fade = interior_fade(M, mi, t - t_in)  # leaving: the path inside fades
+                tr = (tr[0] * fade, tr[1] * fade, tr[2] * fade)
             if max(tr[0], tr[1], tr[2]) <= 0.0:
                 break
     return tr, first
@@ -178,16 +193,20 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
         if dot(ns, d) > 0.0:
             ns = ng  # interpolated normal faces away from the viewer: fall back
         mi = S[L.S_PRIM_MAT][pid]
+        if not entering and kind == R.RAY_TRANSMITTED and M[mi, L.MAT_FADE_DIST] > 0.0:
+            # leaving an object with POV-Ray's interior fade: t units travelled inside
+            fade = interior_fade(M, mi, t)
+            w = (w[0] * fade, w[1] * fade, w[2] * fade)
         c = surface_color(S, mi, p, uv)
+        ext = M[mi, L.MAT_EXT] > 0.0
         ka = M[mi, L.MAT_KA]
-        kd = M[mi, L.MAT_KD]
-        ks = M[mi, L.MAT_KS]
-        shin = M[mi, L.MAT_SHININESS]
         kr = M[mi, L.MAT_KR]
         kt = M[mi, L.MAT_KT]
         eps = offset_scale(p)
         p_out = madd(p, ng, eps)  # the side the ray came from
         view = (-d[0], -d[1], -d[2])
+        if ext:
+            ka = ka * opacity(M, mi)
         amb_t = (ka * c[0] * amb[0], ka * c[1] * amb[1], ka * c[2] * amb[2])
         dr = 0.0
         dg = 0.0
@@ -204,7 +223,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                 if dist == 0.0:
                     continue
                 ldir = (lx / dist, ly / dist, lz / dist)
-                atten = 1.0 / (dist * dist) if lights[li, L.LIGHT_FALLOFF] > 0 else 1.0
+                atten = distance_factor(lights[li], dist)
             else:
                 ldir = (-lights[li, L.LIGHT_DIR], -lights[li, L.LIGHT_DIR + 1],
                         -lights[li, L.LIGHT_DIR + 2])
@@ -217,7 +236,10 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                 srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p_out, ldir, w)
                 if srow >= 0:
                     nrec += 1
-            tr, blk = shadow_transmittance(A, S, st, p_out, ldir, dist, cnt)
+            if lights[li, L.LIGHT_SHADOWLESS] > 0.0:
+                tr, blk = (1.0, 1.0, 1.0), -1
+            else:
+                tr, blk = shadow_transmittance(A, S, st, p_out, ldir, dist, cnt)
             if srow >= 0:
                 rec[srow, R.REC_LIGHT] = li
                 rec[srow, R.REC_PID] = blk
@@ -228,7 +250,9 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             il = (lights[li, L.LIGHT_COLOR] * tr[0] * atten,
                   lights[li, L.LIGHT_COLOR + 1] * tr[1] * atten,
                   lights[li, L.LIGHT_COLOR + 2] * tr[2] * atten)
-            dif, spe = light_terms(ns, view, ldir, c, kd, ks, shin, il)
+            dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
+            if lights[li, L.LIGHT_NO_HIGHLIGHTS] > 0.0:
+                spe = (0.0, 0.0, 0.0)
             dr += dif[0]
             dg += dif[1]
             db += dif[2]
@@ -254,14 +278,21 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             _put3(rec, row, R.REC_AMBIENT, amb_t)
             _put3(rec, row, R.REC_DIFFUSE, (dr, dg, db))
             _put3(rec, row, R.REC_SPECULAR, (sr, sg, sb))
-        if kr <= 0.0 and kt <= 0.0:
+        # light passing through: kt untinted (Whitted), and POV-Ray's filter * C + transmit
+        tw = (kt, kt, kt)
+        if ext:
+            fl = M[mi, L.MAT_FILTER]
+            tm = M[mi, L.MAT_TRANSMIT]
+            tw = (kt + fl * c[0] + tm, kt + fl * c[1] + tm, kt + fl * c[2] + tm)
+        passes = max(tw[0], tw[1], tw[2]) > 0.0
+        if kr <= 0.0 and not passes:
             continue
         if depth >= max_depth:
             if row >= 0:
                 rec[row, R.REC_STOP] = R.STOP_MAX_DEPTH
             continue
         kr_eff = kr
-        if kt > 0.0:
+        if passes:
             ior = M[mi, L.MAT_IOR]
             eta = 1.0 / ior if entering else ior
             ok, tdir = refract(d, ns, eta)
@@ -270,12 +301,12 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             if not ok:
                 # total internal reflection: the transmitted share is reflected
                 cnt[stats.TIR] += 1
-                kr_eff += kt
+                kr_eff += kt if not ext else max(tw[0], tw[1], tw[2])
                 if row >= 0:
                     rec[row, R.REC_STOP] = R.STOP_TIR
                     rec[row, R.REC_TIR] = 1.0
             else:
-                wt = (w[0] * kt, w[1] * kt, w[2] * kt)
+                wt = (w[0] * tw[0], w[1] * tw[1], w[2] * tw[2])
                 if max(wt[0], wt[1], wt[2]) >= cutoff:
                     sp = _push(stk_f, stk_i, sp, madd(p, ng, -eps), tdir, wt,
                                R.RAY_TRANSMITTED, depth + 1, row)

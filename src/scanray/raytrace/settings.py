@@ -36,7 +36,7 @@ def pack_settings(render, packed, *, max_depth: int, spp: int, aa: str, cull: bo
     st[SET_BACKGROUND:SET_BACKGROUND + 3] = render.background
     st[SET_AMBIENT:SET_AMBIENT + 3] = render.ambient
     mats = packed.arrays[L.S_MAT]
-    st[SET_TRANSMISSIVE] = 1.0 if (mats[:, L.MAT_KT] > 0).any() else 0.0
+    st[SET_TRANSMISSIVE] = 1.0 if (mats[:, L.MAT_PASSES] > 0).any() else 0.0
     st[SET_CULL] = 1.0 if cull else 0.0
     st[SET_SPP] = spp
     if aa == "none" and spp > 1:

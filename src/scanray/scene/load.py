@@ -102,12 +102,18 @@ def _array(ctx, where, v, cols, dtype):
     return a
 
 
-CAMERA_KEYS = {"position", "look_at", "up", "fov", "width", "height"}
+CAMERA_KEYS = {"position", "look_at", "up", "fov", "width", "height", "projection",
+               "view_height"}
 RENDER_KEYS = {"max_depth", "background", "ambient", "spp", "aa", "aa_threshold",
                "weight_cutoff", "cull"}
-LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name"}
+LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name", "shadows",
+              "highlights", "fade_distance", "fade_power"}
+#: POV-Ray's finish and pigment terms (docs/scene-format.md, "POV-Ray's terms")
+POV_MATERIAL_KEYS = {"filter", "transmit", "specular", "roughness", "brilliance", "metallic",
+                     "fade_distance", "fade_power"}
 MATERIAL_KEYS = {"color", "color2", "pattern", "scale", "ka", "kd", "ks", "shininess", "kr",
-                 "kt", "ior", "texture", "wrap", "two_sided"}
+                 "kt", "ior", "texture", "wrap", "two_sided", "casts_shadow",
+                 "pattern_matrix"} | POV_MATERIAL_KEYS
 COMMON_KEYS = {"kind", "material", "name", "transform"}
 OBJECT_KEYS = {
     "sphere": {"center", "radius"},
@@ -134,6 +140,11 @@ def _camera(ctx, d) -> m.Camera:
         c.width = _num(ctx, "camera.width", d["width"], 1, MAX_SIDE, integer=True)
     if "height" in d:
         c.height = _num(ctx, "camera.height", d["height"], 1, MAX_SIDE, integer=True)
+    if "projection" in d:
+        c.projection = _str(ctx, "camera.projection", d["projection"],
+                            ("perspective", "orthographic"))
+    if "view_height" in d:
+        c.view_height = _num(ctx, "camera.view_height", d["view_height"], 0.0, lo_open=True)
     check_camera(c, ctx)
     return c
 
@@ -194,6 +205,14 @@ def _light(ctx, i, d) -> m.Light:
         lt.color = _vec(ctx, f"{w}.color", d["color"], lo=0.0)
     if "falloff" in d:
         lt.falloff = _str(ctx, f"{w}.falloff", d["falloff"], ("none", "inverse_square"))
+    if "shadows" in d:
+        lt.shadows = _bool(ctx, f"{w}.shadows", d["shadows"])
+    if "highlights" in d:
+        lt.highlights = _bool(ctx, f"{w}.highlights", d["highlights"])
+    if "fade_distance" in d:
+        lt.fade_distance = _num(ctx, f"{w}.fade_distance", d["fade_distance"], 0.0)
+    if "fade_power" in d:
+        lt.fade_power = _num(ctx, f"{w}.fade_power", d["fade_power"], 0.0)
     return lt
 
 
@@ -222,6 +241,26 @@ def _material(ctx, name, d) -> m.Material:
         mt.wrap = _str(ctx, f"{w}.wrap", d["wrap"], ("repeat", "clamp"))
     if "two_sided" in d:
         mt.two_sided = _bool(ctx, f"{w}.two_sided", d["two_sided"])
+    for k in ("filter", "transmit"):
+        if k in d:
+            setattr(mt, k, _num(ctx, f"{w}.{k}", d[k], 0.0, 1.0))
+    if mt.filter + mt.transmit > 1.0:
+        raise ctx.fail(f"{w}.transmit", f"filter + transmit must be <= 1, got "
+                       f"{mt.filter + mt.transmit:g}")
+    for k in ("specular", "brilliance", "fade_distance", "fade_power"):
+        if k in d:
+            setattr(mt, k, _num(ctx, f"{w}.{k}", d[k], 0.0))
+    if "roughness" in d:
+        mt.roughness = _num(ctx, f"{w}.roughness", d["roughness"], 0.0, 1.0, lo_open=True)
+    if "metallic" in d:
+        mt.metallic = _num(ctx, f"{w}.metallic", d["metallic"], 0.0, 1.0)
+    if "casts_shadow" in d:
+        mt.casts_shadow = _bool(ctx, f"{w}.casts_shadow", d["casts_shadow"])
+    if "pattern_matrix" in d:
+        pm = _vec(ctx, f"{w}.pattern_matrix", d["pattern_matrix"], n=12)
+        if abs(np.linalg.det(np.reshape(pm, (3, 4))[:, :3])) < 1e-300:
+            raise ctx.fail(f"{w}.pattern_matrix", "must be invertible")
+        mt.pattern_matrix = pm
     if mt.pattern == "texture" and mt.texture is None:
         raise ctx.fail(f"{w}.texture", "missing (pattern = \"texture\" needs a texture file)")
     return mt

@@ -21,6 +21,8 @@ class Camera:
     fov: float = 45.0  # vertical field of view, degrees
     width: int = 640
     height: int = 480
+    projection: str = "perspective"  # perspective | orthographic
+    view_height: float = 2.0  # orthographic: height of the view in scene units
 
 
 @dataclass
@@ -42,6 +44,10 @@ class Light:
     direction: Vec3 = (0.0, -1.0, 0.0)  # the way a directional light's light travels
     color: Vec3 = (1.0, 1.0, 1.0)  # Il
     falloff: str = "none"  # none | inverse_square
+    shadows: bool = True  # False: no shadow rays (POV-Ray's shadowless)
+    highlights: bool = True  # False: diffuse light only (POV-Ray's shadowless, too)
+    fade_distance: float = 0.0  # > 0: POV-Ray's fade, 2 / (1 + (d / fade_distance)^power)
+    fade_power: float = 0.0
 
 
 @dataclass
@@ -60,6 +66,17 @@ class Material:
     texture: str | None = None  # image file for pattern = "texture"
     wrap: str = "repeat"  # texture coordinates outside [0, 1]: repeat | clamp
     two_sided: bool = True
+    # POV-Ray's finish and pigment (docs/scene-format.md); the defaults change nothing
+    filter: float = 0.0  # light let through, tinted by the colour
+    transmit: float = 0.0  # light let through untinted
+    specular: float = 0.0  # Blinn highlight specular * (N.H)^(1/roughness)
+    roughness: float = 0.05
+    brilliance: float = 1.0  # diffuse (N.L)^brilliance
+    metallic: float = 0.0  # highlights tinted by the colour
+    fade_distance: float = 0.0  # interior attenuation of light travelling inside
+    fade_power: float = 0.0
+    casts_shadow: bool = True
+    pattern_matrix: tuple | None = None  # 12 numbers: 3x4 pattern space from world
 
 
 @dataclass

@@ -88,6 +88,18 @@ def _material_row(mt: m.Material, tex_index: int) -> np.ndarray:
     row[L.MAT_KR], row[L.MAT_KT], row[L.MAT_IOR] = mt.kr, mt.kt, mt.ior
     row[L.MAT_TEXTURE] = tex_index
     row[L.MAT_TWO_SIDED] = 1.0 if mt.two_sided else 0.0
+    row[L.MAT_FILTER], row[L.MAT_TRANSMIT] = mt.filter, mt.transmit
+    row[L.MAT_SPECULAR], row[L.MAT_ROUGHNESS] = mt.specular, mt.roughness
+    row[L.MAT_BRILLIANCE], row[L.MAT_METALLIC] = mt.brilliance, mt.metallic
+    row[L.MAT_FADE_DIST], row[L.MAT_FADE_POW] = mt.fade_distance, mt.fade_power
+    row[L.MAT_CASTS] = 1.0 if mt.casts_shadow else 0.0
+    row[L.MAT_PASSES] = 1.0 if (mt.kt > 0 or mt.filter > 0 or mt.transmit > 0
+                                or not mt.casts_shadow) else 0.0
+    row[L.MAT_EXT] = 1.0 if (mt.filter > 0 or mt.transmit > 0 or mt.specular > 0
+                             or mt.brilliance != 1.0 or mt.metallic > 0) else 0.0
+    if mt.pattern_matrix is not None:
+        row[L.MAT_PATTERN_XF] = 1.0
+        row[L.MAT_PXF:L.MAT_PXF + 12] = mt.pattern_matrix
     return row
 
 
@@ -253,6 +265,11 @@ def pack(scene: m.Scene) -> PackedScene:
         light_rows[i, L.LIGHT_DIR:L.LIGHT_DIR + 3] = dvec / np.linalg.norm(dvec)
         light_rows[i, L.LIGHT_COLOR:L.LIGHT_COLOR + 3] = lt.color
         light_rows[i, L.LIGHT_FALLOFF] = 1.0 if lt.falloff == "inverse_square" else 0.0
+        light_rows[i, L.LIGHT_SHADOWLESS] = 0.0 if lt.shadows else 1.0
+        light_rows[i, L.LIGHT_NO_HIGHLIGHTS] = 0.0 if lt.highlights else 1.0
+        if lt.fade_distance > 0 and lt.fade_power > 0:
+            light_rows[i, L.LIGHT_FADE_DIST] = lt.fade_distance
+            light_rows[i, L.LIGHT_FADE_POW] = lt.fade_power
 
     S = [None] * L.S_N
     S[L.S_SPH] = cat(sph, 4)

@@ -65,6 +65,12 @@ def surface_color(S, mi, p, uv):
     M = S[L.S_MAT]
     pat = int(M[mi, L.MAT_PATTERN])
     if pat == L.PATTERN_CHECKER:
+        if M[mi, L.MAT_PATTERN_XF] > 0.0:  # a pattern transform (POV-Ray's texture space)
+            k = L.MAT_PXF
+            p = (M[mi, k] * p[0] + M[mi, k + 1] * p[1] + M[mi, k + 2] * p[2] + M[mi, k + 3],
+                 M[mi, k + 4] * p[0] + M[mi, k + 5] * p[1] + M[mi, k + 6] * p[2] + M[mi, k + 7],
+                 M[mi, k + 8] * p[0] + M[mi, k + 9] * p[1] + M[mi, k + 10] * p[2]
+                 + M[mi, k + 11])
         if checker_parity(p, M[mi, L.MAT_SCALE]) == 0:
             return M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1], M[mi, L.MAT_COLOR + 2]
         return M[mi, L.MAT_COLOR2], M[mi, L.MAT_COLOR2 + 1], M[mi, L.MAT_COLOR2 + 2]

@@ -71,14 +71,16 @@ class Builder:
             mt.color2 = tuple(float(v) for v in pig.color2[:3])
             pm = np.linalg.inv(pig.matrix) @ F  # pattern space from scanray's world
             mt.pattern_matrix = tuple(float(v) for v in pm[:3, :4].ravel())
-        mt.ka = float(np.mean(fin.ambient))
+        amb = fin.ambient
+        mt.ka = float(amb[0]) if amb[0] == amb[1] == amb[2] else float(np.mean(amb))
         mt.kd = float(fin.diffuse)
         mt.brilliance = float(fin.brilliance)
         mt.ks = float(fin.phong)
         mt.shininess = float(fin.phong_size)
         mt.specular = float(fin.specular)
         mt.roughness = float(fin.roughness)
-        mt.kr = float(np.mean(fin.reflection))
+        ref = fin.reflection
+        mt.kr = float(ref[0]) if ref[0] == ref[1] == ref[2] else float(max(ref))
         mt.metallic = float(fin.metallic)
         if any(fin.emission):
             self.p.unsupported("finish emission", o.where)
@@ -276,7 +278,7 @@ class Builder:
                        up=tuple(float(u) for u in upw), width=self.width, height=self.height)
         if c.kind == "orthographic":
             out.projection = "orthographic"
-            out.view_height = float(ul * _similarity(c.matrix[:3, :3]) or ul)
+            out.view_height = float(ul * (_similarity(c.matrix[:3, :3]) or 1.0))
             if c.angle is not None:  # POV-Ray: the view as wide as a perspective one
                 out.view_height = float(2 * np.linalg.norm(d) * math.tan(
                     math.radians(c.angle) / 2) * ul / rl)
@@ -295,7 +297,7 @@ class Builder:
             out = m.Light(kind="directional", direction=tuple(float(v) for v in d), color=col)
         else:
             out = m.Light(kind="point", position=_pt(mx, lt.location), color=col)
-        out.shadows = not lt.shadowless
+        out.shadows = out.highlights = not lt.shadowless  # POV-Ray's fill light
         if lt.fade_distance > 0 and lt.fade_power > 0:
             out.fade_distance = float(lt.fade_distance)
             out.fade_power = float(lt.fade_power)
