@@ -13,8 +13,8 @@ from scanray.errors import SceneError
 def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     """SCENE and the options that override it, shared by render, compare and explain."""
     p.add_argument("scene", nargs="?", default=None,
-                   help="scene file (.toml/.json) or mesh file (.obj/.ply/.stl/.gltf/.glb); "
-                        "the built-in Whitted scene when left out")
+                   help="scene file (.toml/.json/.pov) or mesh file (.obj/.ply/.stl/.gltf/"
+                        ".glb); the built-in Whitted scene when left out")
     p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
     p.add_argument("--height", type=int, help="image height in pixels")
     p.add_argument("--max-depth", dest="max_depth", type=int, help="ray-tree depth limit")
@@ -48,9 +48,21 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
                    help="add a key light (default: only when the file has no lights)")
     m.add_argument("--smooth", action="store_true",
                    help="interpolate vertex normals on every mesh")
+    add_pov_arguments(p)
     from scanray.raster.options import add_arguments
 
     add_arguments(p)
+
+
+def add_pov_arguments(p: argparse.ArgumentParser) -> None:
+    """--include-path and --strict: how a POV-Ray scene (.pov) is read (docs/povray.md)."""
+    g = p.add_argument_group("POV-Ray scenes (.pov)")
+    g.add_argument("--include-path", dest="include_path", action="append", default=[],
+                   metavar="DIR", help="folder searched for #include files, after the "
+                   "scene's folder and before POV-Ray's standard includes (repeatable)")
+    g.add_argument("--strict", action="store_true",
+                   help="stop (exit code 2) at the first POV-Ray feature scanray does not "
+                        "support, instead of warning and rendering the rest")
 
 
 OPTION_NAMES = ("width", "height", "max_depth", "spp", "aa", "aa_threshold", "aa_levels",
@@ -79,6 +91,14 @@ def scene_from_args(args: argparse.Namespace):
         from scanray.scene.meshfiles import scene_for_mesh_file
 
         scene = scene_for_mesh_file(Path(path), floor=args.floor, auto_light=args.auto_light)
+    elif path is not None and Path(path).suffix.lower() == ".pov":
+        from scanray.scene.pov import load_pov
+
+        if args.floor:
+            raise SceneError("--floor applies to mesh files only", path)
+        scene = load_pov(path, include_path=getattr(args, "include_path", []),
+                         strict=getattr(args, "strict", False),
+                         width=getattr(args, "width", None), height=getattr(args, "height", None))
     else:
         if args.floor:
             raise SceneError("--floor applies to mesh files only", path or "<default scene>")

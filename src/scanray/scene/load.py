@@ -120,7 +120,7 @@ OBJECT_KEYS = {
     "plane": {"point", "normal"},
     "polygon": {"vertices"},
     "box": {"min", "max"},
-    "mesh": {"vertices", "faces", "normals", "uvs", "file", "smooth"},
+    "mesh": {"vertices", "faces", "normals", "uvs", "file", "smooth", "closed"},
 }
 TOP_KEYS = {"camera", "render", "lights", "materials", "objects", "animation"}
 
@@ -397,6 +397,8 @@ def _mesh(ctx, w, d, common, materials) -> m.Mesh | list[m.Mesh]:
             if len(o.uvs) != len(o.vertices):
                 raise ctx.fail(f"{w}.uvs", "needs one uv per vertex")
     o.smooth = smooth or o.smooth
+    if "closed" in d:
+        o.closed = _bool(ctx, f"{w}.closed", d["closed"])
     return o
 
 
@@ -467,7 +469,8 @@ def read_scene_file(path: str | Path) -> dict[str, Any]:
 
 
 def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
-    """A scene from a TOML/JSON file, a mesh file, a dict, or (None) the built-in default."""
+    """A scene from a TOML/JSON file, a POV-Ray scene (.pov, docs/povray.md), a mesh file,
+    a dict, or (None) the built-in default."""
     if source is None:
         return default_scene()
     if isinstance(source, m.Scene):
@@ -475,6 +478,10 @@ def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
     if isinstance(source, dict):
         return scene_from_dict(source)
     path = Path(source)
+    if path.suffix.lower() == ".pov":
+        from scanray.scene.pov import load_pov
+
+        return load_pov(path)
     if path.suffix.lower() in MESH_SUFFIXES:
         from scanray.scene.meshfiles import scene_for_mesh_file
 

@@ -23,7 +23,7 @@ from scanray.errors import SceneError
 from scanray.scene.pov import builtins as B
 from scanray.scene.pov import keywords as K
 from scanray.scene.pov.lexer import T_DIR, T_EOF, T_NAME, T_NUM, T_OP, T_STR, tokenize_file
-from scanray.scene.pov.values import Macro, PovArray
+from scanray.scene.pov.values import Function, Macro, PovArray
 
 #: Iterations any one #while / #for may run before the scene is refused.
 MAX_LOOP = 10_000_000
@@ -39,6 +39,8 @@ _DIRECTIVES = frozenset(("declare", "local", "undef", "include", "if", "elseif",
                          "error", "fopen", "fclose", "read", "write"))
 _DOT = {"x": 0, "u": 0, "red": 0, "y": 1, "v": 1, "green": 1, "z": 2, "blue": 2, "t": 3,
         "filter": 3, "transmit": 4}
+_PREC = {"+": 1, "-": 1, "*": 2, "/": 2}
+_UNARY = frozenset("-+!")
 _RESERVED = K.FUNCTIONS | K.CONSTANTS | K.COLOR_MODELS | K.COMPONENTS | K.WORDS | {
     "color", "colour", "array", "function"}
 
@@ -74,6 +76,7 @@ class Core:
         self.include_stack: list[str] = []
         self.scene_dir: Path | None = None
         self.macro_depth = 0
+        self.fn_depth = 0
         self.version = 3.7
         self.f: Frame | None = None
         self.warned: set = set()
@@ -132,6 +135,11 @@ class Core:
 
     def cur(self):
         """The current token after executing directives and expanding macro calls."""
+        f = self.f
+        t = f.toks[f.pos]
+        k = t[0]
+        if k is T_OP or k is T_NUM or (k is T_NAME and t[1] not in self.macro_names):
+            return t  # the common case, without the loop
         while True:
             f = self.f
             t = f.toks[f.pos]
@@ -493,13 +501,18 @@ class Core:
                 break
             if pt[0] is T_NAME and pt[1] == "optional":
                 pt = self.raw_next()
+            if self.is_op(pt, ")") and params:
+                break  # a trailing comma, as POV-Ray allows
             if pt[0] is not T_NAME:
                 raise self.expected("a parameter name", pt)
             params.append(pt[1])
-            st = self.raw_next()
+            st = self.f.toks[self.f.pos]
             if self.is_op(st, ")"):
+                self.f.pos += 1
                 break
-            if not self.is_op(st, ","):
+            if self.is_op(st, ","):
+                self.f.pos += 1
+            elif st[0] is not T_NAME:  # POV-Ray reads a missing comma between names
                 raise self.expected("',' or ')'", st)
         f = self.f
         m = Macro(nt[1], params, f.toks, f.pos, f.file, self.where(nt))
@@ -536,6 +549,38 @@ class Core:
         self.frames.append(Frame(m.tokens, m.start, m.file, "macro", m))
         self.f = self.frames[-1]
         self.scopes.append(scope)
+
+    def call_function(self, fn: Function, t) -> float:
+        """Evaluate a user-defined function's body with its parameters bound."""
+        self.expect_op("(")
+        args = []
+        if not self.accept_op(")"):
+            while True:
+                args.append(self.full())
+                if self.accept_op(")"):
+                    break
+                self.expect_op(",")
+        if len(args) != len(fn.params):
+            raise self.error(f"function takes {len(fn.params)} arguments, got {len(args)}", t)
+        if self.macro_depth >= MAX_MACRO_DEPTH:
+            raise self.error(f"function calls nested deeper than {MAX_MACRO_DEPTH}", t)
+        self.macro_depth += 1
+        self.fn_depth += 1
+        self.frames.append(Frame(fn.tokens, fn.start, fn.file, "function"))
+        self.f = self.frames[-1]
+        self.scopes.append(dict(zip(fn.params, args, strict=True)))
+        try:
+            v = self.full()
+            self.expect_op("}")
+        except SceneError as e:
+            raise SceneError(f"{e.detail} (in a function body: only float expressions are "
+                             f"supported there)", e.source) from None
+        self.frames.pop()
+        self.scopes.pop()
+        self.f = self.frames[-1]
+        self.macro_depth -= 1
+        self.fn_depth -= 1
+        return v
 
     # ---- skipping --------------------------------------------------------------
     def skip_balanced(self, open_, close):
@@ -621,45 +666,50 @@ class Core:
         return fnum(self.full(), self, t)
 
     def expr(self):
-        """A sum: what stands outside parentheses (a vector's component, a parameter)."""
-        a = self.product()
-        while True:
-            t = self.peek()
-            if t[0] is T_OP and (t[1] == "+" or t[1] == "-"):
-                self.f.pos += 1
-                b = self.product()
-                a = arith(t[1], a, b, self, t)
-            else:
-                return a
+        """A sum: what stands outside parentheses (a vector's component, a parameter).
+        ``+ -`` then ``* /`` by precedence climbing (one call level per operand)."""
+        return self._binary(1)
 
-    def product(self):
+    def _binary(self, minp):
         a = self.unary()
         while True:
-            t = self.peek()
-            if t[0] is T_OP and (t[1] == "*" or t[1] == "/"):
-                self.f.pos += 1
-                b = self.unary()
-                a = arith(t[1], a, b, self, t)
-            else:
+            f = self.f
+            t = f.toks[f.pos]
+            k = t[0]
+            if k is T_DIR or k is T_EOF:
+                t = self.peek()  # may leave a finished macro body
+                f = self.f
+                k = t[0]
+            if k is not T_OP:
                 return a
+            p = _PREC.get(t[1])
+            if p is None or p < minp:
+                return a
+            f.pos += 1
+            b = self._binary(p + 1)
+            a = arith(t[1], a, b, self, t)
 
     def unary(self):
         t = self.cur()
-        if t[0] is T_OP:
+        k = t[0]
+        f = self.f
+        if k is T_NUM:
+            f.pos += 1
+            v = t[1]
+        elif k is T_OP and t[1] in _UNARY:
+            f.pos += 1
             if t[1] == "-":
-                self.f.pos += 1
                 return arith("neg", self.unary(), None, self, t)
             if t[1] == "+":
-                self.f.pos += 1
                 return self.unary()
-            if t[1] == "!":
-                self.f.pos += 1
-                return 0.0 if truth(self.unary(), self, t) else 1.0
-        v = self.primary()
+            return 0.0 if truth(self.unary(), self, t) else 1.0
+        else:
+            v = self.primary()
+            f = self.f
         while True:
-            d = self.peek()
+            d = f.toks[f.pos]
             if d[0] is T_OP and d[1] == ".":
-                self.f.pos += 1
+                f.pos += 1
                 nt = self.raw_next()
                 v = dot_access(v, nt, self)
             else:
@@ -681,7 +731,7 @@ class Core:
         if k is T_NAME:
             w = t[1]
             c = self.consts.get(w)
-            if c is not None:
+            if c is not None and not (self.fn_depth and w in self.scopes[-1]):
                 return c
             if w == "version":
                 return self.version
@@ -693,6 +743,8 @@ class Core:
                 self.f.pos -= 1
                 return self.color_spec()
             v = self.lookup(w)
+            if isinstance(v, Function) and self.is_op(self.f.toks[self.f.pos], "("):
+                return self.call_function(v, t)
             if v is None:
                 if w in _RESERVED:
                     raise self.expected("an expression", t)

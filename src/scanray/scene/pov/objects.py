@@ -11,17 +11,18 @@ file's unused declarations cost nothing.
 
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
 
 from scanray.scene.pov import builtins as B
+from scanray.scene.pov import keywords as K
 from scanray.scene.pov.interp import Core, fnum, to_color, to_vec3
 from scanray.scene.pov.lexer import T_EOF, T_NAME, T_OP
 from scanray.scene.pov.values import (
     Camera,
     Finish,
+    Function,
     Interior,
     Light,
     Pigment,
@@ -30,6 +31,7 @@ from scanray.scene.pov.values import (
     Sky,
     Texture,
     Transform,
+    clone,
 )
 
 OBJECTS = frozenset(("sphere", "box", "plane", "polygon", "triangle", "smooth_triangle",
@@ -129,7 +131,7 @@ class SceneParser(Core):
                 # a bare object identifier at the top level is placed as POV-Ray does
                 self.f.pos += 1
                 self.objects.append(v.copy()) if isinstance(v, PovObject) else \
-                    self.lights.append(copy.deepcopy(v))
+                    self.lights.append(clone(v))
                 return
             raise self.expected("an object, light_source, camera or directive", t)
 
@@ -167,7 +169,9 @@ class SceneParser(Core):
             if w in ("color_map", "colour_map"):
                 self.f.pos += 1
                 return self.parse_color_map()
-            if w in ("function", "normal", "material", "media", "density", "spline",
+            if w == "function":
+                return self.parse_function()
+            if w in ("normal", "material", "media", "density", "spline",
                      "pigment_map", "normal_map", "texture_map", "slope_map", "photons",
                      "sky_sphere", "fog", "rainbow", "interior_texture"):
                 self.f.pos += 1
@@ -180,8 +184,26 @@ class SceneParser(Core):
         if isinstance(v, PovObject):
             return v.copy()
         if isinstance(v, (Texture, Pigment, Finish, Interior, Camera, Light)):
-            return copy.deepcopy(v)
+            return clone(v)
         return v
+
+    def parse_function(self) -> Function:
+        t = self.next()  # 'function'
+        params = ["x", "y", "z"]
+        if self.accept_op("("):
+            params = []
+            while not self.accept_op(")"):
+                pt = self.raw_next()
+                if pt[0] is not T_NAME:
+                    raise self.expected("a parameter name", pt)
+                params.append(pt[1])
+                self.accept_op(",")
+        self.expect_op("{")
+        f = self.f
+        fn = Function(params, f.toks, f.pos, f.file, self.where(t))
+        f.pos -= 1
+        self.skip_balanced("{", "}")
+        return fn
 
     def parse_array(self) -> PovArray:
         t = self.next()  # 'array'
@@ -276,7 +298,7 @@ class SceneParser(Core):
         self.expect_op("{")
         if w == "object":
             nt = self.cur()
-            v = self.full() if nt[0] is T_NAME else None
+            v = self.rvalue() if nt[0] is T_NAME else None
             if not isinstance(v, PovObject):
                 raise self.expected("an object identifier", nt)
             o = v.copy()
@@ -549,7 +571,7 @@ class SceneParser(Core):
                     o.transform(v.matrix)
                     continue
                 if isinstance(v, Texture):
-                    o.texture = v.transformed(np.eye(4))
+                    o.texture = clone(v)
                     o._textured = True
                     continue
                 raise self.expected("an object modifier or '}'", t)
@@ -557,7 +579,7 @@ class SceneParser(Core):
     # ---- textures --------------------------------------------------------------------
     def new_texture(self) -> Texture:
         d = self.default_texture
-        return Texture(copy.deepcopy(d.pigment), copy.deepcopy(d.finish))
+        return Texture(clone(d.pigment), clone(d.finish))
 
     def parse_texture_block(self, base: Texture | None) -> Texture:
         self.next()  # 'texture'
@@ -566,8 +588,7 @@ class SceneParser(Core):
         t = self.cur()
         if t[0] is T_NAME and isinstance(self.lookup(t[1]), Texture):
             self.f.pos += 1
-            tex = self.lookup(t[1]).transformed(np.eye(4))
-            tex.finish = copy.deepcopy(tex.finish)
+            tex = clone(self.lookup(t[1]))
         while True:
             t = self.next()
             if self.is_op(t, "}"):
@@ -595,13 +616,12 @@ class SceneParser(Core):
     def parse_pigment_block(self, base: Pigment | None) -> Pigment:
         self.next()  # 'pigment'
         self.expect_op("{")
-        p = copy.deepcopy(base) if base is not None else \
-            copy.deepcopy(self.default_texture.pigment)
-        p.unsupported = list(p.unsupported)
+        p = clone(base) if base is not None else \
+            clone(self.default_texture.pigment)
         t = self.cur()
         if t[0] is T_NAME and isinstance(self.lookup(t[1]), Pigment):
             self.f.pos += 1
-            p = copy.deepcopy(self.lookup(t[1]))
+            p = clone(self.lookup(t[1]))
         while True:
             t = self.cur()
             if self.is_op(t, "}"):
@@ -640,6 +660,11 @@ class SceneParser(Core):
                 p.unsupported.append(("pigment image_map", self.where(t)))
                 self.skip_balanced("{", "}")
                 continue
+            if w is not None and w in K.WORDS and w not in ("color", "colour"):
+                self.f.pos += 1  # another pattern modifier (agate_turb, ...)
+                p.unsupported.append((f"pigment {w}", self.where(t)))
+                self._skip_pattern_args()
+                continue
             # a colour: rgb ..., color ..., an identifier
             p.pattern = "solid"
             p.color = to_color(self.color_spec(), self, t)
@@ -671,13 +696,12 @@ class SceneParser(Core):
     def parse_finish_block(self, base: Finish | None) -> Finish:
         self.next()  # 'finish'
         self.expect_op("{")
-        f = copy.deepcopy(base) if base is not None else \
-            copy.deepcopy(self.default_texture.finish)
-        f.unsupported = list(f.unsupported)
+        f = clone(base) if base is not None else \
+            clone(self.default_texture.finish)
         t = self.cur()
         if t[0] is T_NAME and isinstance(self.lookup(t[1]), Finish):
             self.f.pos += 1
-            f = copy.deepcopy(self.lookup(t[1]))
+            f = clone(self.lookup(t[1]))
         while True:
             t = self.next()
             if self.is_op(t, "}"):
@@ -753,11 +777,11 @@ class SceneParser(Core):
     def parse_interior_block(self, base: Interior | None) -> Interior:
         self.next()
         self.expect_op("{")
-        it = copy.deepcopy(base) if base is not None else Interior()
+        it = clone(base) if base is not None else Interior()
         t = self.cur()
         if t[0] is T_NAME and isinstance(self.lookup(t[1]), Interior):
             self.f.pos += 1
-            it = copy.deepcopy(self.lookup(t[1]))
+            it = clone(self.lookup(t[1]))
         while True:
             t = self.next()
             if self.is_op(t, "}"):
@@ -787,6 +811,14 @@ class SceneParser(Core):
             v = self.num()
             self.accept_op(",")
             c1 = self.cur()
+            if c1[0] == "num":  # the old form: [v1, v2 color c1 color c2]
+                v2 = self.num()
+                a = to_color(self.color_spec(), self, c1)
+                self.accept_op(",")
+                b = to_color(self.color_spec(), self, c1)
+                out += [(v, a), (v2, b)]
+                self.expect_op("]")
+                continue
             if not self.is_op(c1, "]"):
                 c = to_color(self.color_spec(), self, c1)
                 self.accept_op(",")
@@ -827,7 +859,7 @@ class SceneParser(Core):
         nt = self.cur()
         if nt[0] is T_NAME and isinstance(self.lookup(nt[1]), Camera):
             self.f.pos += 1
-            c = copy.deepcopy(self.lookup(nt[1]))
+            c = clone(self.lookup(nt[1]))
         while True:
             t = self.next()
             if self.is_op(t, "}"):
@@ -872,7 +904,7 @@ class SceneParser(Core):
         nt = self.cur()
         if nt[0] is T_NAME and isinstance(self.lookup(nt[1]), Light):
             self.f.pos += 1
-            lt = copy.deepcopy(self.lookup(nt[1]))
+            lt = clone(self.lookup(nt[1]))
         else:
             lt.location = self.vec()
             self.accept_op(",")

@@ -36,7 +36,7 @@ def _similarity(lin: np.ndarray) -> float | None:
     """The uniform scale of a rotation-and-uniform-scale matrix, else None."""
     g = lin.T @ lin
     s2 = g[0, 0]
-    if s2 <= 0 or not np.allclose(g, s2 * np.eye(3), rtol=1e-9, atol=1e-12 * s2):
+    if s2 <= 0 or np.abs(g - s2 * np.eye(3)).max() > 1e-9 * s2:
         return None
     return math.sqrt(s2)
 

@@ -12,8 +12,13 @@ import numpy as np
 Color5 = tuple[float, float, float, float, float]  # r, g, b, filter, transmit
 
 
+_IDENTITY = np.eye(4)
+_IDENTITY.flags.writeable = False
+
+
 def identity() -> np.ndarray:
-    return np.eye(4)
+    """The identity, shared: matrices are replaced by products, never written in place."""
+    return _IDENTITY
 
 
 @dataclass
@@ -88,7 +93,8 @@ class PovObject:
             c.transform(m)
 
     def copy(self) -> PovObject:
-        o = copy.copy(self)
+        o = object.__new__(PovObject)
+        o.__dict__.update(self.__dict__)
         o.params = dict(self.params)
         o.children = [c.copy() for c in self.children]
         o.unsupported = list(self.unsupported)
@@ -160,3 +166,28 @@ class Macro:
     start: int  # index of the body's first token
     file: str
     where: str
+
+
+@dataclass
+class Function:
+    """A user-defined float function, ``function(a, b) { expression }``: called by
+    evaluating the body with the parameters bound (x, y, z when no list is given)."""
+    params: list
+    tokens: list
+    start: int  # index of the body's first token, after '{'
+    file: str
+    where: str
+
+
+def clone(v):
+    """A copy that later modifiers may change without touching the original: fields are
+    immutable (floats, tuples, matrices replaced, never written in place) but for the
+    lists of notes, which are copied (a texture's pigment and finish are cloned too)."""
+    c = object.__new__(type(v))
+    c.__dict__.update(v.__dict__)
+    if hasattr(c, "unsupported"):
+        c.unsupported = list(c.unsupported)
+    if isinstance(c, Texture):
+        c.pigment = clone(c.pigment)
+        c.finish = clone(c.finish)
+    return c
