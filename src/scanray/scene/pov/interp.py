@@ -161,15 +161,13 @@ class Core:
 
     def peek(self):
         """The next token without executing a directive (for optional continuations: an
-        operator, a ';'); the end of a macro body or an include file is crossed."""
+        operator, a ';'); the end of a macro body is crossed (``M(1) + 2``), the end of an
+        include file is not (it would leave the file before its last directive ran)."""
         while True:
             f = self.f
             t = f.toks[f.pos]
             if t[0] is T_DIR and t[1] == "end" and f.kind == "macro" and not f.conds:
                 f.pos += 1
-                self.pop_frame()
-                continue
-            if t[0] is T_EOF and len(self.frames) > 1:
                 self.pop_frame()
                 continue
             return t

@@ -369,7 +369,9 @@ def build_scene(p: SceneParser, width: int, height: int, source: str) -> m.Scene
     if p.sky is not None:
         b.notes(p.sky)
         if p.sky.gradient is not None and p.sky.color_map:
-            rs.sky = _sky(p.sky)
+            # no direction-dependent background in scanray yet: the map's first colour
+            p.unsupported("sky_sphere gradient (a plain background of the colour map's "
+                          "first colour is used)", source)
             rs.background = tuple(float(c) for c in p.sky.color_map[0][1][:3])
         else:
             rs.background = tuple(float(c) for c in p.sky.color[:3])
@@ -386,8 +388,3 @@ def build_scene(p: SceneParser, width: int, height: int, source: str) -> m.Scene
     sc.objects = b.objects
     return sc
 
-
-def _sky(sky) -> dict:
-    d = np.asarray(sky.gradient, dtype=float)
-    return {"axis": tuple(float(c) for c in _dirv(F, d)),
-            "stops": [(float(v), tuple(float(x) for x in c[:3])) for v, c in sky.color_map]}

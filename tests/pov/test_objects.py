@@ -1,0 +1,168 @@
+"""Objects, modifiers and the mapping to scanray's scene (POV-Ray's left-handed space is
+mirrored in z: a POV-Ray point (x, y, z) is scanray's (x, y, -z))."""
+
+import math
+
+import numpy as np
+import pytest
+
+from scanray.scene import model as m
+from scanray.scene.pov import load_pov
+
+CAM = "camera { location <0, 0, -10> look_at <0, 0, 0> }\n"
+
+
+@pytest.fixture
+def scene(tmp_path):
+    def load(text, **kw):
+        p = tmp_path / "s.pov"
+        p.write_text(CAM + text)
+        log = []
+        sc = load_pov(p, warn=log.append, **kw)
+        sc.log = log
+        return sc
+    return load
+
+
+def test_sphere_with_transforms(scene):
+    sc = scene("sphere { <1, 0, 0>, 0.5 scale 2 rotate <0, 0, 90> translate <0, 0, 3> }")
+    (s,) = sc.objects
+    assert isinstance(s, m.Sphere) and s.radius == pytest.approx(1.0)
+    # scale: (2, 0, 0); rotate 90 about z: (0, 2, 0); translate z 3; mirror z
+    assert s.center == pytest.approx((0.0, 2.0, -3.0), abs=1e-12)
+
+
+def test_nonuniform_sphere_becomes_an_ellipsoid_mesh(scene):
+    (o,) = scene("sphere { 0, 1 scale <2, 1, 1> }").objects
+    assert isinstance(o, m.Mesh) and o.closed
+    assert o.vertices[:, 0].max() == pytest.approx(2.0) and o.vertices[:, 1].max() <= 1.0
+
+
+def test_box_plane_polygon(scene):
+    sc = scene("box { <1, 1, 1>, <-1, 0, 2> } box { 0, 1 rotate y * 45 } plane { y, -1 } "
+               "polygon { 5, <0, 0>, <1, 0>, <1, 1>, <0, 1>, <0, 0> }")
+    b, rb, pl, pg = sc.objects
+    assert isinstance(b, m.Box) and b.min == (-1.0, 0.0, -2.0) and b.max == (1.0, 1.0, -1.0)
+    assert isinstance(rb, m.Mesh) and len(rb.faces) == 12  # a rotated box: triangles
+    assert isinstance(pl, m.Plane) and pl.point == pytest.approx((0, -1, 0))
+    assert pl.normal == pytest.approx((0, 1, 0))
+    assert isinstance(pg, m.Polygon) and len(pg.vertices) == 5
+
+
+def test_polygon_with_a_hole_renders_by_the_even_odd_rule(scene):
+    import scanray
+
+    # an outer square and an inner one in one point list (POV-Ray's polygon.pov form)
+    sc = scene("background { rgb 0 } light_source { <0, 0, -10> rgb 1 }"
+               "polygon { 10, <-3, -3>, <3, -3>, <3, 3>, <-3, 3>, <-3, -3>,"
+               "<-1, -1>, <1, -1>, <1, 1>, <-1, 1>, <-1, -1> pigment { rgb 1 } }",
+               width=48, height=36)
+    img = scanray.render(sc, width=48, height=36).image
+    assert img[18, 24].max() == 0.0  # the hole shows the black background
+    assert img[18, 16].min() > 0.1  # the ring (x about -2) is lit
+
+
+def test_mesh_and_mesh2(scene):
+    sc = scene("""
+    mesh { triangle { <0, 0, 0>, <1, 0, 0>, <0, 1, 0> }
+           smooth_triangle { <0, 0, 0>, <0, 0, -1>, <1, 0, 0>, <0, 0, -1>, <1, 1, 0>, <0, 0, -1> }
+           inside_vector y }
+    mesh2 { vertex_vectors { 4, <0, 0, 0>, <1, 0, 0>, <1, 1, 0>, <0, 1, 0> }
+            face_indices { 2, <0, 1, 2>, <0, 2, 3> } translate x }
+    """)
+    a, b = sc.objects
+    assert isinstance(a, m.Mesh) and len(a.faces) == 2 and a.smooth
+    assert a.normals[3:] == pytest.approx(np.tile([0, 0, 1.0], (3, 1)))  # -z mirrored
+    assert isinstance(b, m.Mesh) and len(b.faces) == 2 and b.vertices[0, 0] == 1.0
+
+
+def test_union_textures_inner_wins_and_object_copies(scene):
+    sc = scene("""
+    #declare U = union { sphere { 0, 1 pigment { rgb <0, 1, 0> } } sphere { x * 3, 1 }
+                         pigment { rgb <1, 0, 0> } }
+    object { U translate y }
+    object { U }
+    """)
+    mats = [sc.materials[o.material].color for o in sc.objects]
+    assert mats == [(0.0, 1.0, 0.0), (1.0, 0.0, 0.0)] * 2
+    assert sc.objects[0].center[1] == 1.0 and sc.objects[2].center[1] == 0.0  # U unchanged
+
+
+def test_default_texture_and_finish(scene):
+    sc = scene("#default { finish { ambient 0.3 } } sphere { 0, 1 }"
+               "sphere { 0, 1 pigment { rgb 1 } finish { phong 1 phong_size 20 } }")
+    a, b = (sc.materials[o.material] for o in sc.objects)
+    assert a.color == (0.0, 0.0, 0.0) and a.ka == 0.3 and a.kd == 0.6  # POV-Ray's default
+    assert b.ks == 1.0 and b.shininess == 20.0 and b.ka == 0.3
+
+
+def test_finish_interior_and_colours_map_to_the_material(scene):
+    sc = scene("""
+    #declare F = finish { specular 0.7 roughness 0.02 brilliance 2 metallic reflection 0.3 }
+    sphere { 0, 1 pigment { rgbft <1, 0.5, 0, 0.25, 0.5> } finish { F ambient 0 diffuse 0.8 }
+             interior { ior 1.5 fade_distance 2 fade_power 1 } no_shadow }
+    """)
+    mt = sc.materials[sc.objects[0].material]
+    assert (mt.filter, mt.transmit, mt.specular, mt.roughness, mt.brilliance) == \
+        (0.25, 0.5, 0.7, 0.02, 2.0)
+    assert (mt.metallic, mt.kr, mt.ka, mt.kd, mt.ior) == (1.0, 0.3, 0.0, 0.8, 1.5)
+    assert (mt.fade_distance, mt.fade_power, mt.casts_shadow) == (2.0, 1.0, False)
+
+
+def test_checker_with_its_own_transform(scene):
+    sc = scene("plane { y, 0 pigment { checker rgb 1, rgb 0 scale 2 translate x } }")
+    mt = sc.materials[sc.objects[0].material]
+    assert mt.pattern == "checker" and mt.color == (1, 1, 1) and mt.color2 == (0, 0, 0)
+    pm = np.reshape(mt.pattern_matrix, (3, 4))
+    # a scanray world point (x, y, z) is POV-Ray's (x, y, -z), then (p - x) / 2
+    assert pm @ [3.0, 0.0, 4.0, 1.0] == pytest.approx([1.0, 0.0, -2.0])
+
+
+def test_camera_mapping():
+    from scanray.scene.pov.objects import angle_to_fov
+
+    # POV-Ray's angle is horizontal: right 4/3, up 1, angle 90 -> vertical 2 atan(3/4)
+    assert angle_to_fov(4 / 3, 1.0, 90.0) == pytest.approx(math.degrees(2 * math.atan(0.75)))
+
+
+def test_camera_look_at_angle_and_orthographic(tmp_path):
+    p = tmp_path / "c.pov"
+    p.write_text("camera { location <0, 2, -5> look_at <0, 2, 0> "
+                 "right x * image_width / image_height angle 60 }")
+    c = load_pov(p, width=64, height=48).camera
+    assert c.position == (0.0, 2.0, 5.0) and c.look_at[2] < 5.0 and c.look_at[1] == 2.0
+    assert c.fov == pytest.approx(math.degrees(2 * math.atan(math.tan(math.radians(30)) * 0.75)))
+    assert (c.width, c.height) == (64, 48)
+    p.write_text("camera { orthographic location <0, 0, -100> right 80 * 4/3 * x up 80 * y "
+                 "look_at 0 }")
+    c = load_pov(p).camera
+    assert c.projection == "orthographic" and c.view_height == pytest.approx(80.0)
+
+
+def test_lights(scene):
+    sc = scene("light_source { <1, 2, 3> rgb <1, 0.5, 0.25> shadowless fade_distance 4 "
+               "fade_power 2 } light_source { <0, 10, 0> rgb 1 parallel point_at <0, 0, 1> }")
+    a, b = sc.lights
+    assert a.position == (1.0, 2.0, -3.0) and a.color == (1.0, 0.5, 0.25)
+    assert (a.shadows, a.highlights, a.fade_distance, a.fade_power) == (False, False, 4.0, 2.0)
+    assert b.kind == "directional"
+    assert np.asarray(b.direction) / np.linalg.norm(b.direction) == \
+        pytest.approx(np.array([0, -10, -1]) / math.sqrt(101))
+
+
+def test_settings(scene):
+    sc = scene("global_settings { ambient_light rgb 0.5 max_trace_level 9 adc_bailout 0.01 }"
+               "background { color rgb <0.1, 0.2, 0.3> }")
+    assert sc.render.ambient == (0.5, 0.5, 0.5) and sc.render.max_depth == 9
+    assert sc.render.weight_cutoff == 0.01 and sc.render.background == (0.1, 0.2, 0.3)
+
+
+def test_cylinder_cone_disc(scene):
+    sc = scene("cylinder { 0, y, 0.5 open } cone { 0, 1, y, 0 } disc { 0, y, 2, 1 }")
+    assert len(sc.objects) == 3
+    kinds = [o.kind for o in sc.objects]
+    if not hasattr(m, "Cylinder"):  # this build has no round primitives: fine meshes
+        assert kinds == ["mesh"] * 3
+    else:
+        assert kinds == ["cylinder", "cone", "disc"]
+        assert sc.objects[0].open and sc.objects[2].hole_radius == 1.0
