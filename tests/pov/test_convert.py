@@ -9,6 +9,7 @@ import scanray
 from scanray.cli import main
 from scanray.scene.pack import pack
 from scanray.scene.pov import load_pov
+
 SCENES = Path(__file__).parent / "scenes"
 
 
