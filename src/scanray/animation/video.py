@@ -9,7 +9,6 @@ holds early ones until their turn, so a local render, which is in order, keeps o
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -55,10 +54,9 @@ class FrameSink:
         self.order = list(frames)
         self.next = 0
         self.early: dict[int, np.ndarray] = {}
-        folder = self.path.parent if str(self.path.parent) else Path(".")
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=self.path.suffix,
-                                   dir=folder)
+        from scanray.image.io import temp_beside
+
+        fd, tmp = temp_beside(self.path, self.path.suffix)
         os.close(fd)
         self.tmp = Path(tmp)
         self.gif = self.path.suffix.lower() in GIF_SUFFIXES

@@ -4,7 +4,6 @@ implementation): the beauty image and any AOVs as layers of one multi-layer file
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -40,10 +39,10 @@ def write_exr(path: str | Path, layers: dict[str, np.ndarray]) -> None:
     except ImportError:
         raise SceneError("EXR output needs the OpenEXR package: pip install openexr",
                          str(path)) from None
+    from scanray.image.io import temp_beside
+
     path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    folder.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".exr", dir=folder)
+    fd, tmp = temp_beside(path, ".exr")
     os.close(fd)
     try:
         header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}

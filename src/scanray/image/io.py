@@ -16,15 +16,47 @@ from scanray.image.tonemap import to_8bit, to_16bit
 FORMATS = (".png", ".pfm", ".exr", ".npy")
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temp file + os.replace (atomic on POSIX)."""
+def file_mode() -> int:
+    """The mode any other tool gives a new file: 0666 masked by the process's umask.
+
+    ``mkstemp`` creates its file 0600 and a rename keeps that mode, so every atomic write
+    sets this one itself. Linux reports the umask in /proc without changing it; elsewhere
+    it is read by setting and restoring it."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return 0o666 & ~int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def temp_beside(path: str | Path, suffix: str = ".tmp") -> tuple[int, str]:
+    """A new temporary file in ``path``'s folder (created if need be) with the normal file
+    mode, for a writer that renames it onto ``path`` when done: ``(fd, temp path)``."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=folder)
     except OSError as e:
         raise SceneError(f"cannot write: {e.strerror or e}", str(path)) from None
+    try:
+        os.fchmod(fd, file_mode())
+    except BaseException:
+        os.close(fd)
+        os.unlink(tmp)
+        raise
+    return fd, tmp
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temp file + os.replace (atomic on POSIX), with the
+    mode a plain ``open(path, "wb")`` would give it."""
+    fd, tmp = temp_beside(path)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
