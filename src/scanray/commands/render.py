@@ -15,25 +15,27 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", nargs="?", default=None,
                    help="scene file (.toml/.json) or mesh file (.obj/.ply/.stl/.gltf/.glb); "
                         "the built-in Whitted scene when left out")
-    p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
-    p.add_argument("--height", type=int, help="image height in pixels")
-    p.add_argument("--max-depth", dest="max_depth", type=int, help="ray-tree depth limit")
-    p.add_argument("--spp", type=int, help="camera samples per pixel (stratified)")
-    p.add_argument("--aa", choices=("none", "stratified", "adaptive"),
+    c = p.add_argument_group("camera and sampling")
+    c.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
+    c.add_argument("--height", type=int, help="image height in pixels")
+    c.add_argument("--max-depth", dest="max_depth", type=int, help="ray-tree depth limit")
+    c.add_argument("--spp", type=int, help="camera samples per pixel (stratified)")
+    c.add_argument("--aa", choices=("none", "stratified", "adaptive"),
                    help="anti-aliasing: stratified supersampling or Whitted's adaptive")
-    p.add_argument("--aa-threshold", dest="aa_threshold", type=float,
+    c.add_argument("--aa-threshold", dest="aa_threshold", type=float,
                    help="adaptive: corner colour difference that subdivides (default 0.1)")
-    p.add_argument("--aa-levels", dest="aa_levels", type=int,
+    c.add_argument("--aa-levels", dest="aa_levels", type=int,
                    help="adaptive: most subdivision levels per pixel (default 2)")
-    p.add_argument("--no-jitter", dest="jitter", action="store_false", default=None,
+    c.add_argument("--no-jitter", dest="jitter", action="store_false", default=None,
                    help="stratified samples at stratum centres (regular grid)")
-    p.add_argument("--seed", type=int, help="jitter seed")
-    p.add_argument("--accel", choices=("none", "bsphere", "bvh", "grid", "octree"),
+    c.add_argument("--seed", type=int, help="jitter seed")
+    r = p.add_argument_group("pipeline and threads")
+    r.add_argument("--renderer", choices=("raytrace", "raster"), help="pipeline (default raytrace)")
+    r.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    r.add_argument("--tile-size", dest="tile_size", type=int, help="tile side in pixels")
+    g = p.add_argument_group("accelerators (ray tracer)")
+    g.add_argument("--accel", choices=("none", "bsphere", "bvh", "grid", "octree"),
                    help="ray-tracing accelerator (default bvh)")
-    p.add_argument("--renderer", choices=("raytrace", "raster"), help="pipeline (default raytrace)")
-    p.add_argument("--threads", type=int, help="worker threads (default: all cores)")
-    p.add_argument("--tile-size", dest="tile_size", type=int, help="tile side in pixels")
-    g = p.add_argument_group("accelerator build")
     g.add_argument("--leaf-size", dest="leaf_size", type=int, help="BVH: most primitives a leaf")
     g.add_argument("--bins", type=int, help="BVH: SAH bins per axis")
     g.add_argument("--grid-lambda", dest="grid_lambda", type=float,
@@ -93,17 +95,18 @@ def scene_from_args(args: argparse.Namespace):
 def add_parser(sub) -> None:
     p = sub.add_parser("render", help="render a scene to an image")
     add_common_scene_arguments(p)
-    p.add_argument("-o", "--output", default="render.png",
+    o = p.add_argument_group("output")
+    o.add_argument("-o", "--output", default="render.png",
                    help="output image: .png (sRGB), .pfm / .exr (linear) (default render.png)")
-    p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bits per channel")
-    p.add_argument("--aov", default="", help="extra outputs beside the image, comma separated: "
+    o.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bits per channel")
+    o.add_argument("--aov", default="", help="extra outputs beside the image, comma separated: "
                    "depth,normal,albedo,id,cost (layers of OUT when it is .exr, "
                    "else OUT.<name>.pfm)")
-    p.add_argument("--heatmap", default="", metavar="tests,nodes,depth",
+    o.add_argument("--heatmap", default="", metavar="tests,nodes,depth",
                    help="false-colour cost maps with a colour bar, written as "
                         "OUT.heatmap-<kind>.png (--aov cost writes all three)")
-    p.add_argument("--stats", metavar="FILE.json", help="write the counters as JSON")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    o.add_argument("--stats", metavar="FILE.json", help="write the counters as JSON")
+    o.add_argument("--quiet", action="store_true", help="print nothing but errors")
     from scanray.commands.render_tiled import add_arguments as add_tiled_arguments
 
     add_tiled_arguments(p)

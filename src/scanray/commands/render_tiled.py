@@ -15,7 +15,7 @@ __all__ = ["Interrupted", "add_arguments", "animating", "render_still", "render_
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("resumable and distributed renders, animations")
+    g = p.add_argument_group("cluster and checkpoints")
     g.add_argument("--checkpoint", metavar="DIR",
                    help="keep finished tiles in DIR; rerunning the same command after a crash "
                         "or Ctrl-C traces only the missing ones")
@@ -24,6 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "a running scheduler, or local:N for N worker processes here")
     g.add_argument("--tiles-per-task", dest="tiles_per_task", type=int, metavar="N",
                    help="tiles in one cluster task (default: about 16 tasks a worker thread)")
+    g = p.add_argument_group("animation")
     g.add_argument("--frames", metavar="A-B",
                    help="render frames A..B of the scene's [animation] (also A, A-B:STEP, "
                         "comma lists); OUT names them with a run of #, e.g. out/f_####.png")
