@@ -145,7 +145,7 @@ SPHERE = {"kind": "sphere", "center": [0, 0, 0], "radius": 1.0}
     ({"objects": [{"kind": "box", "min": [0, 0, 0], "max": [1, 0, 1]}]}, r"must exceed min"),
     ({"objects": [{"kind": "torus"}]}, r"objects\[0\]\.kind: expected one of"),
     ({"objects": [{"kind": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]],
-                   "faces": [[0, 1, 3]]}]}, r"faces: face 0: index 3 out of range"),
+                   "faces": [[0, 1, 3]]}]}, r"faces\[0\]: index 3 out of range"),
     ({"objects": [{"kind": "mesh", "file": "missing.obj"}]}, r"missing\.obj"),
     ({"objects": [{**SPHERE, "transform": {"scale": [1, 2, 1]}}]}, r"uniform scale"),
     ({"objects": [{**SPHERE, "transform": {"scale": 0}}]}, r"must not be zero"),

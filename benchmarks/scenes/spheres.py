@@ -67,3 +67,48 @@ def spheres_scene(n: int, width: int = 1280, height: int = 720) -> dict[str, Any
         "materials": materials,
         "objects": objects,
     }
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return repr(v)
+
+
+def to_toml(d: dict[str, Any]) -> str:
+    """A scene dict of this module's shape as TOML: scalar keys, tables of tables
+    (``[materials.NAME]``) and arrays of tables (``[[objects]]``)."""
+    out: list[str] = []
+
+    def keys(t: dict[str, Any]) -> None:
+        out.extend(f"{k} = {_toml_value(v)}" for k, v in t.items())
+
+    for name, v in d.items():
+        if isinstance(v, list):
+            for t in v:
+                out.append(f"\n[[{name}]]")
+                keys(t)
+        elif all(isinstance(x, dict) for x in v.values()):
+            for sub, t in v.items():
+                out.append(f"\n[{name}.{sub}]")
+                keys(t)
+        else:
+            out.append(f"\n[{name}]")
+            keys(v)
+    return "\n".join(out).lstrip("\n") + "\n"
+
+
+def spheres_array_scene(n: int, width: int = 1280, height: int = 720) -> dict[str, Any]:
+    """The spheres-n scene with its spheres as one ``kind = "spheres"`` object (the array
+    form of docs/scene-format.md): the same spheres, materials and order."""
+    d = spheres_scene(n, width, height)
+    objs = d["objects"]
+    sph = [o for o in objs if o["kind"] == "sphere"]
+    d["objects"] = [o for o in objs if o["kind"] != "sphere"] + [{
+        "kind": "spheres", "centers": [o["center"] for o in sph],
+        "radii": [o["radius"] for o in sph], "materials": [o["material"] for o in sph]}]
+    return d

@@ -9,9 +9,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 
 from scanray import __version__
-from scanray.errors import SceneError
+from scanray.errors import SceneError, SceneWarning
 
 COMMANDS = ("render", "compare", "explain", "info", "bench")
 
@@ -37,6 +38,20 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line(show):
+    """A ``warnings.showwarning`` that prints the input warnings (a scene with nothing in
+    it, a mesh file's skipped parts) as one line each, and leaves the others to ``show``."""
+    from scanray.scene.meshfiles.base import MeshWarning
+
+    def showwarning(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, (SceneWarning, MeshWarning)):
+            print(f"scanray: warning: {message}", file=sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    return showwarning
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -44,7 +59,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        return int(args.run(args) or 0)
+        with warnings.catch_warnings():  # restores showwarning when the command is done
+            warnings.showwarning = _one_line(warnings.showwarning)
+            return int(args.run(args) or 0)
     except SceneError as e:
         print(f"scanray: error: {e}", file=sys.stderr)
         return 2

@@ -10,3 +10,8 @@ class SceneError(ValueError):
         self.detail = message
         parts = [p for p in (source, field) if p]
         super().__init__(": ".join(parts + [message]))
+
+
+class SceneWarning(UserWarning):
+    """A scene that renders but is almost certainly not what was meant (no objects and no
+    lights): the CLI prints it as one line ``scanray: warning: FILE: ...``."""

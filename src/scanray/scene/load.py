@@ -10,12 +10,16 @@ from __future__ import annotations
 import copy
 import json
 import math
+import numbers
+import os
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from scanray.errors import SceneError
+from scanray.errors import SceneError, SceneWarning
+from scanray.scene import arrays as A
 from scanray.scene import builtin
 from scanray.scene import model as m
 from scanray.scene.meshfiles.base import MESH_SUFFIXES
@@ -24,6 +28,8 @@ from scanray.tolerances import PLANARITY_REL
 #: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
 #: RGB. Beyond it an allocation fails in a way the user cannot read.
 MAX_PIXELS = 16384 * 16384
+#: bytes a pixel of the render's own image (float32 RGB), before AOVs and encoding
+IMAGE_BYTES_PER_PIXEL = 12
 MAX_SIDE = 65536
 MAX_DEPTH = 64
 MAX_SPP = 4096
@@ -41,12 +47,18 @@ class _Ctx:
 
 
 def _num(ctx, where, v, lo=-math.inf, hi=math.inf, lo_open=False, integer=False):
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
+    # numbers.Real: Python and NumPy scalars alike (bool is an int to Python, not to us)
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
         kind = "an integer" if integer else "a number"
-        raise ctx.fail(where, f"expected {kind}, got {v!r}")
-    if integer and not (isinstance(v, int) or float(v).is_integer()):
+        raise ctx.fail(where, f"expected {kind}, got {A.short(v)}")
+    try:
+        finite = math.isfinite(v)
+    except OverflowError:  # an integer beyond float64
+        raise ctx.fail(where, f"must be finite (too large for a float), got {A.short(v)}") \
+            from None
+    if integer and finite and not float(v).is_integer():
         raise ctx.fail(where, f"expected an integer, got {v!r}")
-    if not math.isfinite(v):
+    if not finite:
         raise ctx.fail(where, f"must be finite, got {v!r}")
     if lo_open and not v > lo:
         raise ctx.fail(where, f"must be > {lo:g}, got {v:g}")
@@ -58,8 +70,8 @@ def _num(ctx, where, v, lo=-math.inf, hi=math.inf, lo_open=False, integer=False)
 
 
 def _vec(ctx, where, v, n=3, nonzero=False, lo=-math.inf):
-    if not isinstance(v, (list, tuple)) or len(v) != n:
-        raise ctx.fail(where, f"expected a list of {n} numbers, got {v!r}")
+    if not A.is_sequence(v) or len(v) != n:
+        raise ctx.fail(where, f"expected a list of {n} numbers, got {A.short(v)}")
     out = tuple(_num(ctx, f"{where}[{i}]", x, lo=lo) for i, x in enumerate(v))
     if nonzero and all(x == 0.0 for x in out):
         raise ctx.fail(where, "must not be the zero vector")
@@ -68,21 +80,21 @@ def _vec(ctx, where, v, n=3, nonzero=False, lo=-math.inf):
 
 def _str(ctx, where, v, choices=None):
     if not isinstance(v, str):
-        raise ctx.fail(where, f"expected a string, got {v!r}")
+        raise ctx.fail(where, f"expected a string, got {A.short(v)}")
     if choices is not None and v not in choices:
-        raise ctx.fail(where, f"expected one of {', '.join(choices)}, got {v!r}")
+        raise ctx.fail(where, f"expected one of {', '.join(choices)}, got {A.short(v)}")
     return v
 
 
 def _bool(ctx, where, v):
-    if not isinstance(v, bool):
-        raise ctx.fail(where, f"expected true or false, got {v!r}")
+    if not isinstance(v, (bool, np.bool_)):
+        raise ctx.fail(where, f"expected true or false, got {A.short(v)}")
     return v
 
 
 def _table(ctx, where, v, allowed):
     if not isinstance(v, dict):
-        raise ctx.fail(where, f"expected a table, got {v!r}")
+        raise ctx.fail(where, f"expected a table, got {A.short(v)}")
     for k in v:
         if k not in allowed:
             near = ", ".join(sorted(allowed))
@@ -90,16 +102,9 @@ def _table(ctx, where, v, allowed):
     return v
 
 
-def _array(ctx, where, v, cols, dtype):
-    try:
-        a = np.asarray(v, dtype=dtype)
-    except (TypeError, ValueError, OverflowError):
-        raise ctx.fail(where, f"expected a list of [{cols} numbers]") from None
-    if a.ndim != 2 or a.shape[1] != cols or len(a) == 0:
-        raise ctx.fail(where, f"expected a non-empty list of [{cols} numbers], got shape {a.shape}")
-    if dtype is float and not np.isfinite(a).all():
-        raise ctx.fail(where, "must be finite (found NaN or inf)")
-    return a
+def _array(ctx, where, v, cols):
+    """(n, cols) float64 from an array or any sequence of rows (:mod:`scanray.scene.arrays`)."""
+    return A.floats(ctx.fail, where, v, cols)
 
 
 CAMERA_KEYS = {"position", "look_at", "up", "fov", "width", "height"}
@@ -115,6 +120,7 @@ OBJECT_KEYS = {
     "polygon": {"vertices"},
     "box": {"min", "max"},
     "mesh": {"vertices", "faces", "normals", "uvs", "file", "smooth"},
+    "spheres": {"centers", "radii", "materials", "file"},
 }
 TOP_KEYS = {"camera", "render", "lights", "materials", "objects", "animation"}
 
@@ -146,9 +152,22 @@ def check_camera(c: m.Camera, ctx: _Ctx | None = None) -> None:
         raise ctx.fail("camera.look_at", "must differ from camera.position")
     if np.linalg.norm(np.cross(f, c.up)) <= 1e-9 * np.linalg.norm(f) * np.linalg.norm(c.up):
         raise ctx.fail("camera.up", "must not be parallel to the viewing direction")
-    if c.width * c.height > MAX_PIXELS:
-        raise ctx.fail("camera.width", f"width*height = {c.width * c.height} exceeds the limit "
-                       f"of {MAX_PIXELS} pixels")
+    n = c.width * c.height
+    need = n * IMAGE_BYTES_PER_PIXEL
+    have = physical_memory()
+    if n > MAX_PIXELS or need > have:
+        raise ctx.fail("camera.width", f"{c.width}x{c.height} = {n} pixels exceeds the limit "
+                       f"({MAX_PIXELS} pixels, and this machine's {have / 2**30:.1f} GiB): "
+                       f"the image alone needs {need / 2**30:.1f} GiB "
+                       f"({IMAGE_BYTES_PER_PIXEL} bytes a pixel)")
+
+
+def physical_memory() -> int:
+    """Bytes of RAM on this machine (a large number where the OS does not say)."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 2**62
 
 
 def _render(ctx, d) -> m.RenderSettings:
@@ -245,7 +264,7 @@ def _transform(ctx, w, d) -> m.Transform:
 
 
 def _polygon_vertices(ctx, w, v) -> np.ndarray:
-    verts = _array(ctx, w, v, 3, float)
+    verts = _array(ctx, w, v, 3)
     if len(verts) < 3:
         raise ctx.fail(w, f"a polygon needs at least 3 vertices, got {len(verts)}")
     from scanray.scene.pack import newell_normal
@@ -308,9 +327,88 @@ def _object(ctx, i, d, materials) -> m.Object:
         if any(a >= b for a, b in zip(o.min, o.max, strict=True)):
             raise ctx.fail(f"{w}.max", f"must exceed min on every axis, got min {list(o.min)}"
                            f" max {list(o.max)}")
+    elif kind == "spheres":
+        o = _spheres(ctx, w, d, common, materials)
     else:
         o = _mesh(ctx, w, d, common, materials)  # a list for multi-material files
     return o
+
+
+def _spheres(ctx, w, d, common, materials) -> m.Spheres:
+    """The array form: ``centers`` (n, 3), ``radii`` (n,) or one number, ``materials`` (n,)
+    names, or ``file`` = a .npy / .ply point file (docs/scene-format.md)."""
+    file_radii = None
+    if "file" in d:
+        if "centers" in d:
+            raise ctx.fail(f"{w}.file", "give either file or centers, not both")
+        from scanray.scene.pointfiles import read_points
+
+        f = _str(ctx, f"{w}.file", d["file"])
+        path = (ctx.base / f) if ctx.base is not None else Path(f)
+        where = f"{w}.file ({path})"
+        centers, file_radii = read_points(path, f"{ctx.source}: {where}")
+        centers = A.floats(ctx.fail, where, centers, 3)
+    elif "centers" in d:
+        centers = A.floats(ctx.fail, f"{w}.centers", d["centers"], 3)
+    else:
+        raise ctx.fail(f"{w}.centers", "missing (or give a point file as file)")
+    n = len(centers)
+    r = d.get("radii", file_radii)
+    if r is None:
+        radii = np.ones(n)
+    elif isinstance(r, numbers.Real) and not isinstance(r, (bool, np.bool_)):
+        radii = np.full(n, _num(ctx, f"{w}.radii", r, 0.0, lo_open=True))
+    else:
+        radii = A.floats(ctx.fail, f"{w}.radii", r, None, positive=True)
+        if len(radii) != n:
+            raise ctx.fail(f"{w}.radii", f"expected one radius, or one for each of the {n} "
+                                         f"centers, got {len(radii)}")
+    o = m.Spheres("spheres", **common, centers=centers, radii=radii)
+    if "materials" in d:
+        if "material" in d:
+            raise ctx.fail(f"{w}.materials", "give either material or materials, not both")
+        o.palette, o.material_index = _material_names(ctx, f"{w}.materials", d["materials"],
+                                                      n, materials)
+    tr = o.transform
+    if tr is not None and len(set(abs(s) for s in tr.scale)) != 1:
+        raise ctx.fail(f"{w}.transform.scale", "spheres take a uniform scale only")
+    return o
+
+
+def _material_names(ctx, where, names, n, materials) -> tuple[list[str], np.ndarray]:
+    """Per-sphere material names as (distinct names, (n,) index into them), checked."""
+    try:
+        a = np.asarray(names) if A.is_sequence(names) else None
+    except (TypeError, ValueError):  # ragged nesting
+        a = None
+    if a is None or a.ndim != 1 or len(a) != n:
+        got = f"{len(names)} items" if A.is_sequence(names) else A.short(names)
+        raise ctx.fail(where, f"expected a list of {n} material names (one a center), got "
+                              f"{got}")
+    if a.dtype.kind != "U":
+        i = next(i for i, x in enumerate(names) if not isinstance(x, str))
+        raise ctx.fail(f"{where}[{i}]", f"expected a material name, got {A.short(names[i])}")
+    palette, index = np.unique(a, return_inverse=True)
+    for p in palette.tolist():
+        if p not in materials:
+            i = int(np.flatnonzero(a == p)[0])
+            raise ctx.fail(f"{where}[{i}]", f"unknown material {p!r} (defined: "
+                                            f"{', '.join(sorted(materials))})")
+    return palette.tolist(), index.astype(np.int64).reshape(-1)
+
+
+def _faces(ctx, where, faces, n_vertices) -> np.ndarray:
+    """(n, 3) int64 triangles: an (n, 3) array or sequence checked in bulk, or index lists
+    of any length >= 3 (polygons, fan-triangulated) as TOML and JSON write them."""
+    if isinstance(faces, list) and faces and all(isinstance(f, list) for f in faces) \
+            and any(len(f) != 3 for f in faces):
+        from scanray.scene.meshfiles.base import triangulate_faces
+
+        try:
+            return triangulate_faces(faces, n_vertices)
+        except ValueError as e:
+            raise ctx.fail(where, str(e)) from None
+    return A.index_rows(ctx.fail, where, faces, 3, n_vertices)
 
 
 def _mesh(ctx, w, d, common, materials) -> m.Mesh | list[m.Mesh]:
@@ -341,24 +439,52 @@ def _mesh(ctx, w, d, common, materials) -> m.Mesh | list[m.Mesh]:
         if "vertices" not in d or "faces" not in d:
             raise ctx.fail(w, "a mesh needs file, or vertices and faces")
         o = m.Mesh("mesh", **common)
-        o.vertices = _array(ctx, f"{w}.vertices", d["vertices"], 3, float)
-        faces = d["faces"]
-        if not isinstance(faces, list) or not all(isinstance(f, list) for f in faces):
-            raise ctx.fail(f"{w}.faces", "expected a list of [i, j, k] index lists")
-        try:
-            o.faces = meshes.triangulate_faces(faces, len(o.vertices))
-        except ValueError as e:
-            raise ctx.fail(f"{w}.faces", str(e)) from None
+        o.vertices = _array(ctx, f"{w}.vertices", d["vertices"], 3)
+        o.faces = _faces(ctx, f"{w}.faces", d["faces"], len(o.vertices))
         if "normals" in d:
-            o.normals = _array(ctx, f"{w}.normals", d["normals"], 3, float)
+            o.normals = _array(ctx, f"{w}.normals", d["normals"], 3)
             if len(o.normals) != len(o.vertices):
                 raise ctx.fail(f"{w}.normals", "needs one normal per vertex")
         if "uvs" in d:
-            o.uvs = _array(ctx, f"{w}.uvs", d["uvs"], 2, float)
+            o.uvs = _array(ctx, f"{w}.uvs", d["uvs"], 2)
             if len(o.uvs) != len(o.vertices):
                 raise ctx.fail(f"{w}.uvs", "needs one uv per vertex")
     o.smooth = smooth or o.smooth
     return o
+
+
+#: sphere tables of only these keys are validated in bulk (a scene of 100,000 of them)
+PLAIN_SPHERE_KEYS = frozenset({"kind", "center", "radius", "material"})
+
+
+def _plain_spheres(group: list[dict], materials: dict) -> list[m.Sphere] | None:
+    """The spheres of ``group`` (tables of :data:`PLAIN_SPHERE_KEYS`) checked with a few
+    C-level passes and NumPy instead of a Python call a field; None if any of them fails a
+    check, so that the per-object validator finds it and names it."""
+    if not group:
+        return None
+    from itertools import chain
+
+    default = m.Sphere("sphere")
+    centers = [x.get("center", default.center) for x in group]
+    radii = [x.get("radius", default.radius) for x in group]
+    names = [x.get("material", "default") for x in group]
+    try:
+        if set(map(len, centers)) != {3} or not set(map(type, chain.from_iterable(centers))) \
+                <= {int, float} or not set(map(type, radii)) <= {int, float} \
+                or not set(map(type, names)) <= {str} \
+                or not set(names) <= set(materials) | {"default"}:
+            return None
+        c = np.array(centers, dtype=np.float64)
+        r = np.array(radii, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if c.shape != (len(group), 3) or not np.isfinite(c).all() or not np.isfinite(r).all() \
+            or not (r > 0).all():
+        return None
+    # positional: kind, material, name, transform, center, radius
+    return [m.Sphere("sphere", mt, None, None, tuple(cc), rr)
+            for mt, cc, rr in zip(names, c.tolist(), r.tolist(), strict=True)]
 
 
 def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None = None) -> m.Scene:
@@ -383,13 +509,44 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None
     objs = d.get("objects", [])
     if not isinstance(objs, list):
         raise ctx.fail("objects", "expected a list of object tables")
+    plain = [type(x) is dict and x.get("kind") == "sphere" and x.keys() <= PLAIN_SPHERE_KEYS
+             for x in objs]
+    bulk = iter(_plain_spheres([x for x, p in zip(objs, plain, strict=True) if p],
+                               sc.materials) or ())
     sc.objects = []
     for i, x in enumerate(objs):
-        o = _object(ctx, i, x, sc.materials)
+        o = next(bulk, None) if plain[i] else None
+        if o is None:  # everything else, and plain spheres the bulk check did not pass
+            o = _object(ctx, i, x, sc.materials)
         sc.objects.extend(o if isinstance(o, list) else [o])
+    if not sc.objects:
+        warnings.warn(f"{source}: the scene has no objects ({len(sc.lights)} lights): the "
+                      "image will show only the background", SceneWarning, stacklevel=2)
     if "animation" in d:
         sc.animation = d["animation"]  # validated by the animation module
     return sc
+
+
+def parse_toml(text: str, source: str) -> dict[str, Any]:
+    """TOML text to a dict: rtoml (compiled, ~3.5x faster than tomllib on a 10 MB scene,
+    benchmarks/scenefile.py) where it is installed, else the standard library's tomllib."""
+    try:
+        import rtoml
+    except ImportError:
+        rtoml = None
+    if rtoml is not None:
+        try:
+            return rtoml.loads(text)
+        except (ValueError, RecursionError) as e:  # rtoml.TomlParsingError is a ValueError
+            raise SceneError(f"invalid TOML: {' '.join(str(e).split())}", source) from None
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+    try:
+        return tomllib.loads(text)
+    except (ValueError, RecursionError) as e:  # TOMLDecodeError is a ValueError
+        raise SceneError(f"invalid TOML: {' '.join(str(e).split())}", source) from None
 
 
 def read_scene_file(path: str | Path) -> dict[str, Any]:
@@ -409,15 +566,10 @@ def read_scene_file(path: str | Path) -> dict[str, Any]:
         except json.JSONDecodeError as e:
             raise SceneError(f"invalid JSON at line {e.lineno} column {e.colno}: {e.msg}",
                              src) from None
+        except (ValueError, RecursionError) as e:  # a number past int's digit limit; nesting
+            raise SceneError(f"invalid JSON: {' '.join(str(e).split())}", src) from None
     elif suffix == ".toml":
-        try:
-            import tomllib
-        except ModuleNotFoundError:  # Python 3.10
-            import tomli as tomllib
-        try:
-            d = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as e:
-            raise SceneError(f"invalid TOML: {e}", src) from None
+        d = parse_toml(text, src)
     else:
         raise SceneError(f"unknown scene format {suffix!r} (expected .toml or .json)", src)
     if not isinstance(d, dict):

@@ -103,6 +103,17 @@ class Sphere(Object):
 
 
 @dataclass
+class Spheres(Object):
+    """Many spheres as arrays (``kind = "spheres"``): one object, one primitive a sphere,
+    packed without a Python step per sphere."""
+
+    centers: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    palette: list[str] = field(default_factory=list)  # material names material_index picks
+    material_index: np.ndarray | None = None  # (n,) int64 into palette; None: all `material`
+
+
+@dataclass
 class Plane(Object):
     point: Vec3 = (0.0, 0.0, 0.0)
     normal: Vec3 = (0.0, 1.0, 0.0)

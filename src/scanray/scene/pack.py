@@ -151,6 +151,8 @@ def pack(scene: m.Scene) -> PackedScene:
         mat_rows.append(_material_row(mt, ti))
 
     sph, pln, tri, tri_n, tri_uv, boxes = [], [], [], [], [], []
+    sph_blocks: list[tuple[int, np.ndarray]] = []  # (rows of sph before it, (k, 4) block)
+    n_sph = 0  # rows so far: len(sph) plus the blocks' rows
     poly_verts, poly_info, poly_plane = [], [], []
     # one run of primitives per object: (kind, first row, count, material, object, flags);
     # expanded to per-primitive arrays once at the end (a scene of 100,000 spheres must not
@@ -174,7 +176,26 @@ def pack(scene: m.Scene) -> PackedScene:
             else:
                 c = _xform_points(xf, np.array([o.center]))[0]
                 sph.append([*c, o.radius * abs(o.transform.scale[0])])
-            add(L.SPHERE, len(sph) - 1, mi, oi, L.FLAG_CLOSED)
+            add(L.SPHERE, n_sph, mi, oi, L.FLAG_CLOSED)
+            n_sph += 1
+        elif isinstance(o, m.Spheres):
+            k = len(o.radii)
+            block = np.empty((k, 4))
+            block[:, :3] = _xform_points(xf, o.centers)
+            block[:, 3] = o.radii * (abs(o.transform.scale[0]) if xf is not None else 1.0)
+            sph_blocks.append((len(sph), block))
+            # one run per stretch of spheres sharing a material
+            if o.material_index is None:
+                add(L.SPHERE, n_sph, mi, oi, L.FLAG_CLOSED, count=k)
+            else:
+                mats = np.array([mat_index[p] for p in o.palette], np.int64)[o.material_index]
+                cut = np.flatnonzero(np.diff(mats)) + 1
+                first = np.concatenate([[0], cut])
+                size = np.diff(np.concatenate([first, [k]]))
+                runs.extend(zip(np.full(len(first), L.SPHERE).tolist(), (first + n_sph).tolist(),
+                                size.tolist(), mats[first].tolist(),
+                                [oi] * len(first), [L.FLAG_CLOSED] * len(first), strict=True))
+            n_sph += k
         elif isinstance(o, m.Plane):
             p = _xform_points(xf, np.array([o.point]))[0]
             n = _xform_normals(xf, np.array([o.normal], dtype=float))[0]
@@ -256,6 +277,12 @@ def pack(scene: m.Scene) -> PackedScene:
 
     S = [None] * L.S_N
     S[L.S_SPH] = cat(sph, 4)
+    if sph_blocks:  # the array-form spheres, in place among the single ones
+        parts, at = [], 0
+        for before, block in sph_blocks:
+            parts += [S[L.S_SPH][at:before], block]
+            at = before
+        S[L.S_SPH] = np.ascontiguousarray(np.concatenate(parts + [S[L.S_SPH][at:]]))
     S[L.S_PLN] = cat(pln, 6)
     S[L.S_TRI] = cat(tri, 9)
     S[L.S_POLY_VERTS] = cat(poly_verts, 3)
