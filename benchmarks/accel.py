@@ -17,8 +17,9 @@ Timings are the best of ``--repeat`` (5) casts after one untimed cast (which als
 compiles the kernel); build time is one build. Casts of a few milliseconds are at the mercy
 of the scheduler on a busy machine; the test and node counts per ray are exact and do not
 depend on load. Prints tables, writes PNG plots into
-benchmarks/plots/ (accel_vs_n.png, accel_cell_size.png). Meshes come from shared/models
-beside the checkout; without it the mesh rows are skipped with a message.
+benchmarks/plots/ (accel_vs_n.png, accel_cell_size.png). The bunny ships in
+examples/models; Spot is read from ``--models DIR`` / ``$SCANRAY_MODELS`` (benchmarks/models.py)
+and its rows are skipped with a message naming the missing file when it is not there.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from __future__ import annotations
 import argparse
 import functools
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -40,7 +42,9 @@ from scanray.camera import pack_camera, primary_ray
 from scanray.scene import model as m
 from scanray.scene.pack import pack
 
-MODELS = Path(__file__).resolve().parents[2] / "shared" / "models"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import models  # noqa: E402
+
 PLOTS = Path(__file__).resolve().parent / "plots"
 KINDS = ("none", "bsphere", "bvh", "grid", "octree")
 
@@ -80,7 +84,7 @@ def sphere_scene(n: int, seed: int = 0):
 
 @functools.lru_cache(maxsize=2)
 def mesh_scenes(quick: bool):
-    """(name, packed) of the meshes, smallest first; [] without shared/models."""
+    """(name, packed) of the meshes, smallest first (spot only where models.find finds it)."""
     import trimesh
 
     from scanray.scene.pack import single_mesh
@@ -88,11 +92,12 @@ def mesh_scenes(quick: bool):
     out = []
     ico = trimesh.creation.icosphere(subdivisions=3)
     out.append(("icosphere", single_mesh(ico.vertices, ico.faces)))
-    if not MODELS.is_dir():
-        print(f"(no {MODELS}: mesh rows beyond the icosphere skipped)")
-        return out
     for name in ("spot", "stanford-bunny"):
-        mesh = trimesh.load(MODELS / f"{name}.obj", force="mesh", process=False)
+        path = models.find(f"{name}.obj")
+        if path is None:
+            print(f"({models.missing(f'{name}.obj')})")
+            continue
+        mesh = trimesh.load(path, force="mesh", process=False)
         out.append((name, single_mesh(mesh.vertices, mesh.faces)))
     if not quick:
         v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
@@ -249,7 +254,9 @@ def main(argv=None) -> None:
     ap.add_argument("--repeat", type=int, default=None, help="timed casts per case (best of)")
     ap.add_argument("--out", type=Path, default=PLOTS, help="folder for the PNG plots")
     ap.add_argument("--threads", type=int, default=None, help="Numba threads (default: all)")
+    models.add_argument(ap)
     args = ap.parse_args(argv)
+    models.use(args)
     args.repeat = args.repeat or 5
     if args.threads:
         numba.set_num_threads(args.threads)

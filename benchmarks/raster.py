@@ -1,6 +1,6 @@
 """Frames per second of the rasteriser against Mesa's llvmpipe OpenGL, same scene, same run.
 
-Scene: the Stanford bunny (/work/shared/models/stanford-bunny.obj, 69,451 triangles) on a
+Scene: the Stanford bunny (examples/models/stanford-bunny.obj, 69,451 triangles) on a
 floor square, one directional light, 1920x1080, Phong shading, one 2048^2 shadow map with
 3x3 PCF (and the same without shadows). A frame is everything after the scene is loaded:
 shadow pass, view pass, shading, and (for OpenGL) reading the image back, as our pipeline
@@ -32,7 +32,11 @@ from pathlib import Path
 
 import numpy as np
 
-BUNNY = Path("/work/shared/models/stanford-bunny.obj")
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import models  # noqa: E402
+
+#: shipped with the project (examples/models)
+BUNNY = models.SHIPPED / "stanford-bunny.obj"
 
 
 def bunny_scene(width: int, height: int):

@@ -4,8 +4,8 @@ ray engine, on the same rays, plus BVH build times.
     python benchmarks/raycast.py            # bunny 1920x1080 primary + 2M incoherent rays
     python benchmarks/raycast.py --quick    # 480x270 primary, 200k incoherent rays
 
-Meshes are read from ``shared/models`` beside the checkout (skipped with a message when it
-is absent). Every rate is Mrays/s over the public call (validation included), best of
+The bunny ships in ``examples/models`` (benchmarks/models.py). Every rate is Mrays/s over
+the public call (validation included), best of
 ``--repeat`` runs; Embree's ``run`` is single-threaded in embreex. The million-triangle
 build uses the bunny subdivided twice (trimesh.remesh.subdivide).
 """
@@ -26,13 +26,17 @@ from scanray.accel import bvh
 from scanray.raycaster import RayCaster
 from scanray.scene.pack import single_mesh
 
-MODELS = Path(__file__).resolve().parents[2] / "shared" / "models"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import models  # noqa: E402
+
+#: the folder of the shipped bunny
+MODELS = models.SHIPPED
 
 
 def load_mesh(name: str):
     import trimesh
 
-    m = trimesh.load(MODELS / name, force="mesh", process=False)
+    m = trimesh.load(models.find(name) or MODELS / name, force="mesh", process=False)
     return np.asarray(m.vertices, dtype=np.float64), np.asarray(m.faces, dtype=np.int64)
 
 

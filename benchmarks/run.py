@@ -30,6 +30,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import common  # noqa: E402
+import models  # noqa: E402
 import povray  # noqa: E402
 from common import fmt, median_of, ratio  # noqa: E402
 from scenes import make  # noqa: E402
@@ -138,7 +139,7 @@ def section_peers(rep: Report, cat, work: Path, threads: int, runs: int, quick: 
     for name, w, h in peer_cases(quick):
         bs = cat[name]
         if not bs.available:
-            rep.note(f"{name}: skipped, {bs.needs} not found")
+            rep.note(f"{name}: {models.missing(bs.needs)}")
             continue
         lib = (work,)
         contenders = {"scanray": lambda bs=bs, w=w, h=h: scanray_process(
@@ -515,7 +516,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="generated scenes and images (default: <tmp>/scanray-bench)")
     ap.add_argument("--results", type=Path, default=HERE / "RESULTS.md")
     ap.add_argument("--plots", type=Path, default=HERE / "plots")
+    models.add_argument(ap)
     a = ap.parse_args(argv)
+    models.use(a)
     runs = a.runs or (3 if a.quick else 5)
     if runs < 3:
         ap.error("--runs must be at least 3 (the medians need them)")

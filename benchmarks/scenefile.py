@@ -1,0 +1,140 @@
+"""Big scene files: a 100,000-sphere scene against a 100-sphere one, whole process.
+
+    python benchmarks/scenefile.py                    # 1920x1080, 3 runs
+    python benchmarks/scenefile.py --runs 5 --before /path/to/other/checkout/src
+
+Rows (issue #16, "Big scene files"):
+
+* ``parse``: the 10 MB TOML of spheres-100,000 (one ``[[objects]]`` table a sphere) parsed
+  by tomllib (the standard library), rtoml and pytomlpp, where installed, in this process.
+* ``whole process``: ``python -m scanray render FILE -o out.png`` for spheres-100 and
+  spheres-100,000 (same camera, light and materials; benchmarks/scenes/spheres.py), timed
+  whole and alternated A B A B; the median of ``--runs`` and the ratio 100,000 / 100 (the
+  target is <= 2x). The 100,000 spheres come three ways: one table a sphere (TOML), the
+  array form ``kind = "spheres"`` inline in the TOML, and the array form reading a ``.npy``
+  point file. ``--before SRC`` times another checkout's sources (``PYTHONPATH=SRC``) on the
+  table-a-sphere files in the same rounds, for a before/after.
+
+One untimed round first fills the Numba cache (a source change recompiles there, not in the
+timed rounds). Files are written to ``--work`` (default: the temp folder's scanray-bench).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import common  # noqa: E402
+from common import fmt, median_of, ratio  # noqa: E402
+from scenes.spheres import spheres_array_scene, spheres_scene, to_toml  # noqa: E402
+
+SRC = HERE.parent / "src"
+SMALL, BIG = 100, 100_000
+
+
+def write_files(work: Path, width: int, height: int) -> dict[str, Path]:
+    """The scene files, by name; rewritten only when missing."""
+    import numpy as np
+
+    work.mkdir(parents=True, exist_ok=True)
+    out = {}
+    for n in (SMALL, BIG):
+        p = work / f"spheres-{n}-{width}x{height}.toml"
+        if not p.exists():
+            p.write_text(to_toml(spheres_scene(n, width, height)))
+        out[f"spheres-{n} (tables)"] = p
+    d = spheres_array_scene(BIG, width, height)
+    p = work / f"spheres-{BIG}-{width}x{height}-array.toml"
+    if not p.exists():
+        p.write_text(to_toml(d))
+    out[f"spheres-{BIG} (array form)"] = p
+    sph = d["objects"][-1]
+    npy = work / f"spheres-{BIG}-points.npy"
+    if not npy.exists():
+        np.save(npy, np.column_stack([sph.pop("centers"), sph.pop("radii")]))
+    else:
+        sph.pop("centers")
+        sph.pop("radii")
+    sph["file"] = npy.name
+    p = work / f"spheres-{BIG}-{width}x{height}-npy.toml"
+    if not p.exists():
+        p.write_text(to_toml(d))
+    out[f"spheres-{BIG} (.npy file)"] = p
+    return out
+
+
+def parse_rows(path: Path) -> list[list[str]]:
+    """Seconds to parse ``path`` with each TOML library installed here."""
+    import importlib
+
+    text = path.read_text()
+    rows, base = [], None
+    for name in ("tomllib", "rtoml", "pytomlpp"):
+        try:
+            mod = importlib.import_module(name)
+        except ImportError:
+            rows.append([name, "-", f"not installed (pip install {name})"])
+            continue
+        t0 = time.perf_counter()
+        mod.loads(text)
+        dt = time.perf_counter() - t0
+        base = base or dt
+        rows.append([name, fmt(dt), fmt(base / dt, ".2f") + "x tomllib's speed"])
+    return rows
+
+
+def render(scene: Path, work: Path, src: Path) -> dict:
+    out = work / f"{scene.stem}.png"
+    wall, _ = common.timed_process([sys.executable, "-m", "scanray", "render", str(scene),
+                                    "-o", str(out), "--quiet"], env={"PYTHONPATH": str(src)})
+    return {"wall": wall}
+
+
+def measure(work: Path, runs: int, width: int, height: int,
+            before: Path | None = None) -> tuple[list[list[str]], list[list[str]]]:
+    """(parse rows, whole-process rows): what :func:`main` prints, for other scripts."""
+    files = write_files(work, width, height)
+    contenders = {f"{name} [this checkout]": (lambda p=p: render(p, work, SRC))
+                  for name, p in files.items()}
+    if before is not None:
+        for name, p in files.items():
+            if name.endswith("(tables)"):
+                contenders[f"{name} [before]"] = lambda p=p: render(p, work, before)
+    res = common.alternate(contenders, runs=runs, warmup=1)
+    small = {tag: median_of(res[f"spheres-{SMALL} (tables) [{tag}]"], "wall")
+             for tag in ("this checkout", "before") if f"spheres-{SMALL} (tables) [{tag}]" in res}
+    rows = []
+    for name, r in res.items():
+        tag = name.rsplit("[", 1)[1].rstrip("]")
+        t = median_of(r, "wall")
+        rows.append([name, fmt(t), fmt(ratio(t, small.get(tag)), ".2f") + "x"
+                     if t is not None else r[0].get("error", "-")])
+    return parse_rows(files[f"spheres-{BIG} (tables)"]), rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--width", type=int, default=1920)
+    ap.add_argument("--height", type=int, default=1080)
+    ap.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "scanray-bench")
+    ap.add_argument("--before", type=Path, metavar="SRC",
+                    help="another checkout's src/ folder, timed in the same rounds")
+    a = ap.parse_args(argv)
+    parse, whole = measure(a.work, a.runs, a.width, a.height, a.before)
+    print(f"parse spheres-{BIG} TOML ({a.width}x{a.height}), this process:")
+    print(common.table(["parser", "seconds", "speed"], parse)[0])
+    print(f"\nwhole process, median of {a.runs} ({a.width}x{a.height}); ratio to spheres-{SMALL}"
+          " of the same sources:")
+    print(common.table(["scene", "seconds", f"/ spheres-{SMALL}"], whole)[0])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
