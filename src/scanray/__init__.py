@@ -8,6 +8,7 @@
 
 from scanray.api import RenderResult, render
 from scanray.errors import SceneError
+from scanray.renderer import Renderer
 from scanray.scene.load import load_scene
 from scanray.scene.model import (
     Box,
@@ -27,8 +28,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Box", "Camera", "Light", "Material", "Mesh", "Plane", "Polygon", "RenderResult",
-    "RenderSettings", "Scene", "SceneError", "Sphere", "Transform", "load_scene", "render",
-    "__version__",
+    "RenderSettings", "Renderer", "Scene", "SceneError", "Sphere", "Transform", "load_scene",
+    "render", "__version__",
 ]
 
 
@@ -38,4 +39,8 @@ def __getattr__(name):
         from scanray.raycaster import RayCaster
 
         return RayCaster
+    if name == "view":  # the live viewer pulls in the web server: imported on first use
+        from scanray.view.notebook import view
+
+        return view
     raise AttributeError(f"module 'scanray' has no attribute {name!r}")

@@ -93,29 +93,14 @@ def render(scene=None, **options) -> RenderResult:
     tile_size, threads, cull, jitter, seed, quiet, progress, accelerator and raster options.
     Options override the scene file.
     """
-    from scanray.job import prepare
+    from scanray.renderer import Renderer
 
     t_start = time.perf_counter()
-    job = prepare(scene, **options)
-    if job.options["renderer"] == "raster":
-        from scanray.raster.pipeline import load_kernels, render_raster
-
-        kernel_seconds = load_kernels(job.options)  # compiled or loaded before the timing
-        t0 = time.perf_counter()
-        img, aovs, rstats = render_raster(job.scene, job.packed, job.options)
-        secs = time.perf_counter() - t0
-        s = {"renderer": "raster", "width": job.width, "height": job.height, "seconds": secs,
-             "kernel_seconds": kernel_seconds, **rstats}
-        return RenderResult(image=img, stats=s, aovs=aovs, job=job)
-    img, aov = job.new_buffers()
-    job.load_kernel()
-    t0 = time.perf_counter()
-    counters = run_with_progress(job, img, aov)
-    secs = time.perf_counter() - t0
-    s = summarize(counters, secs, job)
-    s["total_seconds"] = time.perf_counter() - t_start
-    aovs = aovs_from_buffer(aov, job.options["aov"]) if job.want_aov else {}
-    return RenderResult(image=img, stats=s, aovs=aovs, job=job)
+    r = Renderer(scene, **options)  # used once: its pixels are a kept Renderer's
+    result = r.render()
+    if "total_seconds" in result.stats:
+        result.stats["total_seconds"] = time.perf_counter() - t_start
+    return result
 
 
 #: kernel launches a render is split into (progress bar and checkpoint granularity)

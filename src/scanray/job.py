@@ -123,10 +123,17 @@ def prepare(scene, **options) -> Job:
     if o["renderer"] != "raster":
         accel_opts = {k: o[k] for k in ACCEL_OPTIONS if o[k] is not None}
         A = traverse.build(packed, o["accel"], **accel_opts)
-    build_s = time.perf_counter() - t0
+    return job_for(scene, packed, o, A, time.perf_counter() - t0)
+
+
+def job_for(scene: Scene, packed: PackedScene, o: dict, accel: tuple | None,
+            build_seconds: float) -> Job:
+    """The job of ``scene`` (overrides applied) over an already packed scene and built
+    accelerator: the per-camera part of :func:`prepare` (camera, settings, tiles)."""
     rs = scene.render
     st = pack_settings(rs, packed, max_depth=rs.max_depth, spp=rs.spp, aa=rs.aa, cull=rs.cull,
                        jitter=o["jitter"], aa_levels=o["aa_levels"], seed=o["seed"])
-    return Job(scene=scene, packed=packed, options=o, accel=A, cam=pack_camera(scene.camera),
-               settings=st, tiles=tiles_for(scene.camera.width, scene.camera.height,
-                                             o["tile_size"]), build_seconds=build_s)
+    return Job(scene=scene, packed=packed, options=o, accel=accel,
+               cam=pack_camera(scene.camera), settings=st,
+               tiles=tiles_for(scene.camera.width, scene.camera.height, o["tile_size"]),
+               build_seconds=build_seconds)

@@ -88,12 +88,19 @@ def render_animation(scene, options: dict, anim: Animation, frames: list[int], p
 
                 bar = tqdm(total=len(frames), unit="frame", delay=0.5, leave=False,
                            dynamic_ncols=True)
+            kept = None  # one Renderer for the frames when only the camera moves
+            if raster and not anim.moves_objects:
+                from scanray.renderer import Renderer
+
+                kept = Renderer(base.scene, **options)
             for f in frames:
                 if raster:
                     import scanray
                     from scanray.animation.spec import scene_at
 
-                    finish(f, scanray.render(scene_at(base.scene, anim, f), **options))
+                    sc = scene_at(base.scene, anim, f)
+                    finish(f, kept.render(camera=sc.camera) if kept is not None
+                           else scanray.render(sc, **options))
                 else:
                     job = frame_job(base, anim, f, {**options, "progress": False})
                     ck = frame_ckpt(f)

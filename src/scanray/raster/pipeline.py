@@ -6,7 +6,9 @@
 
 :func:`prepare` and :func:`draw_frame` split the once-per-scene work from the per-frame work
 (an interactive preview re-runs only :func:`draw_frame`, like a GL program that keeps its
-vertex buffers).
+vertex buffers). The shadow maps depend on the lights and the soup, not on the camera: they
+are drawn once, from the prepared eye, and kept in the :class:`Prepared` state
+(:func:`shadow_maps`), so a moving camera redraws only the view pass and the shading.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from scanray import camera as cm
-from scanray.raster.draw import draw, scratch
+from scanray.raster.draw import draw
 from scanray.raster.options import resolve
 from scanray.raster.shade import (
     GOURAUD,
@@ -52,6 +54,27 @@ class Prepared:
     stats: dict
     NG: np.ndarray  # (nt, 3) float64 unit geometric normal of each soup triangle
     ws: dict = field(default_factory=dict)
+    eye: np.ndarray | None = None  # (3,) the eye tessellated for (sphere levels, plane quads)
+    lo_hi: np.ndarray | None = None  # (2, 3) bounds of the soup's vertices
+    kept: dict = field(default_factory=dict)  # shadow options -> (ShadowMaps, bias, scratch)
+
+
+def depth_range(packed, soup: TriSoup, eye: np.ndarray, corners: np.ndarray | None = None
+                ) -> tuple[float, float]:
+    """(near, far) of the view frustum from ``eye``: far reaches every soup vertex (or, with
+    ``corners``, the corners of their bounding box: a cheaper bound for a moving camera) and
+    every light (cube maps share the range)."""
+    centre, radius = scene_extent(packed.bounds, eye)
+    size = radius + float(np.linalg.norm(eye - centre))
+    if soup.n:
+        pts = soup.P.reshape(-1, 3) if corners is None else corners
+        lights = packed.arrays[L.S_LIGHTS]
+        reach = float(np.sqrt(((pts - eye) ** 2).sum(axis=1).max()))
+        if len(lights):
+            reach += float(np.abs(lights[:, L.LIGHT_POS:L.LIGHT_POS + 3] - eye).sum(1).max())
+    else:
+        reach = size
+    return RASTER_NEAR_REL * size, 1.01 * reach + size
 
 
 def prepare(scene, packed, options: dict | None = None) -> Prepared:
@@ -63,35 +86,61 @@ def prepare(scene, packed, options: dict | None = None) -> Prepared:
     pixel = (2 * float(np.tan(np.radians(scene.camera.fov) / 2)) / scene.camera.height
              if opts["sphere_lod"] else None)
     soup = tessellate(packed, eye, opts["sphere_subdiv"], opts["cull"], pixel)
-    centre, radius = scene_extent(packed.bounds, eye)
-    size = radius + float(np.linalg.norm(eye - centre))
-    if soup.n:
-        lights = packed.arrays[L.S_LIGHTS]
-        reach = float(np.sqrt(((soup.P.reshape(-1, 3) - eye) ** 2).sum(axis=1).max()))
-        if len(lights):
-            reach += float(np.abs(lights[:, L.LIGHT_POS:L.LIGHT_POS + 3] - eye).sum(1).max())
-    else:
-        reach = size
-    far = 1.01 * reach + size
+    near, far = depth_range(packed, soup, eye)
     NG = np.empty((soup.n, 3))
     if soup.n:
         soup_normals(soup.P, NG)
     stats = {"triangles_tessellated": soup.n, "t_tessellate": time.perf_counter() - t0}
-    return Prepared(packed, soup, opts, RASTER_NEAR_REL * size, far, stats, NG)
+    lo_hi = None
+    if soup.n:
+        pts = soup.P.reshape(-1, 3)
+        lo_hi = np.stack([pts.min(axis=0), pts.max(axis=0)])
+    return Prepared(packed, soup, opts, near, far, stats, NG, eye=eye, lo_hi=lo_hi)
+
+
+def shadow_maps(prep: Prepared, opts: dict) -> tuple[ShadowMaps, np.ndarray]:
+    """The shadow maps for ``opts`` and each triangle's directional bias (KB), drawn once from
+    the prepared eye and kept in ``prep`` (keyed by the options they depend on)."""
+    key = (opts["shadow_map_size"], opts["shadows"], opts["cull"], opts["raster_tile"])
+    if key not in prep.kept:
+        ws: dict = {}
+        sm = build_shadow_maps(prep.soup, prep.packed, prep.eye, opts["shadow_map_size"],
+                               opts["shadows"], opts["cull"], opts["raster_tile"], prep.far,
+                               ws=ws)
+        prep.kept[key] = (sm, {}, ws)
+    sm, biases, _ = prep.kept[key]
+    bias, slope, r = float(opts["shadow_bias"]), float(opts["shadow_slope_bias"]), opts["pcf"] // 2
+    if (bias, slope, r) not in biases:
+        S = prep.packed.arrays
+        nl = len(S[L.S_LIGHTS])
+        KB = np.zeros((prep.soup.n, max(nl, 1)))
+        if prep.soup.n and nl:
+            directional_bias(prep.NG, S[L.S_LIGHTS], sm.info, bias, slope, r, KB)
+        biases[(bias, slope, r)] = KB
+    return sm, biases[(bias, slope, r)]
+
+
+def corners(lo_hi: np.ndarray) -> np.ndarray:
+    """(8, 3) corners of the box ``lo_hi`` ((2, 3) min and max)."""
+    return np.array([[lo_hi[i, 0], lo_hi[j, 1], lo_hi[k, 2]]
+                     for i in (0, 1) for j in (0, 1) for k in (0, 1)])
 
 
 def draw_frame(prep: Prepared, camera, aovs: bool = True,
-               out: np.ndarray | None = None) -> tuple[np.ndarray, dict, dict]:
+               out: np.ndarray | None = None,
+               options: dict | None = None) -> tuple[np.ndarray, dict, dict]:
     """Render one frame of the prepared scene from ``camera`` (a scene.model.Camera).
 
     aovs : False leaves out the depth, normal, id and visibility images (the returned dict
            is then empty): the colour alone is what an interactive frame needs, and writing
            the AOVs is a third of the shading pass's memory traffic
     out  : (H, W, 3) float32 to draw the image into (a caller's reused frame buffer)
+    options : raster options for this frame (default: the prepared ones); the tessellation
+           stays the prepared one, the shadow maps are drawn once per shadow setting
 
     The image and AOVs are new arrays unless ``out`` is given; the passes' buffers are
     ``prep.ws``'s, reused by the next frame of the same size."""
-    opts = prep.options
+    opts = prep.options if options is None else resolve(options)
     soup = prep.soup
     S = prep.packed.arrays
     W, H = int(camera.width), int(camera.height)
@@ -99,13 +148,13 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     stats: dict = {}
     t0 = time.perf_counter()
     c0 = time.process_time()  # CPU seconds of all threads: the cost on a loaded machine
-    sm: ShadowMaps = build_shadow_maps(soup, prep.packed, eye, opts["shadow_map_size"],
-                                       opts["shadows"], opts["cull"], opts["raster_tile"],
-                                       prep.far, ws=prep.ws)
+    sm, KB = shadow_maps(prep, opts)
     t1 = time.perf_counter()
     c1 = time.process_time()
-    M = clip_from_world(cm.camera_from_world(camera),
-                        cm.clip_from_camera(camera, prep.near, prep.far))
+    near, far = prep.near, prep.far
+    if not np.array_equal(eye, prep.eye) and prep.lo_hi is not None:
+        near, far = depth_range(prep.packed, soup, eye, corners(prep.lo_hi))
+    M = clip_from_world(cm.camera_from_world(camera), cm.clip_from_camera(camera, near, far))
     view = draw(soup, M, W, H, True, np.ones(soup.n, np.int8), cull=opts["cull"],
                 tile=opts["raster_tile"], hidden_surface=opts["hidden_surface"],
                 ws=prep.ws.setdefault("view", {}))
@@ -122,9 +171,6 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     else:
         G = np.zeros((1, 1, 1, 1), np.float32)
     bias, slope, r = float(opts["shadow_bias"]), float(opts["shadow_slope_bias"]), opts["pcf"] // 2
-    KB = scratch(prep.ws, "KB", (soup.n, max(nl, 1)))
-    if soup.n and nl:
-        directional_bias(prep.NG, S[L.S_LIGHTS], sm.info, bias, slope, r, KB)
     img = np.empty((H, W, 3), np.float32) if out is None else out
     if img.shape != (H, W, 3) or img.dtype != np.float32 or not img.flags.c_contiguous:
         raise ValueError(f"out must be a C-contiguous ({H}, {W}, 3) float32 array")

@@ -138,6 +138,11 @@ def _camera(ctx, d) -> m.Camera:
     return c
 
 
+def camera_from_dict(d: dict, source: str = "<camera>") -> m.Camera:
+    """A validated Camera from a ``[camera]`` table (missing keys take the defaults)."""
+    return _camera(_Ctx(source, None), d)
+
+
 def check_camera(c: m.Camera, ctx: _Ctx | None = None) -> None:
     """Geometry of the camera and the image size, also after command-line overrides."""
     ctx = ctx or _Ctx("<options>", None)

@@ -1,0 +1,224 @@
+"""The retained renderer: what does not depend on the camera is made once and kept.
+
+    r = scanray.Renderer("examples/bunny.toml", renderer="raster")
+    for cam in path:                       # dicts in the scene format
+        frame = r.render(camera=cam)       # a RenderResult, like scanray.render
+
+Kept across renders (each keyed by the options it depends on, made on first use):
+
+- the loaded scene and its packed arrays (``scene.pack``);
+- one accelerator per ``accel`` and build options (``accel.traverse.build``);
+- the rasteriser's state (``raster.pipeline.Prepared``): its triangle soup, tessellated for
+  the scene camera's eye, and inside it the shadow maps, directional ones and point lights'
+  cube maps, which depend on the lights and the geometry, not on the camera;
+- whether each kind's kernels are loaded (their load is timed once, as ``kernel_seconds``).
+
+Per render only the camera's work runs: the ray tracer's camera array, settings and tiles
+(``job.job_for``), or the rasteriser's view pass and shading (``pipeline.draw_frame``). This
+is what an OpenGL program does with its vertex buffers and shadow textures, and what the
+viewer, animations and scripts share. :func:`scanray.render` is one Renderer used once, so
+its pixels are the Renderer's at the scene's camera.
+
+A renderer kind is one entry of :data:`KINDS`: a function ``(renderer, scene, options,
+image_only) -> RenderResult``; a new pipeline registers itself there with :func:`kind`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+from typing import Any
+
+from scanray.api import RenderResult
+from scanray.options import ACCEL_OPTIONS, validate
+from scanray.scene.load import camera_from_dict, load_scene
+from scanray.scene.model import Camera, Scene
+
+#: renderer name -> function(renderer, scene, options, image_only) -> RenderResult
+KINDS: dict[str, Callable[..., RenderResult]] = {}
+
+#: the tessellation's options (a change re-tessellates; the rest are per frame)
+TESSELLATION_KEYS = ("sphere_subdiv", "sphere_lod", "cull")
+
+
+def kind(name: str):
+    """Register the decorated function as renderer kind ``name``."""
+    def register(fn):
+        KINDS[name] = fn
+        return fn
+    return register
+
+
+class Renderer:
+    """A scene kept ready to render from any camera.
+
+    scene   : a path, dict, Scene or None (the built-in scene), as for :func:`scanray.render`
+    options : the render options of :func:`scanray.render`; each :meth:`render` may
+              override any of them
+    """
+
+    def __init__(self, scene: Any = None, **options: Any) -> None:
+        from scanray.job import apply_overrides
+        from scanray.scene.pack import pack
+
+        t0 = time.perf_counter()
+        self._given = {k: v for k, v in options.items() if v is not None}
+        self.options = self._validated(self._given)
+        self.scene: Scene = apply_overrides(load_scene(scene), self.options)
+        self.packed = pack(self.scene)
+        self.setup_seconds = time.perf_counter() - t0
+        self._accels: dict[tuple, tuple[tuple, float]] = {}
+        self._raster: dict[tuple, Any] = {}
+        self._kernels: dict[str, float] = {}
+
+    @staticmethod
+    def _validated(given: dict) -> dict:
+        o = validate(given)
+        # "cull" is shared with the rasteriser: the ray tracer takes render.cull unless named
+        o["_cull_given"] = given.get("cull") is not None
+        return o
+
+    # -- what is kept ---------------------------------------------------------------------
+
+    def accelerator(self, o: dict) -> tuple[tuple, float]:
+        """The ray-tracing accelerator for options ``o`` and its build seconds (built once)."""
+        from scanray.accel import traverse
+
+        opts = {k: o[k] for k in ACCEL_OPTIONS if o[k] is not None}
+        key = (o["accel"], tuple(sorted((k, str(v)) for k, v in opts.items())))
+        if key not in self._accels:
+            t0 = time.perf_counter()
+            A = traverse.build(self.packed, o["accel"], **opts)
+            self._accels[key] = (A, time.perf_counter() - t0)
+        return self._accels[key]
+
+    def raster_state(self, camera: Camera, o: dict):
+        """The rasteriser's kept state (``pipeline.Prepared``): the soup tessellated from the
+        scene camera's eye (sphere levels of detail for ``camera``'s fov and height), and the
+        shadow maps it keeps."""
+        from scanray.raster.pipeline import prepare
+
+        base = self.scene.camera
+        key = tuple(o[k] for k in TESSELLATION_KEYS) + (camera.fov, camera.height)
+        if key not in self._raster:
+            cam = dataclasses.replace(base, fov=camera.fov, width=camera.width,
+                                      height=camera.height)
+            self._raster[key] = prepare(dataclasses.replace(self.scene, camera=cam),
+                                        self.packed, o)
+        return self._raster[key]
+
+    def kernels(self, name: str, load: Callable[[], float]) -> float:
+        """Seconds ``load`` took to compile or load kind ``name``'s kernels: run the first
+        time only (0.0 afterwards)."""
+        if name in self._kernels:
+            return 0.0
+        self._kernels[name] = load()
+        return self._kernels[name]
+
+    # -- per render -----------------------------------------------------------------------
+
+    def options_for(self, **overrides: Any) -> dict:
+        """The validated options of a render: the constructor's, then ``overrides``."""
+        return self._validated({**self._given,
+                                **{k: v for k, v in overrides.items() if v is not None}})
+
+    def camera(self, camera: dict | Camera | None = None) -> Camera:
+        """The scene's camera with ``camera``'s keys (a ``[camera]`` dict) over it."""
+        if camera is None:
+            return self.scene.camera
+        if isinstance(camera, Camera):
+            return camera
+        d = {**dataclasses.asdict(self.scene.camera), **camera}
+        return camera_from_dict(d)
+
+    def frame_scene(self, camera: dict | Camera | None, o: dict,
+                    overrides: dict | None = None) -> Scene:
+        """The scene as one render sees it: ``camera``, then the size options over it (a
+        size the call's ``overrides`` name wins over the camera dict's)."""
+        from scanray.job import apply_overrides
+
+        cam = self.camera(camera)
+        o = dict(o)
+        overrides = overrides or {}
+        for k in ("width", "height"):
+            if overrides.get(k) is None and isinstance(camera, (dict, Camera)):
+                o[k] = getattr(cam, k)
+        return apply_overrides(dataclasses.replace(self.scene, camera=cam), o)
+
+    def job(self, camera: dict | Camera | None = None, **overrides: Any):
+        """The ray tracer's prepared job (:class:`scanray.job.Job`) for ``camera``: what
+        progressive refinement runs tile by tile, and :func:`scanray.raytrace.explain`
+        follows."""
+        from scanray.job import job_for
+
+        o = self.options_for(**overrides)
+        sc = self.frame_scene(camera, o, overrides)
+        A, build_s = self.accelerator(o)
+        job = job_for(sc, self.packed, o, A, build_s)
+        job.info["kernel_seconds"] = self.kernels("raytrace", job.load_kernel)
+        return job
+
+    def render(self, camera: dict | Camera | None = None, *, image_only: bool = False,
+               **overrides: Any) -> RenderResult:
+        """Render from ``camera`` (a dict in the scene format: position, look_at, up, fov,
+        width, height; None: the scene's camera) with ``overrides`` over the options.
+
+        image_only : leave out what the options did not ask for (the rasteriser's depth,
+                     normal and id images): an interactive frame needs the colour alone.
+        """
+        o = self.options_for(**overrides)
+        if o["threads"] is not None:
+            import numba
+
+            numba.set_num_threads(min(o["threads"], numba.config.NUMBA_NUM_THREADS))
+        sc = self.frame_scene(camera, o, overrides)
+        return KINDS[o["renderer"]](self, sc, o, image_only)
+
+
+@kind("raytrace")
+def _raytrace(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResult:
+    from scanray.api import aovs_from_buffer, run_with_progress, summarize
+    from scanray.job import job_for
+
+    t_start = time.perf_counter()
+    A, build_s = r.accelerator(o)
+    job = job_for(sc, r.packed, o, A, build_s)
+    job.info["kernel_seconds"] = r.kernels("raytrace", job.load_kernel)
+    img, aov = job.new_buffers()
+    t0 = time.perf_counter()
+    counters = run_with_progress(job, img, aov)
+    secs = time.perf_counter() - t0
+    s = summarize(counters, secs, job)
+    s["total_seconds"] = time.perf_counter() - t_start
+    aovs = aovs_from_buffer(aov, o["aov"]) if job.want_aov else {}
+    return RenderResult(image=img, stats=s, aovs=aovs, job=job)
+
+
+@kind("raster")
+def _raster(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResult:
+    from scanray.job import job_for
+    from scanray.raster.pipeline import draw_frame, load_kernels
+
+    kernel_seconds = r.kernels("raster", lambda: load_kernels(o))
+    t0 = time.perf_counter()
+    prep = r.raster_state(sc.camera, o)  # kept: only the first frame (of a size) pays
+    img, aovs, rstats = draw_frame(prep, sc.camera, aovs=not image_only or bool(o["aov"]),
+                                   options=o)
+    secs = time.perf_counter() - t0
+    s = {"renderer": "raster", "width": sc.camera.width, "height": sc.camera.height,
+         "seconds": secs, "kernel_seconds": kernel_seconds, **rstats, **prep.stats,
+         "renderer_setup_seconds": r.setup_seconds}
+    job = job_for(sc, r.packed, o, None, 0.0)
+    return RenderResult(image=img, stats=s, aovs=aovs, job=job)
+
+
+def as_camera_dict(cam: Camera) -> dict:
+    """A Camera as the ``[camera]`` dict :meth:`Renderer.render` takes."""
+    d = dataclasses.asdict(cam)
+    d["position"], d["look_at"], d["up"] = (list(map(float, d[k]))
+                                            for k in ("position", "look_at", "up"))
+    return d
+
+
+__all__ = ["KINDS", "Renderer", "as_camera_dict", "kind"]
