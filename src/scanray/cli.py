@@ -13,7 +13,7 @@ import sys
 from scanray import __version__
 from scanray.errors import SceneError
 
-COMMANDS = ("render", "compare", "explain", "info", "bench")
+COMMANDS = ("render", "compare", "explain", "info", "bench", "view")
 
 
 class _Parser(argparse.ArgumentParser):

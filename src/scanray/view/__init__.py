@@ -1,0 +1,13 @@
+"""The live viewer (``scanray view``): a local web server over :class:`scanray.Renderer`.
+
+    server.py    aiohttp app: the page, the WebSocket, /frame.png, the guards (token, Host,
+                 Origin, limits), the scene-file watcher
+    session.py   one client's camera and options; raster frames while moving, progressive
+                 ray-traced refinement at rest, picking
+    protocol.py  the messages: parsing with limits, binary frame packing, query options
+    orbit.py     camera moves (orbit, pan, dolly) and the ``[camera]`` TOML block
+    display.py   what a frame shows: colour, AOVs and heat maps, split and difference views
+    overlay.py   a pixel's ray tree projected into the image (segments to draw)
+    notebook.py  ``scanray.view(scene)``: the server in a thread, the page in an IFrame
+    static/      the page: HTML, JavaScript, CSS (no build step, no CDN)
+"""
