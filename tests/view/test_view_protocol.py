@@ -1,0 +1,146 @@
+"""The viewer's WebSocket protocol, end to end with a Python client: frames arrive and equal
+``scanray render``, motion cancels refinement, a click returns a tree summing to the pixel,
+bad messages are refused and the server goes on."""
+
+from __future__ import annotations
+
+import aiohttp
+import numpy as np
+import pytest
+from viewclient import SIZE, connect, decode, final, run
+
+import scanray
+from scanray.image.tonemap import to_8bit
+
+
+async def _hello(client):
+    """The greeting; then the frame size and the scene's camera (other tests move it)."""
+    hello = await client.text("hello")
+    await client.send({"type": "resize", **SIZE})
+    await client.send({"type": "camera", "camera": None})
+    return hello
+
+
+def test_refined_frame_equals_render(server):
+    async def go():
+        async with aiohttp.ClientSession() as s:
+            c = await connect(s, server)
+            hello = await _hello(c)
+            await c.send({"type": "options", "spp": 4})
+            msgs = await c.until(final)
+            return hello, msgs
+
+    hello, msgs = run(go())
+    assert hello["camera"]["width"] == SIZE["width"]
+    passes = [m[1]["pass"] for m in msgs if m[0] == "frame"]
+    seq = msgs[-1][1]["seq"]
+    mine = [m[1]["pass"] for m in msgs if m[0] == "frame" and m[1]["seq"] == seq]
+    # a coarse pass, bands at 1 spp, then at 4, then the lossless final frame
+    assert mine[0] == "coarse" and "1 spp" in mine and "4 spp" in mine, passes
+    assert mine.index("1 spp") < mine.index("4 spp")
+    img = decode(msgs[-1][2])
+    ref = to_8bit(scanray.render(spp=4, **SIZE).image)
+    assert np.array_equal(img, ref)
+
+
+def test_motion_cancels_refinement(server):
+    async def go():
+        async with aiohttp.ClientSession() as s:
+            c = await connect(s, server)
+            await _hello(c)
+            await c.send({"type": "options", "spp": 64})  # passes at 1, 4, 16, 64 spp
+            first = await c.until(lambda m: m[0] == "frame" and m[1]["pass"] == "4 spp")
+            old = first[-1][1]["seq"]
+            await c.send({"type": "move", "orbit": [0.2, 0.0], "id": 7})
+            moved = await c.until(lambda m: m[0] == "frame" and m[1]["pass"] == "raster")
+            # nothing of the old refinement may follow the moving frame
+            later = []
+            try:
+                while True:
+                    later.append(await c.recv(timeout=3.0))
+            except TimeoutError:
+                pass
+            return old, moved, later
+
+    old, moved, later = run(go())
+    h = moved[-1][1]
+    assert h["seq"] > old and h["ack"] == 7 and h["moving"] and h["format"] == "jpeg"
+    old_passes = {m[1]["pass"] for m in moved + later if m[0] == "frame" and m[1]["seq"] == old}
+    assert "final" not in old_passes and "64 spp" not in old_passes
+
+
+def test_pick_tree_sums_to_the_pixel(server):
+    x, y = 40, 30  # the glass sphere: reflected and transmitted branches
+
+    async def go():
+        async with aiohttp.ClientSession() as s:
+            c = await connect(s, server)
+            await _hello(c)
+            await c.send({"type": "options", "spp": 1})
+            await c.until(final)
+            await c.send({"type": "pick", "x": x, "y": y})
+            return await c.text("tree")
+
+    t = run(go())
+    pixel = scanray.render(spp=1, **SIZE).image[y, x]
+    assert np.allclose(t["total"], pixel, rtol=1e-5, atol=1e-6)
+    assert t["tree"]["kind"] == "primary" and t["rays"] >= 2
+    kinds = {sg["kind"] for sg in t["segments"]}
+    assert "primary" in kinds and len(t["segments"]) <= t["rays"]
+    # the primary ray projects onto the pixel it went through
+    p = next(sg for sg in t["segments"] if sg["kind"] == "primary")
+    assert abs(p["a"][0] - (x + 0.5)) < 1 and abs(p["a"][1] - (y + 0.5)) < 1
+
+
+@pytest.mark.parametrize("bad", [
+    "not json", "[1, 2]", '{"type": "launch"}', '{"type": "move"}',
+    '{"type": "move", "orbit": [1e308, "x"]}',
+    '{"type": "resize", "width": 100000, "height": 100000}',
+    '{"type": "resize", "width": 8000, "height": 8000}',
+    '{"type": "options", "spp": 100000}', '{"type": "options", "renderer": "rm -rf"}',
+    '{"type": "options", "file": "/etc/passwd"}', '{"type": "pick", "x": -1, "y": 0}',
+    '{"type": "camera", "camera": {"position": [0, 1, 0], "look_at": [0, 1, 0]}}',
+    '{"type": "rest", "pad": "' + "x" * 20000 + '"}',
+])
+def test_bad_message_gets_an_error_and_the_server_goes_on(server, bad):
+    async def go():
+        async with aiohttp.ClientSession() as s:
+            c = await connect(s, server)
+            other = await connect(s, server)
+            await _hello(c)
+            await other.text("hello")
+            await c.send(bad)
+            err = await c.text("error")
+            await c.ws.send_bytes(b"\x00" * 10)
+            err2 = await c.text("error")
+            # the same connection and another client still work
+            await c.send({"type": "camera_toml"})
+            toml = await c.text("camera_toml")
+            await other.send({"type": "camera_toml"})
+            await other.text("camera_toml")
+            return err, err2, toml
+
+    err, err2, toml = run(go())
+    assert err["message"].startswith("scanray") and "\n" not in err["message"]
+    assert "binary" in err2["message"]
+    assert toml["text"].startswith("[camera]")
+
+
+def test_camera_toml_loads_back(server):
+    async def go():
+        async with aiohttp.ClientSession() as s:
+            c = await connect(s, server)
+            await _hello(c)
+            await c.send({"type": "move", "orbit": [0.5, 0.1], "id": 1})
+            await c.send({"type": "camera_toml"})
+            t = await c.text("camera_toml")
+            await c.send({"type": "camera", "camera": None})  # back to the scene's camera
+            return t
+
+    import tomllib
+
+    t = run(go())
+    cam = tomllib.loads(t["text"])["camera"]
+    sc = scanray.load_scene({"camera": cam})
+    assert sc.camera.width == SIZE["width"]
+    assert not np.allclose(sc.camera.position, scanray.load_scene(None).camera.position)
