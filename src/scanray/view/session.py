@@ -158,11 +158,14 @@ class Session:
                 await self.error(f"scanray view: frame failed: {type(e).__name__}: {e}")
 
     async def send_frame(self, rgb8: np.ndarray, fmt: str, gen: int, pass_: str, kind="frame",
-                         x=0, y=0, W=None, H=None) -> None:
+                         x=0, y=0, W=None, H=None, moving=False, ack=None) -> None:
+        """``moving``: a frame drawn for a camera in motion (not a refinement's); ``ack``: the
+        last move it shows (default: the last received)."""
         h, w = rgb8.shape[:2]
         header = {"kind": kind, "x": x, "y": y, "w": w, "h": h, "W": W or w, "H": H or h,
-                  "format": fmt, "pass": pass_, "seq": gen, "ack": self.ack,
-                  "moving": self.moving}
+                  "format": fmt, "pass": pass_, "seq": gen,
+                  "ack": self.ack if ack is None else ack,
+                  "moving": moving}
         payload = await self.server.run(display.encode, rgb8, fmt)
         await self.send(pack_frame(header, payload))
 
@@ -178,12 +181,14 @@ class Session:
 
     async def raster_frame(self, gen: int, final: bool) -> None:
         t0 = time.perf_counter()
+        ack = self.ack  # the moves this frame's camera includes
         view = self.options["view"]
         view = view if view in display.RASTER_VIEWS else "color"
         res = await self.render(self.frame_camera(), image_only=view == "color",
                                 **self.render_options("raster"))
         rgb8 = display.view_rgb8(view, res.image, res.aovs)
-        await self.send_frame(rgb8, "png" if final else "jpeg", gen, "raster")
+        await self.send_frame(rgb8, "png" if final else "jpeg", gen,
+                              "final" if final else "raster", moving=not final, ack=ack)
         await self.send_stats(res.stats, "raster", time.perf_counter() - t0)
 
     async def refine(self, gen: int) -> None:
