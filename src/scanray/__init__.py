@@ -39,8 +39,8 @@ def __getattr__(name):
         from scanray.raycaster import RayCaster
 
         return RayCaster
-    if name == "view":  # the live viewer pulls in the web server: imported on first use
-        from scanray.view.notebook import view
+    if name == "view":  # the live viewer (a callable package): imported on first use
+        import scanray.view
 
-        return view
+        return scanray.view
     raise AttributeError(f"module 'scanray' has no attribute {name!r}")

@@ -4,6 +4,11 @@ bad messages are refused and the server goes on."""
 
 from __future__ import annotations
 
+try:
+    import tomllib
+except ImportError:  # Python 3.10
+    import tomli as tomllib
+
 import aiohttp
 import numpy as np
 import pytest
@@ -137,7 +142,6 @@ def test_camera_toml_loads_back(server):
             await c.send({"type": "camera", "camera": None})  # back to the scene's camera
             return t
 
-    import tomllib
 
     t = run(go())
     cam = tomllib.loads(t["text"])["camera"]

@@ -11,3 +11,19 @@
     notebook.py  ``scanray.view(scene)``: the server in a thread, the page in an IFrame
     static/      the page: HTML, JavaScript, CSS (no build step, no CDN)
 """
+
+import sys
+import types
+
+
+class _ViewModule(types.ModuleType):
+    """``scanray.view`` is this package and, called, :func:`scanray.view.notebook.view`
+    (the issue's ``scanray.view(scene)``), whether or not the package was imported first."""
+
+    def __call__(self, *args, **kwargs):
+        from scanray.view.notebook import view
+
+        return view(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _ViewModule

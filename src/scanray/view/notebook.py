@@ -28,9 +28,10 @@ class ViewHandle:
 
 
 def view(scene: Any = None, *, port: int = 0, host: str = "127.0.0.1", display: bool = True,
-         width: int = 1100, height: int = 600, **options: Any) -> ViewHandle:
+         iframe_width: int = 1100, iframe_height: int = 600, **options: Any) -> ViewHandle:
     """Start the viewer on ``scene`` (a path, dict, Scene or None) in the background and, in
-    IPython, display it inline. Options are :func:`scanray.render`'s; a path is watched."""
+    IPython, display it inline (an IFrame of iframe_width x iframe_height). Options are
+    :func:`scanray.render`'s; a scene file is watched. ``.stop()`` on the result ends it."""
     from pathlib import Path
 
     from scanray.scene.load import MESH_SUFFIXES
@@ -40,7 +41,7 @@ def view(scene: Any = None, *, port: int = 0, host: str = "127.0.0.1", display: 
     if isinstance(scene, (str, Path)) and Path(scene).suffix.lower() not in MESH_SUFFIXES:
         watch = scene
     server = ViewServer(lambda: scene, options, host=host, port=port, watch=watch)
-    handle = ViewHandle(server.start_in_thread(), width, height)
+    handle = ViewHandle(server.start_in_thread(), iframe_width, iframe_height)
     if display:
         try:
             from IPython.display import display as show
