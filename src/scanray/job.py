@@ -24,10 +24,12 @@ from scanray.scene.pack import PackedScene, pack
 
 def tiles_for(width: int, height: int, size: int) -> np.ndarray:
     """(n, 4) int64 tiles x0, y0, x1, y1 in scanline order covering the image."""
-    ys = range(0, height, size)
-    xs = range(0, width, size)
-    return np.array([(x, y, min(x + size, width), min(y + size, height)) for y in ys for x in xs],
-                    dtype=np.int64).reshape(-1, 4)
+    # vectorised: a 1080p frame has 8,160 tiles, and a moving camera asks for them each frame
+    y0, x0 = (a.ravel() for a in np.meshgrid(np.arange(0, height, size, dtype=np.int64),
+                                             np.arange(0, width, size, dtype=np.int64),
+                                             indexing="ij"))
+    return np.stack([x0, y0, np.minimum(x0 + size, width), np.minimum(y0 + size, height)],
+                    axis=1).reshape(-1, 4)
 
 
 @dataclass

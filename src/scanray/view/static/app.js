@@ -63,7 +63,8 @@ function drawFrame(h, bmp) {
   state.W = h.W; state.H = h.H;
   state.frames += 1;
   const now = performance.now();
-  state.drawn.push({ t: now, pass: h.pass, kind: h.kind, seq: h.seq, moving: h.moving });
+  state.drawn.push({ t: now, pass: h.pass, kind: h.kind, seq: h.seq, moving: h.moving,
+                    bottom: h.y + h.h >= h.H });
   if (state.drawn.length > 2000) state.drawn.splice(0, 1000);
   if (h.ack && state.sent.has(h.ack)) {
     state.latencies.push(now - state.sent.get(h.ack));
