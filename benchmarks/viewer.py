@@ -60,11 +60,12 @@ def renderer_target(frames: int, peer_frames: int) -> None:
     r.render(image_only=True)  # loads the kernels, tessellates, draws the cube map
     first = time.perf_counter() - t0
     cams = orbit_cameras(r.scene, frames)
-    times = []
+    times, cpu = [], []
     for cam in cams:
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         r.render(camera=cam, image_only=True)
         times.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
     peer = []
     for cam in cams[:peer_frames]:
         sc = scanray.load_scene(str(BUNNY))
@@ -76,7 +77,8 @@ def renderer_target(frames: int, peer_frames: int) -> None:
     print(f"## Renderer: bunny 1920x1080, raster, one point light's cube map ({load()})")
     print(f"first frame (kernels, tessellation, cube map): {first:.2f} s")
     print(f"Renderer.render, moving camera: {1 / med:.1f} fps (median {med * 1e3:.1f} ms, "
-          f"best {min(times) * 1e3:.1f} ms, {frames} frames)")
+          f"best {min(times) * 1e3:.1f} ms, {frames} frames; CPU of all threads "
+          f"{statistics.median(cpu) * 1e3:.0f} ms a frame)")
     print(f"scanray.render, same cameras:   {1 / pmed:.1f} fps (median {pmed * 1e3:.1f} ms, "
           f"{peer_frames} frames, scene file loaded each time)")
     print(f"ratio: {pmed / med:.1f}x faster a frame")
@@ -90,10 +92,12 @@ def _start(scene, **opts):
 
 
 ORBIT_JS = """
-const [seconds, step, done] = [arguments[0], arguments[1], arguments[arguments.length - 1]];
+const [seconds, step, least] = [arguments[0], arguments[1], arguments[2]];
+const done = arguments[arguments.length - 1];
 const s = window.scanray, t0 = performance.now(), n0 = s.drawn.length, l0 = s.latencies.length;
+const count = () => s.drawn.slice(n0).filter(d => d.moving).length;
 function tick() {
-  if (performance.now() - t0 < seconds * 1000) {
+  if (performance.now() - t0 < seconds * 1000 || count() < least) {
     s.move({orbit: [step, 0]});
     requestAnimationFrame(tick);
   } else {
@@ -134,8 +138,9 @@ def browser_fps(seconds: float) -> None:
     try:
         d.get(srv.url + "&size=960x540")
         wait_for(d, "window.scanray && window.scanray.frames > 0", 300)
-        d.execute_async_script(ORBIT_JS, 1.0, 0.02)  # warm: kernels, tessellation, cube map
-        r = d.execute_async_script(ORBIT_JS, seconds, 0.02)
+        # warm until frames flow: kernels, the tessellation for this size, the cube map
+        d.execute_async_script(ORBIT_JS, 1.0, 0.02, 3)
+        r = d.execute_async_script(ORBIT_JS, seconds, 0.02, 0)
     finally:
         d.quit()
         srv.stop_thread()
@@ -153,7 +158,7 @@ def browser_refine(repeats: int, screenshot: str | None) -> None:
     from browser import chromium_driver, wait_for
 
     srv = _start(None)
-    d = chromium_driver(1400, 800)
+    d = chromium_driver(1400, 1000)
     d.set_script_timeout(180)
     try:
         d.get(srv.url + "&size=960x540")

@@ -148,3 +148,28 @@ def test_camera_toml_loads_back(server):
     sc = scanray.load_scene({"camera": cam})
     assert sc.camera.width == SIZE["width"]
     assert not np.allclose(sc.camera.position, scanray.load_scene(None).camera.position)
+
+
+@pytest.mark.parametrize("options,pass_", [
+    ({"view": "normal"}, "normal"), ({"view": "depth"}, "depth"), ({"view": "id"}, "id"),
+    ({"view": "albedo"}, "albedo"), ({"view": "tests"}, "tests"),
+    ({"view": "tree_depth"}, "tree_depth"), ({"renderer": "split"}, "split"),
+    ({"renderer": "diff"}, "diff"), ({"renderer": "raster"}, "final"),
+    ({"renderer": "raster", "hidden_surface": "painter", "shadows": False}, "final"),
+])
+def test_views_and_renderers(server, options, pass_):
+    async def go():
+        async with aiohttp.ClientSession() as s:
+            c = await connect(s, server)
+            await _hello(c)
+            await c.send({"type": "options", "view": "color", "renderer": "raytrace",
+                          **options})
+            return await c.until(lambda m: m[0] == "frame" and m[1]["pass"] == pass_)
+
+    msgs = run(go())
+    h, png = msgs[-1][1], msgs[-1][2]
+    assert h["format"] == "png" and (h["W"], h["H"]) == (SIZE["width"], SIZE["height"])
+    img = decode(png)
+    assert img.shape == (SIZE["height"], SIZE["width"], 3) and img.std() > 0
+    colour = to_8bit(scanray.render(spp=1, **SIZE).image)
+    assert not np.array_equal(img, colour)

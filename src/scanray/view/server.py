@@ -76,7 +76,8 @@ class ViewServer:
         self.moved = False
         o = self.options
         self.view_options = {"renderer": o.get("renderer", "raytrace"),
-                             "accel": o.get("accel", "bvh"), "max_depth": o.get("max_depth"),
+                             "accel": o.get("accel", "bvh"),
+                             "max_depth": self.renderer.scene.render.max_depth,
                              "spp": o.get("spp") or self.renderer.scene.render.spp,
                              "shadows": o.get("shadows", True),
                              "hidden_surface": o.get("hidden_surface", "zbuffer"),

@@ -263,7 +263,7 @@ view.addEventListener("pointermove", (e) => {
   if (Math.abs(e.clientX - drag.x0) + Math.abs(e.clientY - drag.y0) > 3) drag.moved = true;
   if (!drag.moved || (dx === 0 && dy === 0)) return;
   drag.x = e.clientX; drag.y = e.clientY;
-  const h = view.clientHeight || 1;
+  const h = imageRect().height || 1;
   if (drag.pan) move({ pan: [dx / h, dy / h] });
   else move({ orbit: [Math.PI * dx / h, Math.PI * dy / h] });
 });
@@ -294,8 +294,17 @@ window.addEventListener("keydown", (e) => {
   }
 });
 
-function pick(e) {
+// where the image lies in the canvas element (object-fit: contain letterboxes it)
+function imageRect() {
   const r = view.getBoundingClientRect();
+  const s = Math.min(r.width / view.width, r.height / view.height);
+  const w = view.width * s, h = view.height * s;
+  return { left: r.left + (r.width - w) / 2, top: r.top + (r.height - h) / 2, width: w,
+           height: h };
+}
+
+function pick(e) {
+  const r = imageRect();
   const x = Math.floor((e.clientX - r.left) / r.width * state.W);
   const y = Math.floor((e.clientY - r.top) / r.height * state.H);
   if (x >= 0 && y >= 0 && x < state.W && y < state.H) send({ type: "pick", x, y });
