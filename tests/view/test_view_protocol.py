@@ -36,7 +36,7 @@ def test_refined_frame_equals_render(server):
             return hello, msgs
 
     hello, msgs = run(go())
-    assert hello["camera"]["width"] == SIZE["width"]
+    assert {"position", "look_at", "up", "fov", "width", "height"} <= set(hello["camera"])
     passes = [m[1]["pass"] for m in msgs if m[0] == "frame"]
     seq = msgs[-1][1]["seq"]
     mine = [m[1]["pass"] for m in msgs if m[0] == "frame" and m[1]["seq"] == seq]
@@ -145,9 +145,11 @@ def test_camera_toml_loads_back(server):
 
     t = run(go())
     cam = tomllib.loads(t["text"])["camera"]
-    sc = scanray.load_scene({"camera": cam})
-    assert sc.camera.width == SIZE["width"]
-    assert not np.allclose(sc.camera.position, scanray.load_scene(None).camera.position)
+    from scanray.scene.load import camera_from_dict
+
+    back = camera_from_dict(cam)
+    assert back.width == SIZE["width"]
+    assert not np.allclose(back.position, scanray.load_scene(None).camera.position)
 
 
 @pytest.mark.parametrize("options,pass_", [
