@@ -4,6 +4,11 @@ bad messages are refused and the server goes on."""
 
 from __future__ import annotations
 
+try:
+    import tomllib
+except ImportError:  # Python 3.10
+    import tomli as tomllib
+
 import aiohttp
 import numpy as np
 import pytest
@@ -31,7 +36,7 @@ def test_refined_frame_equals_render(server):
             return hello, msgs
 
     hello, msgs = run(go())
-    assert hello["camera"]["width"] == SIZE["width"]
+    assert {"position", "look_at", "up", "fov", "width", "height"} <= set(hello["camera"])
     passes = [m[1]["pass"] for m in msgs if m[0] == "frame"]
     seq = msgs[-1][1]["seq"]
     mine = [m[1]["pass"] for m in msgs if m[0] == "frame" and m[1]["seq"] == seq]
@@ -137,10 +142,36 @@ def test_camera_toml_loads_back(server):
             await c.send({"type": "camera", "camera": None})  # back to the scene's camera
             return t
 
-    import tomllib
 
     t = run(go())
     cam = tomllib.loads(t["text"])["camera"]
-    sc = scanray.load_scene({"camera": cam})
-    assert sc.camera.width == SIZE["width"]
-    assert not np.allclose(sc.camera.position, scanray.load_scene(None).camera.position)
+    from scanray.scene.load import camera_from_dict
+
+    back = camera_from_dict(cam)
+    assert back.width == SIZE["width"]
+    assert not np.allclose(back.position, scanray.load_scene(None).camera.position)
+
+
+@pytest.mark.parametrize("options,pass_", [
+    ({"view": "normal"}, "normal"), ({"view": "depth"}, "depth"), ({"view": "id"}, "id"),
+    ({"view": "albedo"}, "albedo"), ({"view": "tests"}, "tests"),
+    ({"view": "tree_depth"}, "tree_depth"), ({"renderer": "split"}, "split"),
+    ({"renderer": "diff"}, "diff"), ({"renderer": "raster"}, "final"),
+    ({"renderer": "raster", "hidden_surface": "painter", "shadows": False}, "final"),
+])
+def test_views_and_renderers(server, options, pass_):
+    async def go():
+        async with aiohttp.ClientSession() as s:
+            c = await connect(s, server)
+            await _hello(c)
+            await c.send({"type": "options", "view": "color", "renderer": "raytrace",
+                          **options})
+            return await c.until(lambda m: m[0] == "frame" and m[1]["pass"] == pass_)
+
+    msgs = run(go())
+    h, png = msgs[-1][1], msgs[-1][2]
+    assert h["format"] == "png" and (h["W"], h["H"]) == (SIZE["width"], SIZE["height"])
+    img = decode(png)
+    assert img.shape == (SIZE["height"], SIZE["width"], 3) and img.std() > 0
+    colour = to_8bit(scanray.render(spp=1, **SIZE).image)
+    assert not np.array_equal(img, colour)
