@@ -3,10 +3,11 @@
 Closest hit: the same pid and bit-for-bit the same t (tie rule of scanray.accel: smaller t,
 then smaller pid). Any hit: blocked or not, the same (which blocker may differ).
 
-Scenes mix spheres, boxes, polygons and triangles with the awkward cases -- coincident
-copies (ties), tiny and huge primitives, axis-aligned flat boxes, polygons and triangles,
-degenerate triangles, planes -- at log-uniform scales 1e-3..1e3 and offsets. Rays start
-outside, inside boxes and on the grid's cell planes; directions are random, aimed at
+Scenes mix spheres, boxes, polygons, triangles, cylinders, cones and discs with the awkward
+cases -- coincident copies (ties), tiny and huge primitives, axis-aligned flat boxes,
+polygons and triangles, degenerate triangles, open and capped cylinders and cones, apexes,
+discs with holes, planes -- at log-uniform scales 1e-3..1e3 and offsets. Rays start
+outside, inside boxes and cylinders and on the grid's cell planes; directions are random, aimed at
 vertices, edges and centres, axis-parallel or with zero components; tmin/tmax vary.
 """
 
@@ -102,6 +103,33 @@ def random_scene(seed: int):
         objs.append(m.Mesh("mesh", vertices=v, faces=np.arange(3 * nt).reshape(-1, 3),
                            closed=bool(rng.random() < 0.5), material=str(rng.choice(mats))))
         points += [tuple(x) for x in v] + [tuple(x) for x in (v[0::3] + v[1::3]) / 2]
+    # cylinders, cones and discs: axis-aligned or not, open or capped, apexes, holes, huge
+    for _ in range(int(rng.integers(0, 8))):
+        b = rng.uniform(-1, 1, 3)
+        ax = np.eye(3)[rng.integers(3)] if rng.random() < 0.4 else rng.normal(size=3)
+        ax = ax / np.linalg.norm(ax) * (3.0 if rng.random() < 0.1 else size())
+        r0, r1 = size(), size()
+        u = rng.random()
+        mat = str(rng.choice(mats))
+        is_open = bool(rng.random() < 0.4)
+        if u < 0.35:
+            r1 = r0
+            objs.append(m.Cylinder("cylinder", base=p(b), cap=p(b + ax), radius=r0 * scale,
+                                   open=is_open, material=mat))
+        elif u < 0.7:
+            if rng.random() < 0.4:
+                r0, r1 = (0.0, r1) if rng.random() < 0.5 else (r0, 0.0)  # an apex
+            objs.append(m.Cone("cone", base=p(b), base_radius=r0 * scale, cap=p(b + ax),
+                               cap_radius=r1 * scale, open=is_open, material=mat))
+        else:
+            r1 = r0
+            hole = r0 * rng.uniform(0.0, 0.9) if rng.random() < 0.5 else 0.0
+            objs.append(m.Disc("disc", center=p(b), normal=tuple(ax), radius=r0 * scale,
+                               hole_radius=hole * scale, material=mat))
+        # aim at the ends, the middle and the rims (grazing rays, cap edges)
+        e = np.cross(ax, rng.normal(size=3))
+        e /= np.linalg.norm(e)
+        points += [p(b), p(b + ax), p(b + ax / 2), p(b + r0 * e), p(b + ax + r1 * e)]
     # coincident copies of whole objects: ties broken by pid
     for _ in range(int(rng.integers(0, 4))):
         if objs:
@@ -129,6 +157,15 @@ def random_rays(rng, packed, points, scale, offset, n=160):
             b = boxes[int(rng.integers(len(boxes)))]
             O[i] = b[:3] + rng.uniform(0, 1, 3) * (b[3:] - b[:3])
     O[3::11, rng.integers(3)] = ((lo + hi) / 2)[0]
+    # origins on the axes of cylinders and cones: inside them
+    axial = [(r[L.CYL_BASE:L.CYL_BASE + 3], r[L.CYL_AXIS:L.CYL_AXIS + 3] * r[L.CYL_HEIGHT])
+             for r in packed.arrays[L.S_CYL]]
+    axial += [(r[L.CONE_BASE:L.CONE_BASE + 3], r[L.CONE_AXIS:L.CONE_AXIS + 3] *
+               r[L.CONE_HEIGHT]) for r in packed.arrays[L.S_CONE]]
+    for i in range(5, n, 9):
+        if axial:
+            b, a = axial[int(rng.integers(len(axial)))]
+            O[i] = b + rng.uniform(0, 1) * a
     targets = np.concatenate([points, lo + rng.uniform(0, 1, (8, 3)) * span])
     T = targets[rng.integers(len(targets), size=n)]
     D = T - O
@@ -208,6 +245,29 @@ def test_scenes_exercise_hits_and_ties():
                     break
     assert hits > 200 and blocked > 200 and unblocked > 200
     assert ties > 5
+
+
+def test_scenes_exercise_the_axial_primitives():
+    """Cylinders, cones and discs are hit -- sides and caps -- as the closest hit."""
+    from scanray.accel.prims import intersect_prim
+
+    kinds, caps = {}, 0
+    for seed in range(12):
+        scene, points, scale, offset, rng = random_scene(seed)
+        packed = pack(scene)
+        rays = random_rays(rng, packed, points, scale, offset)
+        t, pid, _ = run_all(traverse.build(packed, "none"), packed, rays, False, False)
+        S = packed.arrays
+        for i in np.flatnonzero(pid >= 0):
+            k = int(S[L.S_PRIM_KIND][pid[i]])
+            kinds[k] = kinds.get(k, 0) + 1
+            if k in (L.CYLINDER, L.CONE):
+                _, u, _ = intersect_prim.py_func(S, pid[i], tuple(rays[0][i]), tuple(rays[1][i]),
+                                                 rays[2][i], rays[3][i], False,
+                                                 stats.new(1)[0])
+                caps += u != L.PART_SIDE
+    assert min(kinds.get(k, 0) for k in (L.CYLINDER, L.CONE, L.DISC)) > 20, kinds
+    assert caps > 10
 
 
 def _single(S, pid, rays, i):

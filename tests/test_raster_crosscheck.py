@@ -95,10 +95,34 @@ def mesh_scene(width=64, height=48) -> m.Scene:
                      [[-3, 0, -3], [3, 0, -3], [3, 0, 3], [0, 0, 1.0], [-3, 0, 3]], float))])
 
 
+def prims_scene(width=64, height=48) -> m.Scene:
+    """A capped cylinder, an open tube seen into, a capped cone, an open frustum and an
+    annulus over a floor, lit by a directional light (their tessellation against their
+    quadrics)."""
+    return m.Scene(
+        camera=m.Camera(position=(0.5, 2.8, -4.5), look_at=(0.0, 0.6, 0.5), fov=50.0,
+                        width=width, height=height),
+        lights=[m.Light(kind="directional", direction=(0.5, -1.0, 0.4))],
+        materials={"a": m.Material(color=(0.8, 0.3, 0.2), ks=0.3),
+                   "b": m.Material(color=(0.7, 0.7, 0.7), two_sided=False)},
+        objects=[m.Cylinder("cylinder", material="b", base=(-1.3, 0, 0.2), cap=(-1.3, 1.3, 0.2),
+                            radius=0.45),
+                 m.Cylinder("cylinder", material="a", base=(0.3, 0.35, -0.8),
+                            cap=(1.5, 0.35, -0.2), radius=0.35, open=True),
+                 m.Cone("cone", material="b", base=(0.2, 0, 0.9), base_radius=0.7,
+                        cap=(0.2, 1.6, 0.9), cap_radius=0.0),
+                 m.Cone("cone", material="a", base=(1.6, 0, 1.0), base_radius=0.2,
+                        cap=(1.6, 0.8, 1.0), cap_radius=0.5, open=True),
+                 m.Disc("disc", material="a", center=(-0.4, 1.4, 2.0), normal=(0.2, 0, -1),
+                        radius=0.9, hole_radius=0.35),
+                 m.Polygon("polygon", material="a", vertices=np.array(
+                     [[-3, 0, -3], [3, 0, -3], [3, 0, 3], [-3, 0, 3]], float))])
+
+
 def _scenes():
     sc = default_scene()
     sc.camera.width, sc.camera.height = 80, 60
-    return {"default": sc, "mesh": mesh_scene(80, 60)}
+    return {"default": sc, "mesh": mesh_scene(80, 60), "prims": prims_scene(80, 60)}
 
 
 SCENES = _scenes()
@@ -117,7 +141,7 @@ def both(name):
     return _cache[name]
 
 
-@pytest.mark.parametrize("name", ["default", "mesh"])
+@pytest.mark.parametrize("name", ["default", "mesh", "prims"])
 def test_depth_matches_ray_traced(name):
     (tdepth, tid, _), (_, aovs, _) = both(name)
     rid = aovs["id"].astype(np.int64)
@@ -132,7 +156,7 @@ def test_depth_matches_ray_traced(name):
     assert np.all(np.isinf(aovs["depth"][interior(tid) & (tid < 0)]))
 
 
-@pytest.mark.parametrize("name", ["default", "mesh"])
+@pytest.mark.parametrize("name", ["default", "mesh", "prims"])
 def test_shadows_match_shadow_rays(name):
     (_, tid, tvis), (_, aovs, _) = both(name)
     rid = aovs["id"].astype(np.int64)

@@ -12,6 +12,9 @@ from scanray.scene.load import load_scene
 from scanray.scene.model import (
     Box,
     Camera,
+    Cone,
+    Cylinder,
+    Disc,
     Light,
     Material,
     Mesh,
@@ -26,9 +29,9 @@ from scanray.scene.model import (
 __version__ = "0.1.0"
 
 __all__ = [
-    "Box", "Camera", "Light", "Material", "Mesh", "Plane", "Polygon", "RenderResult",
-    "RenderSettings", "Scene", "SceneError", "Sphere", "Transform", "load_scene", "render",
-    "__version__",
+    "Box", "Camera", "Cone", "Cylinder", "Disc", "Light", "Material", "Mesh", "Plane", "Polygon",
+    "RenderResult", "RenderSettings", "Scene", "SceneError", "Sphere", "Transform", "load_scene",
+    "render", "__version__",
 ]
 
 

@@ -11,6 +11,16 @@ PARALLEL_EPS = 1e-14
 #: Rays whose accumulated weight (max RGB component) falls below this stop recursing:
 #: they could change an 8-bit pixel by less than half a step.
 WEIGHT_CUTOFF = 1.0 / 512.0
+#: A transform keeps a cylinder, cone or disc circular when it maps two perpendicular radii to
+#: perpendicular vectors of equal length within this fraction (rotation matrices built from
+#: cos/sin are orthogonal to ~1e-16; anything beyond 1e-9 is a real stretch or shear).
+CIRCLE_REL = 1e-9
+#: A cylinder's or cone's side accepts hits this fraction of (|o - base|_1 + height + radii)
+#: beyond its ends, and its caps this much beyond their radii: 256 ulps, over the few ulps
+#: z and rho round by, so a ray through a rim always meets the side or a cap (no pinholes
+#: along the rim), and far under the accelerators' box pads (1e-9), whose bounds therefore
+#: still hold every hit.
+RIM_SLACK_REL = 2.0**-44
 #: A polygon is planar if every vertex lies within this fraction of its size from the plane.
 PLANARITY_REL = 1e-6
 #: Degenerate geometry: a triangle whose doubled area is below this fraction of its squared

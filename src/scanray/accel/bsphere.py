@@ -30,6 +30,7 @@ from scanray.accel.prims import (
     intersect_prim,
     is_opaque,
 )
+from scanray.geometry.axial import axial_spheres
 from scanray.geometry.bsphere import (
     box_spheres,
     polygon_spheres,
@@ -37,6 +38,7 @@ from scanray.geometry.bsphere import (
     triangle_spheres,
 )
 from scanray.scene import layout as L
+from scanray.scene.pack import axial_params
 from scanray.stats import BOUND_HITS, BOUND_TESTS
 
 
@@ -54,6 +56,10 @@ def bounding_spheres(S: tuple) -> np.ndarray:
     sel = kind == L.BOX
     if sel.any():
         out[sel] = box_spheres(S[L.S_BOX][ref[sel]])
+    for k in (L.CYLINDER, L.CONE, L.DISC):
+        sel = kind == k
+        if sel.any():
+            out[sel] = axial_spheres(*axial_params(S, k, ref[sel]))
     sel = kind == L.POLYGON
     if sel.any():
         out[sel] = polygon_spheres(S[L.S_POLY_VERTS], S[L.S_POLY_INFO],

@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from scanray._jit import jit
+from scanray.geometry.axial import axial_extent
 from scanray.scene import layout as L
 
 #: Depth at which the builder stops using the SAH and halves ranges instead.
@@ -76,6 +77,20 @@ def prim_boxes(S):
                 for j in range(first, first + S[L.S_POLY_INFO][r, 1]):
                     lo = min(lo, verts[j, a])
                     hi = max(hi, verts[j, a])
+            elif kd == L.CYLINDER:
+                cyl = S[L.S_CYL]
+                lo, hi = axial_extent(cyl[r, L.CYL_BASE + a], cyl[r, L.CYL_AXIS + a],
+                                      cyl[r, L.CYL_HEIGHT], cyl[r, L.CYL_RADIUS],
+                                      cyl[r, L.CYL_RADIUS])
+            elif kd == L.CONE:
+                cone = S[L.S_CONE]
+                lo, hi = axial_extent(cone[r, L.CONE_BASE + a], cone[r, L.CONE_AXIS + a],
+                                      cone[r, L.CONE_HEIGHT], cone[r, L.CONE_R0],
+                                      cone[r, L.CONE_R1])
+            elif kd == L.DISC:
+                disc = S[L.S_DISC]
+                lo, hi = axial_extent(disc[r, L.DISC_CENTER + a], disc[r, L.DISC_NORMAL + a],
+                                      0.0, disc[r, L.DISC_RADIUS], disc[r, L.DISC_RADIUS])
             else:
                 lo = S[L.S_BOX][r, a]
                 hi = S[L.S_BOX][r, a + 3]

@@ -4,6 +4,9 @@ import math
 
 from scanray._jit import jit
 from scanray.geometry.aabb import intersect_box
+from scanray.geometry.cone import intersect_cone
+from scanray.geometry.cylinder import intersect_cylinder
+from scanray.geometry.disc import intersect_disc
 from scanray.geometry.plane import intersect_plane
 from scanray.geometry.polygon import intersect_polygon
 from scanray.geometry.sphere import intersect_sphere
@@ -17,7 +20,8 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     """``(t, u, v)`` of ray (o, d) with primitive ``pid``; t = inf where missed.
 
     ``cull``: skip back faces (d.n >= 0) of triangles and polygons that belong to closed
-    surfaces (FLAG_CLOSED); used for primary rays only, counted in CULLED.
+    surfaces (FLAG_CLOSED); used for primary rays only, counted in CULLED. For cylinders
+    and cones u is the part hit (layout.PART_*), v is 0.
     """
     kind = S[L.S_PRIM_KIND][pid]
     ref = S[L.S_PRIM_REF][pid]
@@ -50,6 +54,14 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     elif kind == L.POLYGON:
         t = intersect_polygon(S[L.S_POLY_VERTS], S[L.S_POLY_INFO], S[L.S_POLY_PLANE], ref,
                               o, d, tmin, tmax)
+    elif kind == L.CYLINDER:
+        # u carries the part hit (side or a cap) to surface_at; capped ones are convex,
+        # so their nearest hit from outside is a front face and culling has nothing to skip
+        t, u = intersect_cylinder(S[L.S_CYL], ref, o, d, tmin, tmax)
+    elif kind == L.CONE:
+        t, u = intersect_cone(S[L.S_CONE], ref, o, d, tmin, tmax)
+    elif kind == L.DISC:
+        t = intersect_disc(S[L.S_DISC], ref, o, d, tmin, tmax)
     else:
         t = intersect_box(S[L.S_BOX], ref, o, d, tmin, tmax)
     if t < math.inf:

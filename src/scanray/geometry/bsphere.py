@@ -11,6 +11,8 @@ Constructions (each the minimal enclosing sphere of the primitive, or the box's 
   centred in their plane (reflecting it through the plane gives another minimal ball, and
   the minimal ball is unique).
 - box: its circumsphere (centre, half the diagonal). A sphere is its own bound.
+- cylinder, cone, disc: the minimal sphere of the two end circles
+  (:func:`scanray.geometry.axial.axial_spheres`).
 
 Every radius is finally recomputed as the largest distance from the centre to a vertex, so
 containment holds to rounding whatever the arithmetic of the construction did.

@@ -2,7 +2,9 @@
 
 Triangles are copied as they are; spheres become icospheres (vertices on the sphere, so the
 tessellated surface lies inside it by at most the sagitta s_k r, :func:`sagitta`: 0.21 r at
-level 0, 2.8e-4 r at level 5, a quarter of that a level finer); boxes give 12 triangles;
+level 0, 2.8e-4 r at level 5, a quarter of that a level finer); cylinders, cones and discs
+become rings of 8 * 2**level segments with vertices on their circles (:func:`axial_triangles`,
+:func:`disc_triangles`); boxes give 12 triangles;
 polygons are ear-clipped (concave ones work); a plane becomes one large quad centred under
 the eye, which the homogeneous clipper then cuts to the view volume.
 
@@ -10,11 +12,13 @@ Level of detail (:func:`sphere_levels`): each sphere gets the coarsest icosphere
 seen from the eye at the sphere's nearest distance |c - eye| - r, is under RASTER_LOD_PIXELS
 (a quarter) of a pixel, capped at ``sphere_subdiv``; an eye inside or on a sphere gives it the
 cap. A far sphere of a few pixels then costs 20..80 triangles instead of 20,480, so scenes of
-thousands of spheres fit in memory. The level is fixed for the eye given here (once per scene):
-a frame drawn from a nearer camera, and the shadow maps, see the same polyhedra. The pixel is
-the one at the image centre; a pixel at angle phi off the axis subtends cos^2 phi of that,
-so there the gap covers up to 1 / cos^2 phi quarter pixels (0.43 pixel in the corners of a
-45-degree 16:9 view).
+thousands of spheres fit in memory. Cylinders, cones and discs follow the same rule
+(:func:`lod_levels`) with their circles' sagitta (:func:`circle_sagitta`), their larger
+radius, and their bounding sphere for the nearest distance. The level is fixed for the eye
+given here (once per scene): a frame drawn from a nearer camera, and the shadow maps, see
+the same polyhedra. The pixel is the one at the image centre; a pixel at angle phi off the
+axis subtends cos^2 phi of that, so there the gap covers up to 1 / cos^2 phi quarter pixels
+(0.43 pixel in the corners of a 45-degree 16:9 view).
 
 The soup (struct of arrays, one row per triangle, three vertices each, no sharing):
 
@@ -97,6 +101,29 @@ def sagitta(level: int) -> float:
     return float(1.0 - d.min())
 
 
+def lod_levels(size: np.ndarray, near: np.ndarray, pixel_angle: float, max_level: int,
+               sag) -> np.ndarray:
+    """(n,) int64: the smallest level k <= max_level with sag(k) size / near <
+    RASTER_LOD_PIXELS * pixel_angle, else max_level (also where near <= 0).
+
+    size : (n,) float64, the length the unit sagitta sag(k) scales by (a radius)
+    near : (n,) float64, the nearest the surface comes to the eye
+    sag  : level -> the gap between the unit shape and its level-k tessellation"""
+    # angle per unit sagitta; inf where the eye is inside or on the shape
+    with np.errstate(divide="ignore"):
+        rel = np.where(near > 0, size / np.where(near > 0, near, 1.0), np.inf)
+    limit = RASTER_LOD_PIXELS * pixel_angle
+    level = np.full(len(size), max_level, dtype=np.int64)
+    todo = np.ones(len(size), dtype=bool)
+    for k in range(max_level):
+        if not todo.any():
+            break
+        ok = todo & (sag(k) * rel < limit)
+        level[ok] = k
+        todo &= ~ok
+    return level
+
+
 def sphere_levels(centres: np.ndarray, radii: np.ndarray, eye: np.ndarray,
                   pixel_angle: float, max_level: int) -> np.ndarray:
     """(ns,) int64 icosphere level of each sphere: the smallest k <= max_level with
@@ -112,19 +139,106 @@ def sphere_levels(centres: np.ndarray, radii: np.ndarray, eye: np.ndarray,
     centres = np.asarray(centres, dtype=np.float64).reshape(-1, 3)
     radii = np.asarray(radii, dtype=np.float64).reshape(-1)
     near = np.linalg.norm(centres - eye, axis=1) - radii
-    # angle per unit sagitta; inf where the eye is inside or on the sphere
-    with np.errstate(divide="ignore"):
-        rel = np.where(near > 0, radii / np.where(near > 0, near, 1.0), np.inf)
-    limit = RASTER_LOD_PIXELS * pixel_angle
-    level = np.full(len(radii), max_level, dtype=np.int64)
-    todo = np.ones(len(radii), dtype=bool)
-    for k in range(max_level):
-        if not todo.any():
-            break
-        ok = todo & (sagitta(k) * rel < limit)
-        level[ok] = k
-        todo &= ~ok
-    return level
+    return lod_levels(radii, near, pixel_angle, max_level, sagitta)
+
+
+def circle_segments(level: int) -> int:
+    """Segments of a cylinder's, cone's or disc's circles at LOD ``level``: 8 * 2**level
+    (level 5, the default cap, gives 256: a sagitta of 7.5e-5 r, finer than level-5
+    icospheres' 2.8e-4 r)."""
+    return 8 * 2 ** level
+
+
+def circle_sagitta(level: int) -> float:
+    """Gap between the unit circle and its inscribed circle_segments(level)-gon, 1 - cos(pi/n):
+    every vertex lies on the circle, so the tessellated surface lies inside the true one."""
+    return float(1.0 - np.cos(np.pi / circle_segments(level)))
+
+
+def _ring(centre, e1, e2, r, phi):
+    """(m, n + 1, 3) points centre + r (cos phi e1 + sin phi e2) and the unit radials."""
+    rad = np.cos(phi)[None, :, None] * e1[:, None] + np.sin(phi)[None, :, None] * e2[:, None]
+    return centre[:, None] + r[:, None, None] * rad, rad
+
+
+def _tris(a, b, c):
+    """(m, n, 9) triangles from three (m, n, 3) corner arrays."""
+    return np.concatenate([a, b, c], axis=2)
+
+
+def axial_triangles(base, axis, ref, h, r0, r1, capped, level):
+    """Cylinders and cones (cylinders: r0 == r1) of one LOD level as (P, N, UV, shape):
+    (k, 9) positions, (k, 9) unit shading normals, (k, 6) uv and (k,) int64 the row in the
+    inputs each triangle came from; base, axis (unit), ref (m, 3), h, r0, r1 (m,) float64,
+    capped (m,) bool.
+
+    The side is n quads between the end rings (dropped halves where a radius is 0, the apex),
+    normals the cone's gradient (geometry/cone.py), uv (phi / 2 pi, z / h); caps are fans
+    with normals -axis and +axis, uv as discs. All wound outward."""
+    n = circle_segments(level)
+    phi = 2.0 * np.pi * np.arange(n + 1) / n
+    e2 = np.cross(axis, ref)
+    top = base + h[:, None] * axis
+    B, rad = _ring(base, ref, e2, r0, phi)
+    T, _ = _ring(top, ref, e2, r1, phi)
+    k = ((r1 - r0) / h)[:, None, None]
+    nrm = rad - k * axis[:, None]
+    nrm /= np.linalg.norm(nrm, axis=2, keepdims=True)
+    m = len(base)
+    u = np.broadcast_to(phi / (2.0 * np.pi), (m, n + 1))
+    j0, j1 = slice(0, n), slice(1, n + 1)
+
+    def uvs(ua, va, ub, vb, uc, vc):
+        return np.stack([ua, va, ub, vb, uc, vc], axis=2)
+
+    zero, one = np.zeros((m, n)), np.ones((m, n))
+    parts = [  # (P, N, UV, which shapes have it)
+        (_tris(B[:, j0], B[:, j1], T[:, j1]), _tris(nrm[:, j0], nrm[:, j1], nrm[:, j1]),
+         uvs(u[:, j0], zero, u[:, j1], zero, u[:, j1], one), r0 > 0),
+        (_tris(B[:, j0], T[:, j1], T[:, j0]), _tris(nrm[:, j0], nrm[:, j1], nrm[:, j0]),
+         uvs(u[:, j0], zero, u[:, j1], one, u[:, j0], one), r1 > 0)]
+    um = (u[:, j0] + u[:, j1]) * 0.5  # the fan centre's u: its segment's middle
+    for centre, ring, r, sign in ((base, B, r0, -1.0), (top, T, r1, 1.0)):
+        c = np.broadcast_to(centre[:, None], (m, n, 3))
+        a, b = (ring[:, j1], ring[:, j0]) if sign < 0 else (ring[:, j0], ring[:, j1])
+        ua, ub = (u[:, j1], u[:, j0]) if sign < 0 else (u[:, j0], u[:, j1])
+        cn = np.broadcast_to(sign * axis[:, None], (m, n, 3))
+        parts.append((_tris(c, a, b), _tris(cn, cn, cn), uvs(um, one, ua, zero, ub, zero),
+                      capped & (r > 0)))
+    return _gather(parts, n)
+
+
+def disc_triangles(centre, normal, ref, r, hole, level):
+    """Discs (annuli where hole > 0) of one LOD level as (P, N, UV, shape), like
+    :func:`axial_triangles`; wound like the normal, uv (phi / 2 pi, (r - rho) / (r - hole))."""
+    n = circle_segments(level)
+    phi = 2.0 * np.pi * np.arange(n + 1) / n
+    e2 = np.cross(normal, ref)
+    O, _ = _ring(centre, ref, e2, r, phi)
+    inner, _ = _ring(centre, ref, e2, hole, phi)
+    m = len(centre)
+    u = np.broadcast_to(phi / (2.0 * np.pi), (m, n + 1))
+    j0, j1 = slice(0, n), slice(1, n + 1)
+    nn = np.broadcast_to(normal[:, None], (m, n, 3))
+    nrm = _tris(nn, nn, nn)
+    zero, one = np.zeros((m, n)), np.ones((m, n))
+    parts = [
+        (_tris(inner[:, j0], O[:, j0], O[:, j1]), nrm,
+         np.stack([u[:, j0], one, u[:, j0], zero, u[:, j1], zero], axis=2), np.ones(m, bool)),
+        (_tris(inner[:, j0], O[:, j1], inner[:, j1]), nrm,
+         np.stack([u[:, j0], one, u[:, j1], zero, u[:, j1], one], axis=2), hole > 0)]
+    return _gather(parts, n)
+
+
+def _gather(parts, n):
+    """Concatenate the parts' triangles of the shapes that have them (shape by shape)."""
+    P, N, UV, ROW = [], [], [], []
+    for p, nrm, uv, have in parts:
+        P.append(p[have].reshape(-1, 9))
+        N.append(nrm[have].reshape(-1, 9))
+        UV.append(uv[have].reshape(-1, 6))
+        ROW.append(np.repeat(np.flatnonzero(have), n))
+    return np.concatenate(P), np.concatenate(N), np.concatenate(UV), np.concatenate(ROW)
 
 
 def sphere_triangles(centres: np.ndarray, radii: np.ndarray, level: int
@@ -226,6 +340,40 @@ def plane_extent(bounds: np.ndarray, eye: np.ndarray, planes: np.ndarray) -> flo
     return RASTER_PLANE_EXTENT * max(size, h, 1e-3)
 
 
+def _axial_soup(S, kind, pids, eye, pixel_angle, max_level):
+    """(P, N, UV, PID) of the cylinders, cones or discs ``pids`` (all of ``kind``), each at
+    the coarsest level whose circles' sagitta is under RASTER_LOD_PIXELS of a pixel seen
+    from its nearest point (:func:`lod_levels`, the spheres' rule; the nearest point is
+    bounded by the bounding sphere), or all at ``max_level`` without ``pixel_angle``."""
+    from scanray.geometry.axial import axial_spheres
+    from scanray.scene.pack import axial_params
+
+    ref = S[L.S_PRIM_REF][pids]
+    base, axis, h, r0, r1 = axial_params(S, kind, ref)
+    if pixel_angle is None:
+        levels = np.full(len(pids), max_level, dtype=np.int64)
+    else:
+        bs = axial_spheres(base, axis, h, r0, r1)
+        near = np.linalg.norm(bs[:, :3] - eye, axis=1) - bs[:, 3]
+        levels = lod_levels(np.maximum(r0, r1), near, pixel_angle, max_level, circle_sagitta)
+    table, refcol = {L.CYLINDER: (S[L.S_CYL], L.CYL_REF), L.CONE: (S[L.S_CONE], L.CONE_REF),
+                     L.DISC: (S[L.S_DISC], L.DISC_REF)}[kind]
+    rows = table[ref]
+    refs = rows[:, refcol:refcol + 3]
+    out = []
+    for lv in np.unique(levels):
+        sel = np.flatnonzero(levels == lv)
+        if kind == L.DISC:
+            p, nrm, uv, row = disc_triangles(base[sel], axis[sel], refs[sel], r0[sel],
+                                             rows[sel, L.DISC_HOLE], int(lv))
+        else:
+            capcol = L.CYL_CAPPED if kind == L.CYLINDER else L.CONE_CAPPED
+            p, nrm, uv, row = axial_triangles(base[sel], axis[sel], refs[sel], h[sel], r0[sel],
+                                              r1[sel], rows[sel, capcol] != 0.0, int(lv))
+        out.append((p, nrm, uv, pids[sel][row]))
+    return tuple(np.concatenate([o[i] for o in out]) for i in range(4))
+
+
 def tessellate(packed, eye, sphere_subdiv: int = 5, cull: bool = True,
                pixel_angle: float | None = None) -> TriSoup:
     """The packed scene's primitives as a :class:`TriSoup` (see the module docstring).
@@ -274,8 +422,14 @@ def tessellate(packed, eye, sphere_subdiv: int = 5, cull: bool = True,
             sel = levels == lv
             t, nrm = sphere_triangles(sph[sel, :3], sph[sel, 3], int(lv))
             add(t, nrm, np.repeat(sph_pids[sel], 20 * 4 ** int(lv)))
+    # cylinders, cones and discs, one block per kind and level
+    for kind in (L.CYLINDER, L.CONE, L.DISC):
+        pids = np.flatnonzero(kinds == kind)
+        if len(pids):
+            t, nrm, uv, tp = _axial_soup(S, kind, pids, eye, pixel_angle, sphere_subdiv)
+            add(t, nrm, tp, uv)
     ext = None
-    for pid in np.flatnonzero((kinds != L.TRIANGLE) & (kinds != L.SPHERE)):
+    for pid in np.flatnonzero((kinds == L.PLANE) | (kinds == L.POLYGON) | (kinds == L.BOX)):
         k, r = kinds[pid], refs[pid]
         if k == L.BOX:
             t = box_triangles(S[L.S_BOX][r, :3], S[L.S_BOX][r, 3:])

@@ -2,6 +2,9 @@
 
 from scanray._jit import jit
 from scanray.geometry.aabb import box_normal
+from scanray.geometry.cone import cone_row_surface
+from scanray.geometry.cylinder import cylinder_surface
+from scanray.geometry.disc import disc_surface
 from scanray.geometry.vec import cross, dot, madd, normalize, sub
 from scanray.scene import layout as L
 
@@ -48,6 +51,15 @@ def surface_at(S, pid, o, d, t, u, v):
     elif kind == L.POLYGON:
         pp = S[L.S_POLY_PLANE]
         ng = (pp[ref, 0], pp[ref, 1], pp[ref, 2])
+        ns = ng
+    elif kind == L.CYLINDER:
+        ng, uv = cylinder_surface(S[L.S_CYL], ref, p, u)  # u: the part hit
+        ns = ng
+    elif kind == L.CONE:
+        ng, uv = cone_row_surface(S[L.S_CONE], ref, p, u)
+        ns = ng
+    elif kind == L.DISC:
+        ng, uv = disc_surface(S[L.S_DISC], ref, p)
         ns = ng
     else:
         ng = box_normal(S[L.S_BOX], ref, p)

@@ -11,7 +11,10 @@ PLANE = 1
 TRIANGLE = 2
 POLYGON = 3
 BOX = 4
-KIND_NAMES = ("sphere", "plane", "triangle", "polygon", "box")
+CYLINDER = 5
+CONE = 6
+DISC = 7
+KIND_NAMES = ("sphere", "plane", "triangle", "polygon", "box", "cylinder", "cone", "disc")
 
 # positions in the scene tuple S
 S_SPH = 0  # (ns, 4) float64: centre xyz, radius
@@ -34,12 +37,46 @@ S_TRI_NORMALS = 16  # (nt, 9) float64: shading normals at v0, v1, v2 (used with 
 S_TRI_UV = 17  # (nt, 6) float64: uv at v0, v1, v2
 S_TEX_INFO = 18  # (ntex, 4) int64: first texel, width, height, wrap (0 repeat, 1 clamp)
 S_TEX_TEXELS = 19  # (ntexels, 3) float64: linear RGB, rows top to bottom
-S_N = 20
+S_CYL = 20  # (ncyl, CYL_N) float64, columns CYL_*
+S_CONE = 21  # (ncone, CONE_N) float64, columns CONE_*
+S_DISC = 22  # (ndisc, DISC_N) float64, columns DISC_*
+S_N = 23
 
 # primitive flags
 FLAG_CLOSED = 1  # part of a closed surface: back faces may be culled for primary rays
 FLAG_SMOOTH = 2  # triangle with interpolated shading normals
 FLAG_UV = 4  # triangle with texture coordinates
+
+# cylinder columns: the side r = radius about the axis for 0 <= z <= height (z measured from
+# base along the unit axis), closed by two discs when capped; REF is a unit vector
+# perpendicular to the axis where the azimuth phi (texture u) is 0
+CYL_BASE = 0  # 0..2
+CYL_AXIS = 3  # 3..5, unit, base -> cap
+CYL_HEIGHT = 6
+CYL_RADIUS = 7
+CYL_REF = 8  # 8..10
+CYL_CAPPED = 11  # 1.0 capped (a closed solid), 0.0 open
+CYL_N = 12
+# cone columns: radius R0 at the base (z = 0) to R1 at the cap (z = height), either may be 0
+CONE_BASE = 0  # 0..2
+CONE_AXIS = 3  # 3..5, unit, base -> cap
+CONE_HEIGHT = 6
+CONE_R0 = 7
+CONE_R1 = 8
+CONE_REF = 9  # 9..11
+CONE_CAPPED = 12
+CONE_N = 13
+# disc columns: the points of the plane through CENTER with HOLE <= distance <= RADIUS
+DISC_CENTER = 0  # 0..2
+DISC_NORMAL = 3  # 3..5, unit
+DISC_RADIUS = 6
+DISC_HOLE = 7
+DISC_REF = 8  # 8..10
+DISC_N = 11
+# which part of a cylinder or cone a hit is on: phase one returns it as u, surface_at reads it
+PART_SIDE = 0
+PART_BASE = 1  # the disc closing the base end (normal -axis)
+PART_CAP = 2  # the disc closing the cap end (normal +axis)
 
 # material columns
 MAT_COLOR = 0  # 0..2

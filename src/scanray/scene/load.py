@@ -115,6 +115,9 @@ OBJECT_KEYS = {
     "polygon": {"vertices"},
     "box": {"min", "max"},
     "mesh": {"vertices", "faces", "normals", "uvs", "file", "smooth"},
+    "cylinder": {"base", "cap", "radius", "open"},
+    "cone": {"base", "base_radius", "cap", "cap_radius", "open"},
+    "disc": {"center", "normal", "radius", "hole_radius"},
 }
 TOP_KEYS = {"camera", "render", "lights", "materials", "objects", "animation"}
 
@@ -308,8 +311,58 @@ def _object(ctx, i, d, materials) -> m.Object:
         if any(a >= b for a, b in zip(o.min, o.max, strict=True)):
             raise ctx.fail(f"{w}.max", f"must exceed min on every axis, got min {list(o.min)}"
                            f" max {list(o.max)}")
+    elif kind in ("cylinder", "cone", "disc"):
+        o = _axial(ctx, w, kind, d, common)
     else:
         o = _mesh(ctx, w, d, common, materials)  # a list for multi-material files
+    return o
+
+
+def _axial(ctx, w, kind, d, common) -> m.Cylinder | m.Cone | m.Disc:
+    """A cylinder, cone or disc: positive sizes, distinct ends, a transform that keeps it
+    circular (scene.pack.circle_scale: uniform, or a stretch along its axis)."""
+    from scanray.scene.pack import circle_scale
+
+    if kind == "disc":
+        o = m.Disc("disc", **common)
+        if "center" in d:
+            o.center = _vec(ctx, f"{w}.center", d["center"])
+        if "normal" in d:
+            o.normal = _vec(ctx, f"{w}.normal", d["normal"], nonzero=True)
+        if "radius" in d:
+            o.radius = _num(ctx, f"{w}.radius", d["radius"], 0.0, lo_open=True)
+        if "hole_radius" in d:
+            o.hole_radius = _num(ctx, f"{w}.hole_radius", d["hole_radius"], 0.0)
+        if o.hole_radius >= o.radius:
+            raise ctx.fail(f"{w}.hole_radius", f"must be < radius ({o.radius:g}), got "
+                           f"{o.hole_radius:g}")
+        axis = np.asarray(o.normal, dtype=float)
+    else:
+        o = m.Cylinder("cylinder", **common) if kind == "cylinder" else m.Cone("cone", **common)
+        for k in ("base", "cap"):
+            if k in d:
+                setattr(o, k, _vec(ctx, f"{w}.{k}", d[k]))
+        if "open" in d:
+            o.open = _bool(ctx, f"{w}.open", d["open"])
+        axis = np.subtract(o.cap, o.base)
+        if not np.any(axis):
+            raise ctx.fail(f"{w}.cap", f"must differ from base (zero height), got {list(o.cap)}")
+        if kind == "cylinder":
+            if "radius" in d:
+                o.radius = _num(ctx, f"{w}.radius", d["radius"], 0.0, lo_open=True)
+        else:
+            for k in ("base_radius", "cap_radius"):
+                if k in d:
+                    setattr(o, k, _num(ctx, f"{w}.{k}", d[k], 0.0))
+            if o.base_radius == 0.0 and o.cap_radius == 0.0:
+                raise ctx.fail(f"{w}.cap_radius", "base_radius and cap_radius must not both "
+                               "be 0")
+    tr = o.transform
+    if tr is not None and not tr.is_identity and \
+            circle_scale(tr.matrix()[:3, :3], axis / np.linalg.norm(axis),
+                         kind != "disc") is None:
+        raise ctx.fail(f"{w}.transform.scale", f"a {kind} takes a uniform scale, or one that "
+                       f"stretches it along its axis only, got {list(tr.scale)}")
     return o
 
 

@@ -120,6 +120,38 @@ class Box(Object):
 
 
 @dataclass
+class Cylinder(Object):
+    """A circular cylinder from ``base`` to ``cap``; closed by two discs unless ``open``."""
+
+    base: Vec3 = (0.0, 0.0, 0.0)
+    cap: Vec3 = (0.0, 1.0, 0.0)
+    radius: float = 1.0
+    open: bool = False
+
+
+@dataclass
+class Cone(Object):
+    """A truncated cone, ``base_radius`` at ``base`` to ``cap_radius`` at ``cap`` (either may
+    be 0, an apex); closed by its end discs unless ``open``."""
+
+    base: Vec3 = (0.0, 0.0, 0.0)
+    base_radius: float = 1.0
+    cap: Vec3 = (0.0, 1.0, 0.0)
+    cap_radius: float = 0.0
+    open: bool = False
+
+
+@dataclass
+class Disc(Object):
+    """A flat disc (an annulus when ``hole_radius`` > 0), two-sided like a polygon."""
+
+    center: Vec3 = (0.0, 0.0, 0.0)
+    normal: Vec3 = (0.0, 1.0, 0.0)
+    radius: float = 1.0
+    hole_radius: float = 0.0
+
+
+@dataclass
 class Mesh(Object):
     vertices: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     faces: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))

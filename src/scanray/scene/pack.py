@@ -7,8 +7,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from scanray.errors import SceneError
+from scanray.geometry.axial import axial_boxes
 from scanray.scene import layout as L
 from scanray.scene import model as m
+from scanray.tolerances import CIRCLE_REL
 
 
 def newell_normal(verts: np.ndarray) -> np.ndarray:
@@ -65,6 +67,10 @@ def prim_bounds(S: tuple) -> np.ndarray:
     sel = kind == L.BOX
     if sel.any():
         out[sel] = S[L.S_BOX][ref[sel]]
+    for k in (L.CYLINDER, L.CONE, L.DISC):
+        sel = kind == k
+        if sel.any():
+            out[sel] = axial_boxes(*axial_params(S, k, ref[sel]))
     sel = np.flatnonzero(kind == L.POLYGON)
     if len(sel):
         info = S[L.S_POLY_INFO]
@@ -74,6 +80,98 @@ def prim_bounds(S: tuple) -> np.ndarray:
             out[k, :3] = verts[a:a + n].min(axis=0)
             out[k, 3:] = verts[a:a + n].max(axis=0)
     return out
+
+
+def axial_params(S: tuple, kind: int, ref: np.ndarray) -> tuple:
+    """The end circles of rows ``ref`` of the cylinder, cone or disc table, the form every
+    bound is built from (:mod:`scanray.geometry.axial`): base (n, 3), unit axis (n, 3),
+    height (n,), base radius (n,), cap radius (n,), float64, contiguous. A disc is one
+    circle: height 0, both radii its radius (its hole does not shrink its bounds)."""
+    c = np.ascontiguousarray
+    if kind == L.CYLINDER:
+        t = S[L.S_CYL][ref]
+        return (c(t[:, L.CYL_BASE:L.CYL_BASE + 3]), c(t[:, L.CYL_AXIS:L.CYL_AXIS + 3]),
+                c(t[:, L.CYL_HEIGHT]), c(t[:, L.CYL_RADIUS]), c(t[:, L.CYL_RADIUS]))
+    if kind == L.CONE:
+        t = S[L.S_CONE][ref]
+        return (c(t[:, L.CONE_BASE:L.CONE_BASE + 3]), c(t[:, L.CONE_AXIS:L.CONE_AXIS + 3]),
+                c(t[:, L.CONE_HEIGHT]), c(t[:, L.CONE_R0]), c(t[:, L.CONE_R1]))
+    t = S[L.S_DISC][ref]
+    return (c(t[:, L.DISC_CENTER:L.DISC_CENTER + 3]), c(t[:, L.DISC_NORMAL:L.DISC_NORMAL + 3]),
+            np.zeros(len(t)), c(t[:, L.DISC_RADIUS]), c(t[:, L.DISC_RADIUS]))
+
+
+def perpendicular(a: np.ndarray) -> np.ndarray:
+    """A unit vector perpendicular to the unit vector ``a`` (a cylinder's phi = 0)."""
+    t = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+    return t / np.linalg.norm(t)
+
+
+def circle_scale(lin: np.ndarray, axis: np.ndarray, right: bool) -> float | None:
+    """The factor by which the 3x3 linear map ``lin`` scales circles about the unit ``axis``,
+    or None where it makes them ellipses -- a non-uniform scale across the axis, a shear --
+    or, with ``right``, tilts the axis off their plane's normal (an oblique cylinder).
+
+    Two perpendicular radii must map to perpendicular vectors of equal length (and, right,
+    perpendicular to the axis's image), within CIRCLE_REL.
+    """
+    e1 = perpendicular(axis)
+    e2 = np.cross(axis, e1)
+    u1, u2, w = lin @ e1, lin @ e2, lin @ axis
+    l1, l2 = float(np.linalg.norm(u1)), float(np.linalg.norm(u2))
+    tol = CIRCLE_REL * max(l1, l2)
+    if abs(l1 - l2) > tol or abs(float(u1 @ u2)) > tol * max(l1, l2):
+        return None
+    if right:
+        lw = float(np.linalg.norm(w))
+        if max(abs(float(u1 @ w)), abs(float(u2 @ w))) > tol * lw:
+            return None
+    return l1
+
+
+def _axial_row(o: m.Object, xf: np.ndarray | None, where: str, source: str) -> list[float]:
+    """The packed row of a Cylinder, Cone or Disc under the world_from_object matrix xf.
+
+    A transform that keeps the shape circular moves its end points and scales its radii
+    (:func:`circle_scale`); any other is refused: the quadric routines know only circular
+    shapes, and a silent tessellation would change what the ray tracer draws."""
+    if isinstance(o, m.Disc):
+        p0 = np.asarray(o.center, dtype=float)
+        axis = np.asarray(o.normal, dtype=float)
+        p1 = p0
+    else:
+        p0, p1 = np.asarray(o.base, dtype=float), np.asarray(o.cap, dtype=float)
+        axis = p1 - p0
+    axis = axis / np.linalg.norm(axis)
+    ref = perpendicular(axis)
+    s = 1.0
+    if xf is not None:
+        s = circle_scale(xf[:3, :3], axis, not isinstance(o, m.Disc))
+        if s is None:
+            raise SceneError(f"a {o.kind} must stay circular: scale it uniformly or along its "
+                             f"axis only, with no shear (got scale {list(o.transform.scale)})",
+                             source, where)
+        ref = xf[:3, :3] @ ref
+        p0, p1 = _xform_points(xf, np.array([p0, p1]))
+        axis = _xform_normals(xf, axis[None])[0] if isinstance(o, m.Disc) else p1 - p0
+        axis = axis / np.linalg.norm(axis)
+        ref = ref - (ref @ axis) * axis
+        ref = ref / np.linalg.norm(ref)
+    if isinstance(o, m.Disc):
+        if not (o.radius > 0.0 and 0.0 <= o.hole_radius < o.radius):
+            raise SceneError(f"a disc needs 0 <= hole_radius < radius, got {o.hole_radius:g} "
+                             f"and {o.radius:g}", source, where)
+        return [*p0, *axis, o.radius * s, o.hole_radius * s, *ref]
+    h = float(np.linalg.norm(p1 - p0))
+    if isinstance(o, m.Cylinder):
+        radii = [o.radius * s]
+        ok = o.radius > 0.0
+    else:
+        radii = [o.base_radius * s, o.cap_radius * s]
+        ok = min(o.base_radius, o.cap_radius) >= 0.0 and max(o.base_radius, o.cap_radius) > 0.0
+    if not (h > 0.0 and ok):
+        raise SceneError(f"a degenerate {o.kind} (zero height or radius)", source, where)
+    return [*p0, *axis, h, *radii, *ref, 0.0 if o.open else 1.0]
 
 
 def _material_row(mt: m.Material, tex_index: int) -> np.ndarray:
@@ -151,6 +249,7 @@ def pack(scene: m.Scene) -> PackedScene:
         mat_rows.append(_material_row(mt, ti))
 
     sph, pln, tri, tri_n, tri_uv, boxes = [], [], [], [], [], []
+    cyls, cones, discs = [], [], []
     poly_verts, poly_info, poly_plane = [], [], []
     # one run of primitives per object: (kind, first row, count, material, object, flags);
     # expanded to per-primitive arrays once at the end (a scene of 100,000 spheres must not
@@ -190,6 +289,16 @@ def pack(scene: m.Scene) -> PackedScene:
             poly_plane.append([*n, float(n @ v[0])])
             poly_verts.append(v)
             n_poly_verts += len(v)
+        elif isinstance(o, (m.Cylinder, m.Cone, m.Disc)):
+            row = _axial_row(o, xf, f"objects[{oi}]", scene.source)
+            if isinstance(o, m.Disc):
+                add(L.DISC, len(discs), mi, oi)
+                discs.append(row)
+            else:
+                table, kind = (cyls, L.CYLINDER) if isinstance(o, m.Cylinder) else \
+                    (cones, L.CONE)
+                add(kind, len(table), mi, oi, 0 if o.open else L.FLAG_CLOSED)
+                table.append(row)
         elif isinstance(o, m.Box) and xf is None:
             add(L.BOX, len(boxes), mi, oi, L.FLAG_CLOSED)
             boxes.append([*o.min, *o.max])
@@ -275,6 +384,9 @@ def pack(scene: m.Scene) -> PackedScene:
     S[L.S_TRI_UV] = cat(tri_uv, 6)
     S[L.S_TEX_INFO] = tex_info
     S[L.S_TEX_TEXELS] = np.ascontiguousarray(texels, dtype=np.float64)
+    S[L.S_CYL] = cat(cyls, L.CYL_N)
+    S[L.S_CONE] = cat(cones, L.CONE_N)
+    S[L.S_DISC] = cat(discs, L.DISC_N)
     S = tuple(S)
     check_degenerate(S, scene.source)
     pb = prim_bounds(S)
@@ -299,7 +411,8 @@ def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
 def check_degenerate(S: tuple, source: str) -> None:
     """Refuse NaN/inf anywhere in the geometry (zero-area triangles are allowed: never hit)."""
     for k, name in ((L.S_SPH, "spheres"), (L.S_PLN, "planes"), (L.S_TRI, "triangles"),
-                    (L.S_POLY_VERTS, "polygons"), (L.S_BOX, "boxes")):
+                    (L.S_POLY_VERTS, "polygons"), (L.S_BOX, "boxes"), (L.S_CYL, "cylinders"),
+                    (L.S_CONE, "cones"), (L.S_DISC, "discs")):
         if not np.isfinite(S[k]).all():
             raise SceneError(f"non-finite coordinates in {name} after transforms", source)
 
