@@ -8,6 +8,7 @@
 
 from scanray.api import RenderResult, render
 from scanray.errors import SceneError
+from scanray.renderer import Renderer
 from scanray.scene.load import load_scene
 from scanray.scene.model import (
     Box,
@@ -30,8 +31,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Box", "Camera", "Cone", "Cylinder", "Disc", "Light", "Material", "Mesh", "Plane", "Polygon",
-    "RenderResult", "RenderSettings", "Scene", "SceneError", "Sphere", "Transform", "load_scene",
-    "render", "__version__",
+    "RenderResult", "RenderSettings", "Renderer", "Scene", "SceneError", "Sphere", "Transform",
+    "load_scene", "render", "__version__",
 ]
 
 
@@ -41,4 +42,8 @@ def __getattr__(name):
         from scanray.raycaster import RayCaster
 
         return RayCaster
+    if name == "view":  # the live viewer pulls in the web server: imported on first use
+        from scanray.view.notebook import view
+
+        return view
     raise AttributeError(f"module 'scanray' has no attribute {name!r}")
