@@ -28,6 +28,14 @@ only globals its module imported). A new jitted file anywhere is therefore in th
 default, while editing a front end (CLI, loaders, writers) does not recompile. Counting a
 file too many only costs a recompile, never a stale kernel. Folders unused for a week are
 removed. ``NUMBA_CACHE_DIR``, when set, is respected as it is.
+
+Loading a kernel from that cache does not need Numba's typing and lowering registries:
+Numba's ``FunctionCache.load_overload`` nevertheless refreshes the target context first,
+which imports and installs every registry (``numba.cpython.*``, ``numba.np.*``, typed
+containers, ...): ~0.16 s of CPU, a quarter of a warm ``scanray render``. Our dispatchers
+load without it (:func:`_load_without_refresh`), after initialising only Numba's runtime
+(NRT), which the loaded code links against. A cache miss still compiles as before: Numba's
+compiler refreshes the context itself before typing anything.
 """
 
 import hashlib
@@ -110,10 +118,31 @@ _set_cache_dir()
 OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False, "nogil": True}
 
 
+def _load_without_refresh(dispatcher):
+    """Make ``dispatcher`` load its cached code without refreshing the target context (see
+    the module doc). Uses ``FunctionCache`` internals of Numba 0.59-0.68 (pyproject bounds
+    the version); where they are missing, Numba's own loading is kept."""
+    cache = getattr(dispatcher, "_cache", None)
+    load = getattr(cache, "_load_overload", None)
+    guard = getattr(cache, "_guard_against_spurious_io_errors", None)
+    if load is None or guard is None:
+        return dispatcher
+
+    def load_overload(sig, target_context):
+        from numba.core.runtime import rtsys
+
+        rtsys.initialize(target_context)  # NRT symbols the loaded object code may call
+        with guard():
+            return load(sig, target_context)
+
+    cache.load_overload = load_overload
+    return dispatcher
+
+
 def jit(fn=None, *, nrt: bool = False, **extra):
     """``@jit`` / ``@jit(parallel=True)`` / ``@jit(nrt=True)``: numba.njit with the
     project's options; ``nrt=True`` for kernels that allocate arrays."""
     opts = dict(OPTIONS, _nrt=nrt, **extra)
     if fn is None:
-        return lambda f: _njit(**opts)(f)
-    return _njit(**opts)(fn)
+        return lambda f: _load_without_refresh(_njit(**opts)(f))
+    return _load_without_refresh(_njit(**opts)(fn))
