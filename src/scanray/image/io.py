@@ -39,35 +39,42 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         raise
 
 
-def png_bytes(img: np.ndarray, bits: int = 8) -> bytes:
+#: zlib level of written PNGs. Level 1 with the Up filter encodes a 1920x1080 render in
+#: ~25 ms against Pillow's ~100 ms (level 6, adaptive filters), for files ~10% larger
+#: (benchmarks/startup.py measures both); the pixels are the same.
+PNG_LEVEL = 1
+
+
+def png_bytes(img: np.ndarray, bits: int = 8, level: int = PNG_LEVEL) -> bytes:
     """Linear float (H, W, 3) to sRGB PNG bytes, 8 or 16 bits a channel."""
-    from PIL import Image
-
-    buf = io.BytesIO()
-    if bits == 16:
-        return _png16(to_16bit(img))
-    Image.fromarray(to_8bit(img), "RGB").save(buf, format="PNG")
-    return buf.getvalue()
+    return encode_png(to_16bit(img) if bits == 16 else to_8bit(img), level)
 
 
-def _png16(a: np.ndarray) -> bytes:
-    """16-bit RGB PNG by hand (zlib + the PNG chunk layout, RFC 2083): Pillow cannot write
-    48-bit RGB."""
+def encode_png(a: np.ndarray, level: int = PNG_LEVEL) -> bytes:
+    """An RGB PNG of ``a`` ((H, W, 3) uint8 or uint16), by hand: zlib and the PNG chunk
+    layout (RFC 2083), every row with filter 2 (Up: each byte minus the byte above, mod
+    256), which suits renders' smooth columns and costs one NumPy subtraction. Written
+    here rather than by Pillow, which cannot write 48-bit RGB and whose import and
+    adaptive filtering cost more than the encoding itself."""
     import struct
     import zlib
 
     h, w, _ = a.shape
-    raw = np.empty((h, 1 + w * 6), dtype=np.uint8)
-    raw[:, 0] = 0  # filter type None
-    raw[:, 1:] = a.astype(">u2").view(np.uint8).reshape(h, w * 6)
+    depth = 16 if a.dtype == np.uint16 else 8
+    rows = np.ascontiguousarray(a, dtype=">u2" if depth == 16 else np.uint8)
+    rows = rows.view(np.uint8).reshape(h, -1)
+    raw = np.empty((h, 1 + rows.shape[1]), dtype=np.uint8)
+    raw[:, 0] = 2  # filter type Up
+    raw[0, 1:] = rows[0]  # the row above the first is zeros
+    np.subtract(rows[1:], rows[:-1], out=raw[1:, 1:])  # uint8 arithmetic wraps mod 256
 
     def chunk(tag: bytes, data: bytes) -> bytes:
         return struct.pack(">I", len(data)) + tag + data + struct.pack(
             ">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
 
-    ihdr = struct.pack(">IIBBBBB", w, h, 16, 2, 0, 0, 0)
+    ihdr = struct.pack(">IIBBBBB", w, h, depth, 2, 0, 0, 0)
     return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr)
-            + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6)) + chunk(b"IEND", b""))
+            + chunk(b"IDAT", zlib.compress(raw.tobytes(), level)) + chunk(b"IEND", b""))
 
 
 def pfm_bytes(img: np.ndarray) -> bytes:
