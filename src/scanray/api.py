@@ -120,6 +120,8 @@ def render(scene=None, **options) -> RenderResult:
 
 #: kernel launches a render is split into (progress bar and checkpoint granularity)
 BATCHES = 32
+#: the progress bar appears once a render has run this long (seconds)
+BAR_DELAY_S = 0.5
 
 
 def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray | None = None,
@@ -137,10 +139,7 @@ def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray |
         show = not job.options["quiet"]
     counters = []
     bar = None
-    if show:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(tiles), unit="tile", delay=0.5, leave=False, dynamic_ncols=True)
+    t_start = time.perf_counter()
     try:
         for i in range(0, len(tiles), batch):
             rows = tiles[i:i + batch]
@@ -150,6 +149,12 @@ def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray |
                 on_batch(rows, c)
             if bar is not None:
                 bar.update(len(rows))
+            elif show and time.perf_counter() - t_start > BAR_DELAY_S and i + batch < len(tiles):
+                # tqdm is imported only by a render long enough to show its bar (~20 ms)
+                from tqdm import tqdm
+
+                bar = tqdm(total=len(tiles), initial=i + len(rows), unit="tile", leave=False,
+                           dynamic_ncols=True)
     finally:
         if bar is not None:
             bar.close()
