@@ -4,7 +4,8 @@
     python benchmarks/accel.py --quick    # about a minute (once the Numba cache is warm)
 
 (a) Primary rays of a pinhole camera (scanray.camera.primary_ray) cast through
-    accel.traverse.closest_hit in a prange kernel over image rows, for every accelerator:
+    accel.traverse.closest_hit in a prange kernel over image rows, for every accelerator
+    (the kernel compiled for each one, ``traverse.specialised``: every query inlined alike):
     cast time per ray, intersection tests per ray and nodes (cells) visited per ray, against
     N random spheres and against meshes (an icosphere, Spot, the Stanford bunny, and the
     bunny subdivided with trimesh to 278k and 1.1M triangles), one line per accelerator.
@@ -36,6 +37,7 @@ from numba import prange
 from scanray import stats
 from scanray._jit import jit
 from scanray.accel import traverse
+from scanray.accel.traverse import closest_hit, specialised
 from scanray.camera import pack_camera, primary_ray
 from scanray.scene import model as m
 from scanray.scene.pack import pack
@@ -53,7 +55,7 @@ def cast_primary(A, S, cam, width, height, depth, C):
         c = C[j]
         for i in range(width):
             o, d = primary_ray(cam, i + 0.5, j + 0.5)
-            t, _, _, _ = traverse.closest_hit(A, S, o, d, 0.0, math.inf, False, c)
+            t, _, _, _ = closest_hit(A, S, o, d, 0.0, math.inf, False, c)
             depth[j, i] = t
             c[stats.RAYS_PRIMARY] += 1
 
@@ -111,12 +113,13 @@ def measure(packed, kind, width, height, repeat, **options) -> dict:
     S = packed.arrays
     C = stats.new(height)
     depth = np.empty((height, width))
-    cast_primary(A, S, cam, width, height, depth, C)  # loads (or compiles) the kernel
+    kernel = specialised(cast_primary, A)
+    kernel(A, S, cam, width, height, depth, C)  # loads (or compiles) the kernel
     best = math.inf
     for _ in range(repeat):
         C[:] = 0
         t0 = time.perf_counter()
-        cast_primary(A, S, cam, width, height, depth, C)
+        kernel(A, S, cam, width, height, depth, C)
         best = min(best, time.perf_counter() - t0)
     tot = C.sum(axis=0)
     rays = width * height

@@ -43,6 +43,7 @@ import os
 import re
 import shutil
 import time
+import types
 from pathlib import Path
 
 import numba
@@ -137,6 +138,25 @@ def _load_without_refresh(dispatcher):
 
     cache.load_overload = load_overload
     return dispatcher
+
+
+def with_globals(fn, replace: dict, suffix: str):
+    """A new cached dispatcher compiling ``fn``'s Python function with some of the globals
+    it reads replaced (the same source against other callees), with ``fn``'s options.
+
+    The copy is named ``<name>__<suffix>``: Numba names a function's cache files by its
+    qualified name, so the copy keeps entries of its own (same file, bytecode and argument
+    types as ``fn``, other code) and shows under its own name in profiles.
+    """
+    py = fn.py_func
+    g = dict(py.__globals__)
+    g.update(replace)
+    new = types.FunctionType(py.__code__, g, f"{py.__name__}__{suffix}", py.__defaults__,
+                             py.__closure__)
+    new.__qualname__ = f"{py.__qualname__}__{suffix}"
+    new.__module__, new.__doc__ = py.__module__, py.__doc__
+    opts = {k: v for k, v in fn.targetoptions.items() if k != "nopython"}
+    return _load_without_refresh(_njit(cache=True, **opts)(new))
 
 
 def jit(fn=None, *, nrt: bool = False, **extra):

@@ -13,6 +13,7 @@ import numpy as np
 
 from scanray import stats
 from scanray.accel import traverse
+from scanray.accel.traverse import specialised
 from scanray.camera import pack_camera
 from scanray.options import ACCEL_OPTIONS, validate
 from scanray.raytrace.kernel import AOV_N, empty_aov, render_tiles, scratch
@@ -81,9 +82,9 @@ class Job:
         # one tile at a time to whichever thread is free (tiles differ in cost)
         previous = numba.set_parallel_chunksize(1)
         try:
-            render_tiles(self.accel, self.packed.arrays, self.cam, self.settings,
-                         np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, counters,
-                         *scr)
+            kernel = specialised(render_tiles, self.accel)  # this accelerator's code only
+            kernel(self.accel, self.packed.arrays, self.cam, self.settings,
+                   np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, counters, *scr)
         finally:
             numba.set_parallel_chunksize(previous)
         return counters

@@ -25,6 +25,7 @@ from numba import prange
 from scanray import stats
 from scanray._jit import jit
 from scanray.accel import KINDS, traverse
+from scanray.accel.traverse import any_hit, closest_hit, specialised
 from scanray.errors import SceneError
 from scanray.scene.pack import single_mesh
 
@@ -51,8 +52,8 @@ def closest_batch(A, S, O, D, tmin, tmax, cull, T, P, U, V, C):
             d = (D[jd, 0], D[jd, 1], D[jd, 2])
             lo = tmin[i if tmin.shape[0] > 1 else 0]
             hi = tmax[i if tmax.shape[0] > 1 else 0]
-            # the dispatch and the BVH walk are both inlined: no call passes the scene tuple
-            t, pid, u, v = traverse.closest_hit(A, S, o, d, lo, hi, cull, c)
+            # the dispatch and the accelerator's walk are inlined: no call passes the scene tuple
+            t, pid, u, v = closest_hit(A, S, o, d, lo, hi, cull, c)
             T[i] = t
             P[i] = pid
             U[i] = u
@@ -73,7 +74,7 @@ def occluded_batch(A, S, O, D, tmin, tmax, opaque_only, B, C):
             d = (D[jd, 0], D[jd, 1], D[jd, 2])
             lo = tmin[i if tmin.shape[0] > 1 else 0]
             hi = tmax[i if tmax.shape[0] > 1 else 0]
-            pid = traverse.any_hit(A, S, o, d, lo, hi, opaque_only, c)
+            pid = any_hit(A, S, o, d, lo, hi, opaque_only, c)
             B[i] = pid >= 0
 
 
@@ -206,7 +207,8 @@ class RayCaster:
         v = np.empty(n)
         c = _blocks(n)
         if n:
-            closest_batch(self._A, self._packed.arrays, o, d, lo, hi, False, t, p, u, v, c)
+            specialised(closest_batch, self._A)(self._A, self._packed.arrays, o, d, lo, hi,
+                                                False, t, p, u, v, c)
         self.counters = c
         if return_uv:
             return t.reshape(shape), p.reshape(shape), u.reshape(shape), v.reshape(shape)
@@ -222,7 +224,8 @@ class RayCaster:
         b = np.empty(n, np.bool_)
         c = _blocks(n)
         if n:
-            occluded_batch(self._A, self._packed.arrays, o, d, lo, hi, False, b, c)
+            specialised(occluded_batch, self._A)(self._A, self._packed.arrays, o, d, lo, hi,
+                                                 False, b, c)
         self.counters = c
         return b.reshape(shape)
 

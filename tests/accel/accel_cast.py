@@ -1,16 +1,17 @@
 """Shared by the accelerator tests: cast a batch of rays through any accelerator tuple.
 
-One jitted kernel for every kind (dispatch on the tag inside), so CI compiles it once.
+Through the kernel compiled for the tuple's kind (``traverse.specialised``), as renders
+and ``RayCaster`` run it: the accelerator's queries inlined into the caller.
 """
 
 import numpy as np
 
 from scanray._jit import jit
-from scanray.accel import traverse
+from scanray.accel.traverse import any_hit, closest_hit, specialised
 
 
 @jit(nrt=True)
-def cast(A, S, O, D, tmin, tmax, cull, opaque_only, cnt):
+def _cast(A, S, O, D, tmin, tmax, cull, opaque_only, cnt):
     """Closest hit and any-hit of rays O[i] + t D[i], t in (tmin[i], tmax[i]).
 
     O, D : (n, 3) float64. Returns t (n,) float64 (inf where missed), pid (n,) int64
@@ -23,6 +24,11 @@ def cast(A, S, O, D, tmin, tmax, cull, opaque_only, cnt):
     for i in range(n):
         o = (O[i, 0], O[i, 1], O[i, 2])
         d = (D[i, 0], D[i, 1], D[i, 2])
-        t[i], pid[i], _, _ = traverse.closest_hit(A, S, o, d, tmin[i], tmax[i], cull, cnt)
-        blk[i] = traverse.any_hit(A, S, o, d, tmin[i], tmax[i], opaque_only, cnt)
+        t[i], pid[i], _, _ = closest_hit(A, S, o, d, tmin[i], tmax[i], cull, cnt)
+        blk[i] = any_hit(A, S, o, d, tmin[i], tmax[i], opaque_only, cnt)
     return t, pid, blk
+
+
+def cast(A, S, O, D, tmin, tmax, cull, opaque_only, cnt):
+    """:func:`_cast` compiled for ``A``'s kind."""
+    return specialised(_cast, A)(A, S, O, D, tmin, tmax, cull, opaque_only, cnt)

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from scanray import stats
 from scanray.accel import BVH, brute, bvh
 from scanray.accel.bvh_build import MAX_DEPTH, prim_boxes
+from scanray.accel.traverse import specialised
 from scanray.errors import SceneError
 from scanray.raycaster import closest_batch, occluded_batch
 from scanray.scene import layout as L
@@ -100,7 +101,7 @@ def cast(A, S, o, d, tmin=0.0, tmax=np.inf, cull=False):
     c = stats.new(-(-n // 256))
     lo = np.full(n, tmin)
     hi = np.full(n, tmax)
-    closest_batch(A, S, o, d, lo, hi, cull, t, p, u, v, c)
+    specialised(closest_batch, A)(A, S, o, d, lo, hi, cull, t, p, u, v, c)
     return t, p, u, v, c
 
 
@@ -108,7 +109,8 @@ def blocked(A, S, o, d, tmin, tmax, opaque_only):
     n = len(o)
     b = np.empty(n, np.bool_)
     c = stats.new(-(-n // 256))
-    occluded_batch(A, S, o, d, np.full(n, tmin), np.full(n, tmax), opaque_only, b, c)
+    specialised(occluded_batch, A)(A, S, o, d, np.full(n, tmin), np.full(n, tmax), opaque_only,
+                                   b, c)
     return b
 
 

@@ -11,6 +11,7 @@ import pytest
 from scanray import camera as cm
 from scanray._jit import jit
 from scanray.accel import traverse
+from scanray.accel.traverse import any_hit, closest_hit, specialised
 from scanray.raster.pipeline import render_raster
 from scanray.scene import layout as L
 from scanray.scene import model as m
@@ -27,7 +28,7 @@ def _trace(A, S, cam, W, H, depth, pid, shadow, cnt):
     for y in range(H):
         for x in range(W):
             o, d = cm.primary_ray(cam, x + 0.5, y + 0.5)
-            t, p, _, _ = traverse.closest_hit(A, S, o, d, 0.0, math.inf, False, cnt)
+            t, p, _, _ = closest_hit(A, S, o, d, 0.0, math.inf, False, cnt)
             depth[y, x] = t
             pid[y, x] = p
             if p < 0:
@@ -46,7 +47,7 @@ def _trace(A, S, cam, W, H, depth, pid, shadow, cnt):
                     ld = (-lights[li, L.LIGHT_DIR], -lights[li, L.LIGHT_DIR + 1],
                           -lights[li, L.LIGHT_DIR + 2])
                     dist = math.inf
-                blk = traverse.any_hit(A, S, q, ld, 1e-6 * t, dist, True, cnt)
+                blk = any_hit(A, S, q, ld, 1e-6 * t, dist, True, cnt)
                 shadow[y, x, li] = 1.0 if blk < 0 else 0.0
 
 
@@ -58,8 +59,9 @@ def ray_traced(scene, packed):
     depth = np.full((H, W), np.inf)
     pid = np.full((H, W), -1, np.int64)
     vis = np.zeros((H, W, len(S[L.S_LIGHTS])))
-    _trace(traverse.build(packed, "none"), S, cm.pack_camera(scene.camera), W, H, depth, pid,
-           vis, np.zeros(64, np.int64))
+    A = traverse.build(packed, "none")
+    specialised(_trace, A)(A, S, cm.pack_camera(scene.camera), W, H, depth, pid, vis,
+                           np.zeros(64, np.int64))
     obj = np.where(pid >= 0, S[L.S_PRIM_OBJ][np.maximum(pid, 0)], -1)
     return depth, obj, vis
 

@@ -4,8 +4,9 @@ Built by :func:`scanray.accel.bvh_build.build_kernel`; walked with a fixed stack
 child first, skipping any node whose entry t is strictly greater than the closest hit so
 far (pbrt-v4 section 7.3; the tie rule of :mod:`scanray.accel` needs the "strictly").
 Unbounded primitives (planes) are kept outside the tree and always tested. The two
-queries are inlined into their callers (Numba IR inlining): a call passes the scene tuple
-of ~20 arrays by value, measured at ~45 ns of a ~140 ns primary ray on the bunny.
+queries are inlined into their callers by :mod:`scanray.accel.traverse`, like every
+accelerator's: a call passes the scene tuple of ~20 arrays by value, measured at ~45 ns of
+a ~140 ns primary ray on the bunny.
 
 What the accelerator tuple holds (m nodes, n bounded primitives):
 
@@ -163,7 +164,7 @@ def _ray_setup(d):
     return ix, iy, iz, nx, ny, nz
 
 
-@jit(inline="always")
+@jit
 def closest(A, S, o, d, tmin, tmax, cull, cnt):
     """(t, pid, u, v) of the closest hit of (o, d) in (tmin, tmax); pid -1, t inf if none.
 
@@ -258,7 +259,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     return best_t, best_pid, best_u, best_v
 
 
-@jit(inline="always")
+@jit
 def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     """pid of some primitive hit in (tmin, tmax) (opaque ones only if asked), else -1.
 

@@ -1,7 +1,48 @@
-"""The one accelerator interface the integrator calls, dispatched on the tag ``A[0]``."""
+"""The one accelerator interface the integrator calls, and the kernels specialised per
+accelerator.
 
-from scanray._jit import jit
-from scanray.accel import BSPHERE, BVH, GRID, OCTREE, brute, bsphere, bvh, grid, octree
+``closest_hit`` / ``any_hit`` dispatch on the tag ``A[0]`` at run time (pbrt's TaggedPointer
+idea), so the integrator is written once. A kernel compiled with them holds all five
+accelerators; the first render compiled all of them whatever it used (105 s of CPU for the
+default scene on the 2-core machine of benchmarks/RESULTS.md, ~39 s of it the grid, octree,
+bounding spheres and brute force).
+
+:func:`specialised` gives a kernel compiled for one accelerator only: a copy of the kernel,
+and of every jitted function on its way to ``closest_hit`` / ``any_hit``, whose calls to
+those two go straight to that accelerator's queries, inlined (Numba IR inlining, before
+typing). Each copy is named for its kind (``render_tiles__bvh``) and so has its own
+entries in Numba's on-disk cache. No jitted function is passed to a cached kernel (which
+misses the cache in every new process, see DESIGN.md). Choosing by type instead (one tuple
+class per kind and ``numba.extending.overload``) was measured and dropped: an overload
+compiles each inlined query once more on its own and types it twice, which doubled the
+compile time of every inlined query (docs/architecture.md).
+
+One inlining rule for every accelerator: the specialised kernels inline the queries of
+whichever kind they are for (no call passes the scene tuple, ~65 ns a call, see _jit.py),
+and the run-time dispatch calls all of them (grid, octree, bvh ... alike), so the
+accelerator benchmarks compare equal call costs.
+"""
+
+from numba import config
+from numba.core.dispatcher import Dispatcher
+
+from scanray._jit import jit, with_globals
+from scanray.accel import (
+    BSPHERE,
+    BVH,
+    GRID,
+    KINDS,
+    NONE,
+    OCTREE,
+    brute,
+    bsphere,
+    bvh,
+    grid,
+    octree,
+)
+
+_MODULES = {NONE: brute, BSPHERE: bsphere, BVH: bvh, GRID: grid, OCTREE: octree}
+_NAMES = {v: k for k, v in KINDS.items()}
 
 
 @jit(inline="always")
@@ -44,3 +85,52 @@ def build(packed, kind: str = "bvh", **options) -> tuple:
     """Build the accelerator ``kind`` (none | bsphere | bvh | grid | octree) over ``packed``."""
     mod = {"none": brute, "bsphere": bsphere, "bvh": bvh, "grid": grid, "octree": octree}[kind]
     return mod.build(packed, **options)
+
+
+# ---------------------------------------------------------------- per-accelerator kernels
+
+_QUERIES = {closest_hit: "closest", any_hit: "any_hit"}
+_twins: dict = {}  # (kind, query name) -> the query as an inline="always" dispatcher
+_copies: dict = {}  # (kernel, kind) -> its copy for that kind
+_reaches: dict = {}  # kernel -> whether it calls closest_hit / any_hit, maybe indirectly
+
+
+def specialised(kernel, A):
+    """``kernel`` (a jitted function taking the accelerator tuple ``A``), compiled for
+    ``A``'s kind only: same arguments, same results (``kernel`` itself under
+    NUMBA_DISABLE_JIT)."""
+    if config.DISABLE_JIT:
+        return kernel
+    return _copy(kernel, int(A[0]))
+
+
+def _jitted_globals(fn):
+    """(name, value) of the globals ``fn``'s code reads that are jitted functions."""
+    g = fn.py_func.__globals__
+    for name in fn.py_func.__code__.co_names:
+        v = g.get(name)
+        if isinstance(v, Dispatcher):
+            yield name, v
+
+
+def _reaches_queries(fn) -> bool:
+    if fn not in _reaches:
+        _reaches[fn] = fn in _QUERIES or any(_reaches_queries(v)
+                                             for _, v in _jitted_globals(fn))
+    return _reaches[fn]
+
+
+def _copy(fn, kind: int):
+    if fn in _QUERIES:
+        key = (kind, _QUERIES[fn])
+        if key not in _twins:
+            query = getattr(_MODULES[kind], _QUERIES[fn])
+            _twins[key] = jit(inline="always")(query.py_func)
+        return _twins[key]
+    if not _reaches_queries(fn):
+        return fn
+    if (fn, kind) not in _copies:
+        replace = {name: _copy(v, kind) for name, v in _jitted_globals(fn)
+                   if _reaches_queries(v)}
+        _copies[fn, kind] = with_globals(fn, replace, _NAMES[kind])
+    return _copies[fn, kind]

@@ -344,13 +344,20 @@ def _check_pixel(job, x: int, y: int, sample: int) -> int:
     return spp
 
 
+def _trace_sample(job):
+    """The kernel of one recorded sample, compiled for the job's accelerator."""
+    from scanray.accel.traverse import specialised
+    from scanray.raytrace.kernel import trace_sample
+
+    return specialised(trace_sample, job.accel)
+
+
 def record_sample(job, x: int, y: int, sample: int = 0,
                   rows: int | None = None) -> tuple[Vec, np.ndarray, np.ndarray, bool]:
     """Trace sample ``sample`` of pixel (x, y) of a prepared :class:`scanray.job.Job`,
     recording its rays. Returns (rgb, rows (n, REC_N) float64, counters (N_COUNTERS,)
     int64, truncated)."""
-    from scanray.raytrace.kernel import trace_sample
-
+    trace_sample = _trace_sample(job)
     rows = REC_ROWS_START if rows is None else rows
     while True:
         rec = np.zeros((rows, R.REC_N))
@@ -364,8 +371,7 @@ def record_sample(job, x: int, y: int, sample: int = 0,
 def pixel_mean(job, x: int, y: int) -> Vec:
     """The rendered value of pixel (x, y) for stratified sampling: the mean of its samples,
     added in the render kernel's order."""
-    from scanray.raytrace.kernel import trace_sample
-
+    trace_sample = _trace_sample(job)
     spp = int(job.settings[T.SET_SPP])
     empty = np.zeros((0, R.REC_N))
     r = g = b = 0.0

@@ -1,0 +1,48 @@
+"""Kernels compiled per accelerator (traverse.specialised): each copy reaches its own
+accelerator's queries only. That they return brute force's hits is the property tests'
+job (accel_cast goes through these copies), and the images' (tests/raytrace)."""
+
+import pytest
+
+from scanray.accel import KINDS, brute, bsphere, bvh, grid, octree, traverse
+from scanray.raycaster import closest_batch
+from scanray.raytrace import integrator, kernel
+from scanray.scene.load import default_scene
+from scanray.scene.pack import pack
+
+MODULES = {"none": brute, "bsphere": bsphere, "bvh": bvh, "grid": grid, "octree": octree}
+
+
+@pytest.fixture(scope="module")
+def packed():
+    return pack(default_scene())
+
+
+def _globals(fn):
+    return fn.py_func.__globals__
+
+
+@pytest.mark.parametrize("name", sorted(KINDS))
+def test_copies_call_their_accelerator_only(packed, name):
+    A = traverse.build(packed, name)
+    rt = traverse.specialised(kernel.render_tiles, A)
+    assert rt is not kernel.render_tiles and rt.py_func.__qualname__ == f"render_tiles__{name}"
+    trace = _globals(_globals(rt)["_trace_at"])["trace"]
+    shadow = _globals(trace)["shadow_transmittance"]
+    assert trace is not integrator.trace and shadow is not integrator.shadow_transmittance
+    mod = MODULES[name]
+    for fn in (trace, shadow):
+        g = _globals(fn)
+        assert g["closest_hit"].py_func is mod.closest.py_func
+        assert g["closest_hit"].targetoptions.get("inline") == "always"
+    assert _globals(shadow)["any_hit"].py_func is mod.any_hit.py_func
+    # functions that never reach a query are not copied
+    assert _globals(trace)["offset_scale"] is integrator.offset_scale
+
+
+def test_copies_are_made_once_per_kernel_and_kind(packed):
+    a, b = traverse.build(packed, "bvh"), traverse.build(packed, "grid")
+    assert traverse.specialised(closest_batch, a) is traverse.specialised(closest_batch, a)
+    assert traverse.specialised(closest_batch, a) is not traverse.specialised(closest_batch, b)
+    assert _globals(traverse.specialised(kernel.render_tiles, a))["_trace_at"] is \
+        _globals(traverse.specialised(kernel.trace_sample, a))["_trace_at"]
