@@ -8,10 +8,14 @@
 
 from scanray.api import RenderResult, render
 from scanray.errors import SceneError
+from scanray.renderer import Renderer
 from scanray.scene.load import load_scene
 from scanray.scene.model import (
     Box,
     Camera,
+    Cone,
+    Cylinder,
+    Disc,
     Light,
     Material,
     Mesh,
@@ -26,9 +30,9 @@ from scanray.scene.model import (
 __version__ = "0.1.0"
 
 __all__ = [
-    "Box", "Camera", "Light", "Material", "Mesh", "Plane", "Polygon", "RenderResult",
-    "RenderSettings", "Scene", "SceneError", "Sphere", "Transform", "load_scene", "render",
-    "__version__",
+    "Box", "Camera", "Cone", "Cylinder", "Disc", "Light", "Material", "Mesh", "Plane", "Polygon",
+    "RenderResult", "RenderSettings", "Renderer", "Scene", "SceneError", "Sphere", "Transform",
+    "load_scene", "render", "__version__",
 ]
 
 
@@ -38,4 +42,8 @@ def __getattr__(name):
         from scanray.raycaster import RayCaster
 
         return RayCaster
+    if name == "view":  # the live viewer (a callable package): imported on first use
+        import scanray.view
+
+        return scanray.view
     raise AttributeError(f"module 'scanray' has no attribute {name!r}")

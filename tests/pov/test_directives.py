@@ -137,7 +137,7 @@ def test_standard_includes_parse(run_pov):
 
 def test_messages(run_pov):
     sp = run_pov('#debug "hello\\n" #warning concat("w", str(1, 0, 0))')
-    assert sp.log[0] == "hello" and sp.log[1].endswith("warning: w1")
+    assert sp.log[0] == "hello" and sp.log[1].endswith("scene.pov:1:18: #warning: w1")
     with pytest.raises(SceneError, match=r"scene.pov:1:1: #error: stop here"):
         run_pov('#error "stop here"')
 

@@ -7,10 +7,11 @@ writes the result as a TOML scene.
 
 from __future__ import annotations
 
-import sys
+import warnings
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
+from scanray.errors import SceneWarning
 from scanray.scene.model import Scene
 
 #: POV-Ray's own default image size, used for image_width / image_height when the caller
@@ -19,12 +20,14 @@ DEFAULT_SIZE = (320, 240)
 SUFFIXES = (".pov",)
 
 
-def _stderr(msg: str) -> None:
-    print(msg, file=sys.stderr)
+def _warn(msg: str) -> None:
+    """Warnings go through Python's warnings as SceneWarning: the CLI prints each as one
+    line ``scanray: warning: ...``, and a program may filter or collect them."""
+    warnings.warn(msg, SceneWarning, stacklevel=2)
 
 
 def load_pov(path: str | Path, include_path: Iterable[str | Path] = (), strict: bool = False,
-             warn: Callable[[str], None] | None = _stderr, width: int | None = None,
+             warn: Callable[[str], None] | None = _warn, width: int | None = None,
              height: int | None = None, clock: float = 0.0) -> Scene:
     """Read a POV-Ray scene file into a :class:`Scene`.
 

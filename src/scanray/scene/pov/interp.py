@@ -103,7 +103,7 @@ class Core:
         key = (feature, where)
         if key not in self.warned:
             self.warned.add(key)
-            self.warn_fn(f"{where}: warning: unsupported POV-Ray feature {feature!r} ignored")
+            self.warn_fn(f"{where}: unsupported POV-Ray feature {feature!r} ignored")
 
     # ---- token sources -------------------------------------------------------
     def push_file(self, path: str) -> None:
@@ -295,7 +295,7 @@ class Core:
 
     def d_warning(self, t):
         v = self.full()
-        self.warn_fn(f"{self.where(t)}: warning: {v if isinstance(v, str) else B.describe(v)}")
+        self.warn_fn(f"{self.where(t)}: #warning: {v if isinstance(v, str) else B.describe(v)}")
 
     def d_error(self, t):
         v = self.full()

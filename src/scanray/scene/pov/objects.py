@@ -246,7 +246,7 @@ class SceneParser(Core):
         if w == "scale":
             s = to_vec3(self.expr(), self, t)
             if any(c == 0.0 for c in s):
-                self.warn_fn(f"{self.where(t)}: warning: scale by 0 changed to 1 (as POV-Ray)")
+                self.warn_fn(f"{self.where(t)}: scale by 0 changed to 1 (as POV-Ray does)")
                 s = tuple(c if c != 0.0 else 1.0 for c in s)
             return scaling(s)
         if w == "rotate":
