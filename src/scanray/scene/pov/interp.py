@@ -77,6 +77,9 @@ class Core:
         self.scene_dir: Path | None = None
         self.macro_depth = 0
         self.fn_depth = 0
+        # names primary() must see: constants, built-ins, colour words
+        self.special = frozenset(self.consts) | K.FUNCTIONS | K.COLOR_MODELS | {
+            "color", "colour", "version"}
         self.version = 3.7
         self.f: Frame | None = None
         self.warned: set = set()
@@ -694,6 +697,20 @@ class Core:
         if k is T_NUM:
             f.pos += 1
             v = t[1]
+        elif k is T_NAME and t[1] not in self.special:
+            # the common case: a declared float, vector or string (cur() expanded macros)
+            w = t[1]
+            for sc in reversed(self.scopes):
+                if w in sc:
+                    v = sc[w]
+                    break
+            else:
+                v = None
+            if v.__class__ is float or v.__class__ is tuple or v.__class__ is str:
+                f.pos += 1
+            else:
+                v = self.primary()
+                f = self.f
         elif k is T_OP and t[1] in _UNARY:
             f.pos += 1
             if t[1] == "-":
@@ -765,8 +782,8 @@ class Core:
         comps = []
         while True:
             t = self.cur()
-            v = fnum(self.expr(), self, t)
-            comps.append(v)
+            v = self._binary(1)
+            comps.append(v if v.__class__ is float else fnum(v, self, t))
             if self.accept_op(">"):
                 break
             self.accept_op(",")

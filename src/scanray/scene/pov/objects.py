@@ -526,16 +526,17 @@ class SceneParser(Core):
                     self.unsupported("layered textures (the last one is used)", self.where(t))
                 o.texture = self.parse_texture_block(None)
                 o._textured = True
-            elif w == "pigment":
+            elif w == "pigment" or w == "finish":
                 self.f.pos -= 1
-                tex = o.texture or self.new_texture()
-                tex.pigment = self.parse_pigment_block(tex.pigment)
-                o.texture = tex
-            elif w == "finish":
-                self.f.pos -= 1
-                tex = o.texture or self.new_texture()
-                tex.finish = self.parse_finish_block(tex.finish)
-                o.texture = tex
+                if o.texture is None:  # a fresh default texture: its parts are private
+                    o.texture = tex = Texture(self.default_texture.pigment,
+                                              self.default_texture.finish)
+                else:
+                    tex = o.texture = clone(o.texture)  # never write a shared texture
+                if w == "pigment":
+                    tex.pigment = self.parse_pigment_block(tex.pigment)
+                else:
+                    tex.finish = self.parse_finish_block(tex.finish)
             elif w == "interior":
                 self.f.pos -= 1
                 o.interior = self.parse_interior_block(o.interior)

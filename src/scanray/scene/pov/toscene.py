@@ -15,7 +15,7 @@ import numpy as np
 
 from scanray.scene import model as m
 from scanray.scene.pov.objects import SceneParser, angle_to_fov
-from scanray.scene.pov.values import Camera, Light, PovObject, Texture
+from scanray.scene.pov.values import IDENTITY, Camera, Light, PovObject, Texture
 
 F = np.diag([1.0, 1.0, -1.0, 1.0])
 #: Segments round the axis when a cylinder, cone or disc is tessellated (no native
@@ -50,6 +50,7 @@ class Builder:
         self.materials: dict[str, m.Material] = {}
         self.mat_keys: dict[tuple, str] = {}
         self.objects: list[m.Object] = []
+        self.memo: dict = {}  # (texture, interior, no_shadow) -> material name
 
     # ---- warnings ------------------------------------------------------------------
     def notes(self, *items) -> None:
@@ -59,6 +60,15 @@ class Builder:
 
     # ---- materials -----------------------------------------------------------------
     def material(self, tex: Texture, o: PovObject) -> str:
+        memo = (id(tex), id(o.interior), o.no_shadow)
+        hit = self.memo.get(memo)
+        if hit is not None and hit[0] is tex:
+            return hit[1]
+        name = self._material(tex, o)
+        self.memo[memo] = (tex, name)
+        return name
+
+    def _material(self, tex: Texture, o: PovObject) -> str:
         pig, fin = tex.pigment, tex.finish
         self.notes(tex, pig, fin, o.interior)
         c = pig.color
@@ -90,7 +100,7 @@ class Builder:
             mt.fade_distance = float(it.fade_distance)
             mt.fade_power = float(it.fade_power)
         mt.casts_shadow = not o.no_shadow
-        key = tuple(sorted((k, v) for k, v in vars(mt).items()))
+        key = tuple(vars(mt).values())  # the dataclass's fields, in their fixed order
         name = self.mat_keys.get(key)
         if name is None:
             name = f"pov{len(self.mat_keys)}"
@@ -119,6 +129,10 @@ class Builder:
 
     def add_sphere(self, o, w, mat, name):
         c, r = o.params["center"], o.params["radius"]
+        if o.matrix is IDENTITY:  # no transform: only the mirror
+            self.objects.append(m.Sphere("sphere", material=mat, center=(
+                float(c[0]), float(c[1]), -float(c[2])), radius=float(r)))
+            return
         s = _similarity(w[:3, :3])
         if s is not None:
             self.objects.append(m.Sphere("sphere", material=mat, center=_pt(w, c),

@@ -12,13 +12,13 @@ import numpy as np
 Color5 = tuple[float, float, float, float, float]  # r, g, b, filter, transmit
 
 
-_IDENTITY = np.eye(4)
-_IDENTITY.flags.writeable = False
+IDENTITY = np.eye(4)
+IDENTITY.flags.writeable = False
 
 
 def identity() -> np.ndarray:
     """The identity, shared: matrices are replaced by products, never written in place."""
-    return _IDENTITY
+    return IDENTITY
 
 
 @dataclass
