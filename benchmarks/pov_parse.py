@@ -15,6 +15,7 @@ both sides slow down, the ratio less so.
 from __future__ import annotations
 
 import argparse
+import re
 import statistics
 import sys
 import tempfile
@@ -27,7 +28,7 @@ sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(HERE))
 
 import povray as pov  # noqa: E402
-from common import fmt, machine, table  # noqa: E402
+from common import fmt, machine, table, timed_process  # noqa: E402
 
 from scanray.scene.pov import load_pov  # noqa: E402
 from scanray.scene.pov.includes import SHIPPED  # noqa: E402
@@ -37,23 +38,35 @@ SCENES = [ROOT / "tests" / "pov" / "scenes" / f"{n}.pov"
                                                                    "spheres_10k.pov"]
 
 
-def scanray_seconds(path: Path, runs: int) -> tuple[float, float, int]:
+def scanray_seconds(path: Path, runs: int) -> tuple[float, float, float, int]:
+    """(first read, median later read, median later read's CPU seconds, objects)."""
     t0 = time.perf_counter()
     sc = load_pov(path, warn=None)
     first = time.perf_counter() - t0
-    again = []
+    again, cpu = [], []
     for _ in range(max(runs - 1, 1)):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         load_pov(path, warn=None)
         again.append(time.perf_counter() - t0)
-    return first, statistics.median(again), len(sc.objects)
+        cpu.append(time.process_time() - c0)
+    return first, statistics.median(again), statistics.median(cpu), len(sc.objects)
 
 
-def povray_seconds(exe: str, path: Path, runs: int) -> float:
+_CPU = re.compile(r"Parse Time:.*\n\s*using \d+ thread\(s\) with ([\d.]+) CPU-seconds")
+
+
+def povray_seconds(exe: str, path: Path, runs: int) -> tuple[float, float | None]:
+    """POV-Ray's Parse Time (wall) and the CPU seconds it reports beside it, medians."""
     out = Path(tempfile.mkdtemp()) / "x.png"
-    return statistics.median(
-        pov.render(exe, path, out, 32, 24, 1, library=(SHIPPED,))["parse_seconds"]
-        for _ in range(runs))
+    walls, cpus = [], []
+    for _ in range(runs):
+        wall, cp = timed_process(pov.command(exe, path, out, 32, 24, 1, library=(SHIPPED,)))
+        text = cp.stdout + cp.stderr
+        walls.append(pov.parse_stats(text)["parse_seconds"])
+        m = _CPU.search(text)
+        if m:
+            cpus.append(float(m.group(1)))
+    return statistics.median(walls), (statistics.median(cpus) if cpus else None)
 
 
 def main() -> None:
@@ -69,12 +82,12 @@ def main() -> None:
         print(pov.version(exe))
     rows = []
     for path in SCENES:
-        first, again, n = scanray_seconds(path, args.runs)
-        p = povray_seconds(exe, path, args.runs) if exe else None
-        rows.append([path.name, str(n), fmt(first), fmt(again), fmt(p),
+        first, again, cpu, n = scanray_seconds(path, args.runs)
+        p, pc = povray_seconds(exe, path, args.runs) if exe else (None, None)
+        rows.append([path.name, str(n), fmt(first), fmt(again), fmt(cpu), fmt(p), fmt(pc),
                      fmt(again / p if p else None, ".1f")])
-    text, _ = table(["scene", "objects", "scanray first s", "scanray again s",
-                     "POV-Ray parse s", "ratio"], rows)
+    text, _ = table(["scene", "objects", "scanray first s", "again s", "again CPU s",
+                     "POV-Ray parse s", "its CPU s", "ratio (again)"], rows)
     print(text)
 
 
