@@ -77,22 +77,12 @@ def finish_terms(n, v, l, c, M, mi, il):
     kdl = kd * opacity(M, mi) * (ndl if bri == 1.0 else ndl ** bri)
     diff = (kdl * c[0] * il[0], kdl * c[1] * il[1], kdl * c[2] * il[2])
     met = M[mi, L.MAT_METALLIC]
-    sr = 0.0
-    sg = 0.0
-    sb = 0.0
-    if ks > 0.0:
-        rx = 2.0 * ndl * n[0] - l[0]
-        ry = 2.0 * ndl * n[1] - l[1]
-        rz = 2.0 * ndl * n[2] - l[2]
-        rdv = rx * v[0] + ry * v[1] + rz * v[2]
-        if rdv > 0.0:
-            s = ks * rdv ** sh
-            tint = (1.0, 1.0, 1.0)
-            if met > 0.0:
-                tint = metallic_tint(met, c, ndl)
-            sr += s * il[0] * tint[0]
-            sg += s * il[1] * tint[1]
-            sb += s * il[2] * tint[2]
+    _, (sr, sg, sb) = light_terms(n, v, l, c, 0.0, ks, sh, il)  # Phong's highlight
+    if met > 0.0 and sr + sg + sb > 0.0:
+        tint = metallic_tint(met, c, ndl)
+        sr *= tint[0]
+        sg *= tint[1]
+        sb *= tint[2]
     spc = M[mi, L.MAT_SPECULAR]
     if spc > 0.0:
         hx = l[0] + v[0]

@@ -441,25 +441,15 @@ class Core:
         self.expect_op(")")
         f = self.f
         # find the first matching #case / #range, or #else, at this level
-        depth = 0
-        while True:
-            nt = self.raw_next()
-            if nt[0] is not T_DIR:
-                continue
+        for nt in self._level_directives():
             d = nt[1]
-            if d in _OPENERS:
-                depth += 1
-            elif d == "end":
-                if depth == 0:
-                    return
-                depth -= 1
-            elif depth == 0 and d == "case":
+            if d == "case":
                 self.expect_op("(")
                 c = self.full()
                 self.expect_op(")")
                 if equal(v, c):
                     break
-            elif depth == 0 and d == "range":
+            elif d == "range":
                 self.expect_op("(")
                 lo = self.float_full()
                 self.expect_op(",")
@@ -467,8 +457,10 @@ class Core:
                 self.expect_op(")")
                 if lo <= fnum(v, self, t) <= hi:
                     break
-            elif depth == 0 and d == "else":
+            elif d == "else":
                 break
+        else:
+            return  # no case matched and no #else: past the #end
         f.conds.append(("switch",))
 
     def _fall_through(self, t):
@@ -606,8 +598,9 @@ class Core:
                 elif t[1] == "end":
                     depth -= 1
 
-    def skip_branch(self):
-        """A false #if branch: skip to its #else, a true #elseif, or its #end."""
+    def _level_directives(self):
+        """Skip tokens unexecuted, yielding each directive of this nesting level (other than
+        the openers and #end of nested ones); stops past the #end that closes the level."""
         depth = 0
         while True:
             t = self.raw_next()
@@ -620,13 +613,15 @@ class Core:
                 if depth == 0:
                     return
                 depth -= 1
-            elif depth == 0 and d == "else":
+            elif depth == 0:
+                yield t
+
+    def skip_branch(self):
+        """A false #if branch: skip to its #else, a true #elseif, or its #end."""
+        for t in self._level_directives():
+            if t[1] == "else" or (t[1] == "elseif" and self.cond()):
                 self.f.conds.append(("if",))
                 return
-            elif depth == 0 and d == "elseif":
-                if self.cond():
-                    self.f.conds.append(("if",))
-                    return
 
     # ---- expressions -------------------------------------------------------------
     def full(self):
