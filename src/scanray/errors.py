@@ -9,7 +9,14 @@ class SceneError(ValueError):
         self.field = field
         self.detail = message
         parts = [p for p in (source, field) if p]
-        super().__init__(": ".join(parts + [message]))
+        super().__init__(_printable(": ".join(parts + [message])))
+
+
+def _printable(s: str) -> str:
+    """Control characters (a newline in a key, in a file's name) written as escapes, so the
+    message stays one line."""
+    return s if s.isprintable() else "".join(c if c.isprintable() else repr(c)[1:-1]
+                                             for c in s)
 
 
 class SceneWarning(UserWarning):

@@ -11,6 +11,7 @@ Every function takes ``fail(where, message) -> SceneError`` (the loader's contex
 
 from __future__ import annotations
 
+import reprlib
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -20,9 +21,14 @@ from scanray.errors import SceneError
 Fail = Callable[[str, str], SceneError]
 
 
+#: repr of a value in a message: a few levels and items (a 5000-deep list is no recursion)
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring = 3, 4, 4, 40
+
+
 def short(v, limit: int = 60) -> str:
     """``repr(v)`` cut to ``limit`` characters (a message stays one readable line)."""
-    r = repr(v) if not isinstance(v, np.ndarray) else f"an array of {v.dtype} {v.shape}"
+    r = _REPR.repr(v) if not isinstance(v, np.ndarray) else f"an array of {v.dtype} {v.shape}"
     r = " ".join(r.split())
     return r if len(r) <= limit else r[:limit - 3] + "..."
 

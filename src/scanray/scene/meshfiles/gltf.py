@@ -26,7 +26,7 @@ import numpy as np
 
 from scanray.errors import SceneError
 from scanray.scene import model as m
-from scanray.scene.meshfiles.base import MeshFile, checked_mesh, warn
+from scanray.scene.meshfiles.base import MAX_TRIANGLES, MeshFile, checked_mesh, warn
 
 GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A
@@ -168,6 +168,11 @@ class _Reader:
         dt = np.dtype(COMPONENT[ctype])
         elem = dt.itemsize * nc
         if "bufferView" not in a:  # spec: an accessor without a view reads as zeros
+            # no data to measure the claim against: a mesh's worth of elements at most
+            if count > 3 * MAX_TRIANGLES:
+                raise self.fail(f"{w}.count", f"{count} elements without a bufferView would "
+                                f"need {count * nc * 8 / 2**30:.1f} GiB (the limit is "
+                                f"{3 * MAX_TRIANGLES} elements)")
             out = np.zeros((count, nc), dtype=np.float64)
         else:
             vi = a["bufferView"]
