@@ -16,6 +16,7 @@ from scanray.scene import layout as L
 from scanray.scene import model as m
 from scanray.scene.load import default_scene
 from scanray.scene.pack import pack
+from scanray.shading.lights import light_at
 from scanray.tolerances import RASTER_DEPTH_REL
 
 
@@ -36,16 +37,7 @@ def _trace(A, S, cam, W, H, depth, pid, shadow, cnt):
             q = (o[0] + d[0] * t * (1 - 1e-7), o[1] + d[1] * t * (1 - 1e-7),
                  o[2] + d[2] * t * (1 - 1e-7))
             for li in range(lights.shape[0]):
-                if lights[li, L.LIGHT_KIND] == L.LIGHT_POINT:
-                    lx = lights[li, L.LIGHT_POS] - q[0]
-                    ly = lights[li, L.LIGHT_POS + 1] - q[1]
-                    lz = lights[li, L.LIGHT_POS + 2] - q[2]
-                    dist = math.sqrt(lx * lx + ly * ly + lz * lz)
-                    ld = (lx / dist, ly / dist, lz / dist)
-                else:
-                    ld = (-lights[li, L.LIGHT_DIR], -lights[li, L.LIGHT_DIR + 1],
-                          -lights[li, L.LIGHT_DIR + 2])
-                    dist = math.inf
+                ld, dist, _ = light_at(lights[li], q)
                 blk = traverse.any_hit(A, S, q, ld, 1e-6 * t, dist, True, cnt)
                 shadow[y, x, li] = 1.0 if blk < 0 else 0.0
 

@@ -19,6 +19,7 @@ from scanray.raytrace import record as R
 from scanray.raytrace import settings as T
 from scanray.raytrace.surface import surface_at
 from scanray.scene import layout as L
+from scanray.shading.lights import light_at
 from scanray.shading.optics import reflect, refract
 from scanray.shading.pattern import surface_color
 from scanray.shading.whitted import light_terms
@@ -196,22 +197,9 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
         sg = 0.0
         sb = 0.0
         for li in range(lights.shape[0]):
-            if lights[li, L.LIGHT_KIND] == L.LIGHT_POINT:
-                lx = lights[li, L.LIGHT_POS] - p_out[0]
-                ly = lights[li, L.LIGHT_POS + 1] - p_out[1]
-                lz = lights[li, L.LIGHT_POS + 2] - p_out[2]
-                dist = math.sqrt(lx * lx + ly * ly + lz * lz)
-                if dist == 0.0:
-                    continue
-                ldir = (lx / dist, ly / dist, lz / dist)
-                atten = 1.0 / (dist * dist) if lights[li, L.LIGHT_FALLOFF] > 0 else 1.0
-            else:
-                ldir = (-lights[li, L.LIGHT_DIR], -lights[li, L.LIGHT_DIR + 1],
-                        -lights[li, L.LIGHT_DIR + 2])
-                dist = math.inf
-                atten = 1.0
+            ldir, dist, atten = light_at(lights[li], p_out)
             if dot(ng, ldir) <= 0.0:
-                continue  # the light is behind the surface: no shadow ray needed
+                continue  # behind the surface (or at the light): no shadow ray needed
             srow = -1
             if rec.shape[0] > 0:
                 srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p_out, ldir, w)
