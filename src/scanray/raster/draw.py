@@ -15,8 +15,14 @@ from scanray.raster import painter
 from scanray.raster.binning import bin_triangles
 from scanray.raster.clip import MAX_CLIP_VERTS, clip_planes
 from scanray.raster.rasterize import fill_rows, raster_tiles
-from scanray.raster.setup import EXTRA_SLOTS, setup
-from scanray.raster.transform import CLIP, to_clip
+from scanray.raster.setup import (
+    EXTRA_SLOTS,
+    PIECES_CULLED,
+    PIECES_DEGENERATE,
+    PIECES_EMITTED,
+    setup,
+)
+from scanray.raster.transform import CLIP, REJECT, to_clip
 from scanray.schedule import spread_order
 
 
@@ -72,12 +78,12 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
     BB = scratch(ws, "BB", (n, 4), np.int64)
     ZP = scratch(ws, "ZP", (n, 3))
     QP = scratch(ws, "QP", (1, 3, 3) if depth_only else (n, 3, 3))
-    st = scratch(ws, "st", (nt, 3), np.int64)
-    scratch_v = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 4))
-    scratch_b = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 3))
+    pieces = scratch(ws, "pieces", (nt, 3), np.int64)
+    clip_v = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 4))
+    clip_b = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 3))
     pix = np.array([[W / 2, 0, W / 2], [0, -H / 2, H / 2], [0, 0, 1]], dtype=np.float64)
     setup(C, cls, extra.astype(np.int64), planes, soup.CULL, cull, pix, persp, W, H,
-          X, Y, K, SRC, BB, ZP, QP, not depth_only, st, scratch_v, scratch_b)
+          X, Y, K, SRC, BB, ZP, QP, not depth_only, pieces, clip_v, clip_b)
     t2 = time.perf_counter()
     if hidden_surface == "painter":
         order = painter.back_to_front(K, BB)
@@ -100,14 +106,16 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
                  hidden_surface != "painter", depth_only, zbuf, tri, frag)
     t4 = time.perf_counter()
     drawn = int(np.count_nonzero(BB[:, 0] <= BB[:, 1]))
-    stot = [int(st[:, k].sum()) for k in range(3)]  # column sums: 0.07 ms, st.sum(0) 0.9
+    # column sums: 0.07 ms, pieces.sum(0) 0.9
+    n_culled, n_degenerate, n_emitted = (int(pieces[:, k].sum()) for k in (
+        PIECES_CULLED, PIECES_DEGENERATE, PIECES_EMITTED))
     stats = {
         "triangles_in": int(np.count_nonzero(active)),
-        "triangles_rejected": int(np.count_nonzero((cls == 0) & (active != 0))),
+        "triangles_rejected": int(np.count_nonzero((cls == REJECT) & (active != 0))),
         "triangles_clipped": n_clip,
-        "triangles_setup": int(stot[2]),
-        "triangles_culled": int(stot[0]),
-        "triangles_degenerate": int(stot[1]),
+        "triangles_setup": n_emitted,
+        "triangles_culled": n_culled,
+        "triangles_degenerate": n_degenerate,
         "triangles_drawn": drawn,
         "tile_entries": int(len(tile_tris)),
         "fragments": int(frag[:, 0].sum()),

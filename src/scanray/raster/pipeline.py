@@ -24,6 +24,12 @@ from scanray.raster.shade import (
     PHONG,
     ROW_BLOCK,
     RUN_MIN,
+    LocalModel,
+    ShadeSettings,
+    ShadeSoup,
+    ShadeTargets,
+    ShadeView,
+    ShadowLookup,
     shade,
     soup_normals,
     vertex_terms,
@@ -133,9 +139,12 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     normal = np.empty((ah, aw, 3), np.float32)
     ids = np.empty((ah, aw), np.float32)
     vis = np.empty((ah, aw, nl), np.float32)
-    shade(S, camarr, soup.P, soup.N, soup.UV, soup.PID, prep.NG, view.tri, view.QP, view.SRC,
-          ambient, background, sm.maps, sm.mats, sm.info, KB, bias, slope, r, mode, G, aovs,
-          spread_order(-(-H // ROW_BLOCK)), SHADE_RUN_MIN, img, depth, normal, ids, vis)
+    shade(S, camarr, ShadeSoup(soup.P, soup.N, soup.UV, soup.PID, prep.NG),
+          ShadeView(view.tri, view.QP, view.SRC), LocalModel(S[L.S_LIGHTS], S[L.S_MAT],
+                                                             ambient, background),
+          ShadowLookup(sm.maps, sm.mats, sm.info, KB, bias, slope, r),
+          ShadeSettings(mode, G, spread_order(-(-H // ROW_BLOCK)), SHADE_RUN_MIN),
+          ShadeTargets(img, depth, normal, ids, vis, aovs))
     t3 = time.perf_counter()
     c3 = time.process_time()
     stats.update(view.stats)

@@ -38,6 +38,10 @@ EXTRA_SLOTS = MAX_CLIP_VERTS - 3  # fan pieces beyond the first
 OK = 0
 CULLED = 1
 DEGENERATE = 2  # zero area after snapping, or no pixel centre in its box
+# columns of setup's per-triangle piece counts
+PIECES_CULLED = 0
+PIECES_DEGENERATE = 1
+PIECES_EMITTED = 2
 
 
 @jit
@@ -145,7 +149,7 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, SRC, BB, 
 
 @jit(parallel=True)
 def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
-          X, Y, K, SRC, BB, ZP, QP, attrs, st, scratch_v, scratch_b):
+          X, Y, K, SRC, BB, ZP, QP, attrs, pieces, clip_v, clip_b):
     """Set up every soup triangle (see the module docstring for the outputs).
 
     C     : (nt, 3, 4) float64 clip coordinates;  cls : (nt,) int8 from transform.to_clip
@@ -153,40 +157,40 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
     cullm : (nt,) int8 1 where back faces may be culled;  cull_on : bool
     pix   : (3, 3) float64 pixel_from_ndc;  persp : bool (perspective or orthographic)
     attrs : bool, fit QP too (QP may be a (1, 3, 3) dummy when False)
-    st    : (nt, 3) int64 out: pieces culled, pieces degenerate, pieces emitted
-    scratch_v : (max(n_clipped, 1), 3, MAX_CLIP_VERTS, 4) float64, scratch_b :
-    (max(n_clipped, 1), 3, MAX_CLIP_VERTS, 3) float64: clipping scratch, one block per
+    pieces : (nt, 3) int64 out: pieces culled, degenerate, emitted (columns PIECES_*)
+    clip_v : (max(n_clipped, 1), 3, MAX_CLIP_VERTS, 4) float64, clip_b :
+    (max(n_clipped, 1), 3, MAX_CLIP_VERTS, 3) float64: clipping workspace, one block per
     clipped triangle (kernels do not allocate)
     """
     nt = C.shape[0]
     for tp in prange(C.shape[0]):
         t = np.int64(tp)  # prange's index may be unsigned: keep slot arithmetic in int64
-        st[t, 0] = 0
-        st[t, 1] = 0
-        st[t, 2] = 0
+        pieces[t, PIECES_CULLED] = 0
+        pieces[t, PIECES_DEGENERATE] = 0
+        pieces[t, PIECES_EMITTED] = 0
         BB[t, 0] = 1
         BB[t, 1] = 0
         c = cls[t]
         cullable = cull_on and cullm[t] != 0
         if c == INSIDE:
-            r = emit(t, C[t], scratch_b[0, 0], False, t, cullable, pix, persp, W, H,
-                     X, Y, K, SRC, BB, ZP, QP, attrs)
-            st[t, 2] = 1
-            if r == 1:
-                st[t, 0] += 1
-            elif r == 2:
-                st[t, 1] += 1
+            res = emit(t, C[t], clip_b[0, 0], False, t, cullable, pix, persp, W, H,
+                       X, Y, K, SRC, BB, ZP, QP, attrs)
+            pieces[t, PIECES_EMITTED] = 1
+            if res == CULLED:
+                pieces[t, PIECES_CULLED] += 1
+            elif res == DEGENERATE:
+                pieces[t, PIECES_DEGENERATE] += 1
         elif c == CLIP:
             base = extra[t]
             for k in range(EXTRA_SLOTS):
                 BB[base + k, 0] = 1
                 BB[base + k, 1] = 0
             rank = (base - nt) // EXTRA_SLOTS
-            vout = scratch_v[rank, 0]
-            bout = scratch_b[rank, 0]
-            tv = scratch_v[rank, 2, :3]
-            tb = scratch_b[rank, 2, :3]
-            n = clip_triangle(planes, C[t], vout, bout, scratch_v[rank, 1], scratch_b[rank, 1])
+            vout = clip_v[rank, 0]
+            bout = clip_b[rank, 0]
+            tv = clip_v[rank, 2, :3]
+            tb = clip_b[rank, 2, :3]
+            n = clip_triangle(planes, C[t], vout, bout, clip_v[rank, 1], clip_b[rank, 1])
             for k in range(n - 2):
                 # fan (0, k + 1, k + 2) of the convex clipped polygon
                 for r in range(4):
@@ -198,10 +202,10 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
                     tb[1, r] = bout[k + 1, r]
                     tb[2, r] = bout[k + 2, r]
                 slot = t if k == 0 else base + k - 1
-                r = emit(slot, tv, tb, True, t, cullable, pix, persp, W, H,
-                         X, Y, K, SRC, BB, ZP, QP, attrs)
-                st[t, 2] += 1
-                if r == 1:
-                    st[t, 0] += 1
-                elif r == 2:
-                    st[t, 1] += 1
+                res = emit(slot, tv, tb, True, t, cullable, pix, persp, W, H,
+                           X, Y, K, SRC, BB, ZP, QP, attrs)
+                pieces[t, PIECES_EMITTED] += 1
+                if res == CULLED:
+                    pieces[t, PIECES_CULLED] += 1
+                elif res == DEGENERATE:
+                    pieces[t, PIECES_DEGENERATE] += 1

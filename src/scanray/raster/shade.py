@@ -20,6 +20,7 @@ and scales each light's interpolated term.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import prange
@@ -38,6 +39,7 @@ from scanray.camera import (
 )
 from scanray.raster.shadowmap import SI_FACE, SI_KIND, directional_texel, pcf_lanes, visibility
 from scanray.scene import layout as L
+from scanray.shading.lights import light_at, light_color
 from scanray.shading.pattern import surface_color
 from scanray.shading.whitted import light_terms
 
@@ -52,27 +54,102 @@ RUN_MIN = 8
 CHUNK = 128
 
 
-@jit
-def light_at(light, p):
-    """(unit vector to the light, its colour Il at p) for a point or directional light."""
-    if int(light[L.LIGHT_KIND]) == L.LIGHT_DIRECTIONAL:
-        return ((-light[L.LIGHT_DIR], -light[L.LIGHT_DIR + 1], -light[L.LIGHT_DIR + 2]),
-                (light[L.LIGHT_COLOR], light[L.LIGHT_COLOR + 1], light[L.LIGHT_COLOR + 2]))
-    dx = light[L.LIGHT_POS] - p[0]
-    dy = light[L.LIGHT_POS + 1] - p[1]
-    dz = light[L.LIGHT_POS + 2] - p[2]
-    k = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-    f = k * k if light[L.LIGHT_FALLOFF] > 0.0 else 1.0
-    return ((dx * k, dy * k, dz * k),
-            (f * light[L.LIGHT_COLOR], f * light[L.LIGHT_COLOR + 1], f * light[L.LIGHT_COLOR + 2]))
+class ShadeSoup(NamedTuple):
+    """The triangle soup as shading reads it (raster/tessellate.py's TriSoup)."""
+
+    P: np.ndarray  # (nt, 9) float64 world vertices
+    N: np.ndarray  # (nt, 9) float64 vertex shading normals
+    UV: np.ndarray  # (nt, 6) float64 vertex uv
+    PID: np.ndarray  # (nt,) int64 scene primitive of each triangle
+    NG: np.ndarray  # (nt, 3) float64 unit geometric normals (soup_normals)
+
+
+class ShadeView(NamedTuple):
+    """The view pass's visibility buffer (raster/draw.py's Pass)."""
+
+    tri: np.ndarray  # (H, W) int32 visible set-up triangle, -1 where empty
+    QP: np.ndarray  # (n, 3, 3) float64 barycentric planes of each set-up triangle
+    SRC: np.ndarray  # (n,) int64 soup triangle of each set-up triangle
+
+
+class LocalModel(NamedTuple):
+    """What Whitted's local model needs besides the surface point."""
+
+    lights: np.ndarray  # (nl, LIGHT_N) float64 S[S_LIGHTS]
+    M: np.ndarray  # (nm, MAT_N) float64 S[S_MAT]
+    ambient: np.ndarray  # (3,) float64 Ia
+    background: np.ndarray  # (3,) float64 colour where no triangle is visible
+
+
+class ShadowLookup(NamedTuple):
+    """The shadow maps and their bias, as the shading kernels read them (raster/shadowmap.py)."""
+
+    maps: np.ndarray  # (nf, n, n) float32 every light's map faces
+    mats: np.ndarray  # (nf, 4, 4) float64 clip_from_world of each face
+    info: np.ndarray  # (nl, SI_N) float64 one row a light, columns SI_*
+    KB: np.ndarray  # (nt, nl) float64 directional bias as key offsets (directional_bias)
+    bias: float  # shadow_bias, texels
+    slope: float  # shadow_slope_bias, texels
+    r: int  # PCF radius, pcf // 2
+
+
+class ShadeSettings(NamedTuple):
+    """How to shade: the model, the work order and the run threshold."""
+
+    mode: int  # PHONG | GOURAUD
+    G: np.ndarray  # vertex_terms output ((1, 1, 1, 1) dummy for Phong)
+    blocks: np.ndarray  # (nb,) int64 blocks of ROW_BLOCK rows in the threads' order
+    run_min: int  # runs of at least this many pixels go to shade_run (RUN_MIN)
+
+
+class ShadeTargets(NamedTuple):
+    """The images shading writes (float32); without ``aov`` only ``img`` is written and
+    the others may be (1, 1[, 1]) dummies."""
+
+    img: np.ndarray  # (H, W, 3) linear RGB
+    depth: np.ndarray  # (H, W) Euclidean distance from the eye, inf where empty
+    normal: np.ndarray  # (H, W, 3) unit shading normal facing the eye, 0 where empty
+    ids: np.ndarray  # (H, W) object id, -1 where empty
+    vis: np.ndarray  # (H, W, nl) shadow-map visibility of each light
+    aov: bool
+
+
+class PixelRow(NamedTuple):
+    """One image row of primary rays: D(x) = d0 + x dr from the eye (camera.primary_ray)."""
+
+    y: int
+    fy: float  # y + 0.5, the pixel centres' row
+    d0: tuple  # (3,) D at x = 0
+    dr: tuple  # (3,) D's step a pixel
+    eye: tuple  # (3,)
+
+
+class RunTriangle(NamedTuple):
+    """The triangle a run of pixels shows, loaded once (see :func:`pixel_geometry`)."""
+
+    qp: tuple  # (9,) its barycentric planes QP[t], flattened
+    nn: tuple  # (9,) its vertex normals N[s]
+    g: tuple  # (3,) its geometric normal NG[s]
+    s: int  # soup triangle
+    mi: int  # material row
+    oid: int  # scene object (the id AOV)
+
+
+@jit(inline="always")
+def light_radiance(light, p):
+    """(unit vector to the light, its colour Il at p, falloff included): shading/lights.py."""
+    lv, _, atten = light_at(light, p)
+    return lv, light_color(light, atten)
 
 
 @jit(inline="always")
 def light_and_shadow(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
     """(unit vector to light li, its colour, its shadow-map visibility) at point p with
-    geometric normal ng (facing the viewer). A light behind the geometric surface is unlit
-    without a lookup, as the ray tracer skips its shadow ray."""
-    lv, il = light_at(light, p)
+    geometric normal ng (facing the viewer); the shadow arguments are a ShadowLookup's
+    fields (loose: :func:`shade` calls this inside its prange, see there). A light behind
+    the geometric surface is unlit without a lookup, as the ray tracer skips its shadow
+    ray."""
+    lv, il = light_radiance(light, p)
     f = 0.0
     if ng[0] * lv[0] + ng[1] * lv[1] + ng[2] * lv[2] > 0.0:
         f = visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd)
@@ -164,11 +241,10 @@ def _get3(B, o, k):
 
 
 @jit
-def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient, maps, mats,
-              info, bias, slope, r, aov, oid, img, depth, normal, ids, vis):
-    """Phong-shade pixels x0 .. x1 - 1 of row y (at most CHUNK), which all show one
-    triangle (qp, nn, g as in :func:`pixel_geometry`; soup triangle s, plain material mi); d0, dr:
-    the ray D at x = 0 and its step a pixel; e the eye; oid the object id (AOV).
+def shade_run(x0, x1, row, tri, lm, sh, out):
+    """Phong-shade pixels x0 .. x1 - 1 (at most CHUNK) of the PixelRow ``row``, which all
+    show the RunTriangle ``tri`` (a plain material); lm a LocalModel, sh a ShadowLookup,
+    out the ShadeTargets.
 
     The same arithmetic as the per-pixel path of :func:`shade`, reordered so that most of
     it vectorises: the triangle's data are the same for every pixel, so each stage is a
@@ -176,79 +252,93 @@ def shade_run(x0, x1, y, fy, qp, nn, g, s, mi, d0, dr, e, lights, M, KB, ambient
     coordinates, its Whitted terms -- and only the shadow-map taps (gathers) and point
     lights stay one pixel at a time."""
     m = x1 - x0
+    y = row.y
+    d0 = row.d0
+    dr = row.dr
+    s = tri.s
+    mi = tri.mi
+    M = lm.M
+    lights = lm.lights
+    ambient = lm.ambient
     nl = lights.shape[0]
     B = stack_f64(LANES)
     c = (M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1], M[mi, L.MAT_COLOR + 2])
     ka = M[mi, L.MAT_KA]
     kd = M[mi, L.MAT_KD]
     ks = M[mi, L.MAT_KS]
-    sh = M[mi, L.MAT_SHININESS]
+    shin = M[mi, L.MAT_SHININESS]
     amb = (ka * c[0] * ambient[0], ka * c[1] * ambient[1], ka * c[2] * ambient[2])
+    # stage 1: the visible point, view vector and normals of every pixel
     for k in range(m):
         fx = x0 + k + 0.5
         w, b0, b1, b2, p, dl, v, n, ng = pixel_geometry(
-            qp, nn, g, fx, fy, (d0[0] + fx * dr[0], d0[1] + fx * dr[1], d0[2] + fx * dr[2]), e)
+            tri.qp, tri.nn, tri.g, fx, row.fy,
+            (d0[0] + fx * dr[0], d0[1] + fx * dr[1], d0[2] + fx * dr[2]), row.eye)
         _put3(B, _PX, k, p)
         _put3(B, _VX, k, v)
         _put3(B, _NX, k, n)
         _put3(B, _GX, k, ng)
         B[_DE + k] = w * dl
         _put3(B, _AR, k, amb)
+    # stage 2: each light's terms, added lane by lane
     for li in range(nl):
         light = lights[li]
         if int(light[L.LIGHT_KIND]) != L.LIGHT_DIRECTIONAL:
             # a point light: its direction and the cube lookup change along the run
             for k in range(m):
-                lv, il, f = light_and_shadow(maps, mats, info, li, light, _get3(B, _PX, k),
-                                             _get3(B, _GX, k), bias, slope, r, KB[s, li])
-                if aov:
-                    vis[y, x0 + k, li] = f
+                lv, il, f = light_and_shadow(sh.maps, sh.mats, sh.info, li, light,
+                                             _get3(B, _PX, k), _get3(B, _GX, k), sh.bias,
+                                             sh.slope, sh.r, sh.KB[s, li])
+                if out.aov:
+                    out.vis[y, x0 + k, li] = f
                 if f <= 0.0:
                     continue
-                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ks, sh,
+                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ks, shin,
                                        (f * il[0], f * il[1], f * il[2]))
                 _add3(B, _AR, k, (dif[0] + spe[0], dif[1] + spe[1], dif[2] + spe[2]))
             continue
-        lv, il = light_at(light, e)  # the same everywhere
+        lv, il = light_radiance(light, row.eye)  # the same everywhere
         for k in range(m):
             facing = B[_GX + k] * lv[0] + B[_GY + k] * lv[1] + B[_GZ + k] * lv[2] > 0.0
             B[_F + k] = 1.0 if facing else 0.0
-        if int(info[li, SI_KIND]) == L.LIGHT_DIRECTIONAL:
-            row = info[li]
-            kbd = KB[s, li]
+        if int(sh.info[li, SI_KIND]) == L.LIGHT_DIRECTIONAL:
+            irow = sh.info[li]
+            kbd = sh.KB[s, li]
             for k in range(m):
-                u, vv, key = directional_texel(row, _get3(B, _PX, k))
+                u, vv, key = directional_texel(irow, _get3(B, _PX, k))
                 B[_U + k] = u
                 B[_V + k] = vv
                 B[_KT + k] = key + kbd
-            pcf_lanes(maps[int(info[li, SI_FACE])], B, _U, _V, _KT, _F, _LIT, m, r)
-        if aov:
+            pcf_lanes(sh.maps[int(sh.info[li, SI_FACE])], B, _U, _V, _KT, _F, _LIT, m, sh.r)
+        if out.aov:
             for k in range(m):
-                vis[y, x0 + k, li] = B[_F + k]
+                out.vis[y, x0 + k, li] = B[_F + k]
         # a zero visibility adds exactly 0: the same sums as skipping the light
         if ks > 0.0:
             for k in range(m):
                 f = B[_F + k]
-                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ks, sh,
+                dif, spe = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, ks, shin,
                                        (f * il[0], f * il[1], f * il[2]))
                 _add3(B, _AR, k, (dif[0] + spe[0], dif[1] + spe[1], dif[2] + spe[2]))
         else:
             for k in range(m):  # ks = 0 as a constant: no pow, and the loop vectorises
                 f = B[_F + k]
-                dif, _ = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, 0.0, sh,
+                dif, _ = light_terms(_get3(B, _NX, k), _get3(B, _VX, k), lv, c, kd, 0.0, shin,
                                      (f * il[0], f * il[1], f * il[2]))
                 _add3(B, _AR, k, dif)
+    # stage 3: the lanes to the images
+    img = out.img
     for k in range(m):
         img[y, x0 + k, 0] = B[_AR + k]
         img[y, x0 + k, 1] = B[_AG + k]
         img[y, x0 + k, 2] = B[_AB + k]
-    if aov:
+    if out.aov:
         for k in range(m):
-            depth[y, x0 + k] = B[_DE + k]
-            normal[y, x0 + k, 0] = B[_NX + k]
-            normal[y, x0 + k, 1] = B[_NY + k]
-            normal[y, x0 + k, 2] = B[_NZ + k]
-            ids[y, x0 + k] = oid
+            out.depth[y, x0 + k] = B[_DE + k]
+            out.normal[y, x0 + k, 0] = B[_NX + k]
+            out.normal[y, x0 + k, 1] = B[_NY + k]
+            out.normal[y, x0 + k, 2] = B[_NZ + k]
+            out.ids[y, x0 + k] = tri.oid
 
 
 @jit(parallel=True)
@@ -271,7 +361,7 @@ def vertex_terms(S, P, N, UV, PID, eye, ambient, G):
             for q in range(3):
                 G[s, k, 0, q] = ka * c[q] * ambient[q]
             for li in range(lights.shape[0]):
-                lv, il = light_at(lights[li], p)
+                lv, il = light_radiance(lights[li], p)
                 dif, spe = light_terms(n, v, lv, c, M[mi, L.MAT_KD], M[mi, L.MAT_KS],
                                        M[mi, L.MAT_SHININESS], il)
                 for q in range(3):
@@ -290,22 +380,17 @@ def soup_normals(P, NG):
 
 
 @jit(parallel=True)
-def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, mats, info, KB,
-          bias, slope, r, mode, G, aov, blocks, run_min, img, depth, normal, ids, vis):
+def shade(S, cam, soup, view, lm, sh, how, out):
     """Shade every pixel of the visibility buffer.
 
-    cam : packed camera (camera.pack_camera); P, N, UV, PID : the soup; NG : soup_normals;
-    tri, QP, SRC : the view pass (raster/draw.py); maps, mats, info : shadow maps; KB :
-    shadowmap.directional_bias;
-    mode : PHONG | GOURAUD; G : vertex_terms output ((1, 1, 1, 1) dummy for Phong);
-    aov : False writes the image only (depth .. vis may then be (1, 1[, 1]) dummies).
-    blocks : (nb,) int64 blocks of ROW_BLOCK rows, in the order the threads share them out
-    (schedule.spread_order: each thread gets rows from all over the image).
-    run_min : runs of at least this many pixels of one triangle go to :func:`shade_run`
-    (RUN_MIN; a huge value shades every pixel alone, the same image).
-    img (H, W, 3), depth (H, W), normal (H, W, 3), ids (H, W), vis (H, W, nl): float32 out;
-    depth is the Euclidean distance from the eye (inf where empty), vis each light's
-    shadow-map visibility (1 lit .. 0 shadowed; 0 where the light faces away).
+    S : the scene tuple;  cam : packed camera (camera.pack_camera);  soup : ShadeSoup;
+    view : ShadeView (raster/draw.py's pass);  lm : LocalModel;  sh : ShadowLookup;
+    how : ShadeSettings -- its blocks are the ROW_BLOCK-row blocks in the order the
+    threads share them out (schedule.spread_order: each thread gets rows from all over the
+    image); runs of at least how.run_min pixels of one triangle go to :func:`shade_run`
+    (a huge value shades every pixel alone, the same image);  out : ShadeTargets, where
+    vis is each light's shadow-map visibility (1 lit .. 0 shadowed; 0 where the light
+    faces away).
 
     Per pixel, the soup barycentrics' numerators q_j come from the triangle's planes, and
     their sum is the interpolated 1/w: one division gives both the perspective-correct
@@ -317,11 +402,20 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
     A plain material's colour is read from the table here; only patterned ones go through
     ``surface_color``, a call that passes the scene tuple (~65 ns each when not inlined,
     see _jit.py) -- the same colour either way.
+
+    The bundles' fields are read into locals here, before the parallel loop: Numba 0.68
+    loses writes through a named tuple's array field inside a ``prange`` body (measured:
+    the image stayed unwritten); calls that pass a bundle on whole (shade_run) are fine.
     """
+    # the bundles' fields, outside the prange (see above)
+    P, N, UV, PID, NG = soup
+    tri, QP, SRC = view
+    lights, M, ambient, background = lm
+    maps, mats, info, KB, bias, slope, r = sh
+    mode, G, blocks, run_min = how
+    img, depth, normal, ids, vis, aov = out
     H, W = tri.shape
-    lights = S[L.S_LIGHTS]
     nl = lights.shape[0]
-    M = S[L.S_MAT]
     PM = S[L.S_PRIM_MAT]
     PO = S[L.S_PRIM_OBJ]
     ex, ey, ez = cam[CAM_EYE], cam[CAM_EYE + 1], cam[CAM_EYE + 2]
@@ -346,7 +440,7 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
             x = 0
             while x < W:
                 t = tri[y, x]
-                if t < 0:
+                if t < 0:  # no triangle: the background, and the AOVs' empty values
                     img[y, x, 0] = br
                     img[y, x, 1] = bg
                     img[y, x, 2] = bb
@@ -378,16 +472,18 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
                       N[s, 8])
                 g = (NG[s, 0], NG[s, 1], NG[s, 2])
                 if mode == PHONG and plain and x2 - x >= run_min:
-                    shade_run(x, x2, y, fy, qp, nn, g, s, mi, (d0x, d0y, d0z), (rx, ry, rz),
-                              (ex, ey, ez), lights, M, KB, ambient, maps, mats, info, bias,
-                              slope, r, aov, PO[pid], img, depth, normal, ids, vis)
+                    shade_run(x, x2, PixelRow(y, fy, (d0x, d0y, d0z), (rx, ry, rz),
+                                              (ex, ey, ez)),
+                              RunTriangle(qp, nn, g, s, mi, PO[pid]), lm, sh, out)
                     x = x2
                     continue
+                # the run pixel by pixel: any material, Phong or Gouraud
                 for xp in range(x, x2):
                     fx = xp + 0.5
                     w, b0, b1, b2, p, dl, v, n, ng = pixel_geometry(
                         qp, nn, g, fx, fy, (d0x + fx * rx, d0y + fx * ry, d0z + fx * rz),
                         (ex, ey, ez))
+                    # ambient (Phong: of the surface colour here; Gouraud: interpolated)
                     c = (0.0, 0.0, 0.0)
                     if mode == PHONG:
                         if plain:
@@ -405,6 +501,7 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
                         cr = b0 * G[s, 0, 0, 0] + b1 * G[s, 1, 0, 0] + b2 * G[s, 2, 0, 0]
                         cg = b0 * G[s, 0, 0, 1] + b1 * G[s, 1, 0, 1] + b2 * G[s, 2, 0, 1]
                         cb = b0 * G[s, 0, 0, 2] + b1 * G[s, 1, 0, 2] + b2 * G[s, 2, 0, 2]
+                    # each light, scaled by its shadow-map visibility
                     for li in range(nl):
                         light = lights[li]
                         lv, il, f = light_and_shadow(maps, mats, info, li, light, p, ng, bias,
@@ -428,6 +525,7 @@ def shade(S, cam, P, N, UV, PID, NG, tri, QP, SRC, ambient, background, maps, ma
                                        + b2 * G[s, 2, j, 1])
                             cb += f * (b0 * G[s, 0, j, 2] + b1 * G[s, 1, j, 2]
                                        + b2 * G[s, 2, j, 2])
+                    # the pixel and its AOVs
                     img[y, xp, 0] = cr
                     img[y, xp, 1] = cg
                     img[y, xp, 2] = cb

@@ -198,10 +198,11 @@ def directional_bias(NG, lights, info, bias, slope, r, KB):
         ng = (NG[s, 0], NG[s, 1], NG[s, 2])
         for li in range(KB.shape[1]):
             KB[s, li] = 0.0
-            if int(info[li, 0]) == L.LIGHT_DIRECTIONAL:
+            if int(info[li, SI_KIND]) == L.LIGHT_DIRECTIONAL:
                 kb = bias_texels(ng, -lights[li, L.LIGHT_DIR], -lights[li, L.LIGHT_DIR + 1],
                                  -lights[li, L.LIGHT_DIR + 2], bias, slope, r)
-                KB[s, li] = 2.0 * info[li, 4] * kb / (info[li, 3] - info[li, 2])
+                KB[s, li] = (2.0 * info[li, SI_TEXEL] * kb
+                             / (info[li, SI_FAR] - info[li, SI_NEAR]))
 
 
 @jit(inline="always")

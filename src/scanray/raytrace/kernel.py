@@ -226,7 +226,7 @@ def scratch(n_tiles: int, tile_size: int, max_depth: int, adaptive: bool) -> tup
 def trace_sample(A, S, cam, st, px, py, si, rec):
     """One camera sample of pixel (px, py) through the same code as the render, recording
     its ray tree into ``rec``. Returns (rgb, n_records, counters)."""
-    cnt = np.zeros(16, np.int64)
+    cnt = np.zeros(stats.N_COUNTERS, np.int64)
     m = STACK_PER_DEPTH * int(st[T.SET_MAX_DEPTH]) + 4
     stk_f = np.empty((m, 9))
     stk_i = np.empty((m, 3), np.int64)
