@@ -13,9 +13,13 @@ PARALLEL_EPS = 1e-14
 WEIGHT_CUTOFF = 1.0 / 512.0
 #: A polygon is planar if every vertex lies within this fraction of its size from the plane.
 PLANARITY_REL = 1e-6
-#: Degenerate geometry: a triangle whose doubled area is below this fraction of its squared
-#: longest edge is a sliver we refuse to intersect (it has no normal).
+#: Degenerate geometry: a polygon whose doubled area (|Newell normal|) is below this fraction
+#: of its squared size has no normal, and the scene loader refuses it (scene/load.py).
+#: Zero-area mesh triangles are kept: Moller-Trumbore's det == 0 never hits them.
 DEGENERATE_REL = 1e-12
+#: The camera's up vector is parallel to the viewing direction (no image plane can be
+#: built) when |forward x up| is below this fraction of |forward| |up| (scene/load.py).
+CAMERA_PARALLEL_REL = 1e-9
 #: Accelerator cells are filled with primitive boxes grown by this fraction of the scene
 #: size, so a hit exactly on a cell face is found in either cell.
 CELL_PAD_REL = 1e-9
@@ -33,6 +37,14 @@ SLAB_ROBUST = 2.0 * (3 * 2.0**-53) / (1.0 - 3 * 2.0**-53)
 #: ray-sphere test (errors ~ eps |c - o|) and hits that the primitive routine reports a few
 #: ulps outside the primitive, so the bound never rejects a hit brute force finds.
 BSPHERE_PAD_REL = 1e-9
+#: Welzl's smallest enclosing circle (geometry/bsphere.py) counts a point as inside when its
+#: squared distance is within this fraction of r^2: rounding of the circle through three
+#: points must not make its own defining points look outside and re-trigger a rebuild.
+CIRCLE_SLACK_REL = 1e-12
+#: Checker cells are offset by this fraction of a square (shading/pattern.py), so a floor at
+#: exactly y = 0 whose hit points round to +-1e-17 does not flip parity pixel by pixel
+#: (speckle).
+CHECKER_BIAS = 1e-7
 
 # --- rasteriser -----------------------------------------------------------------------------
 #: Planes are drawn as squares of this many scene sizes on a side (then clipped): at 1e4 the
@@ -64,8 +76,3 @@ RASTER_LOD_PIXELS = 0.25
 #: point: a model whose base is flat and exactly on the floor would otherwise be coplanar with
 #: it and the two surfaces would fight pixel by pixel; 1e-4 is far below a pixel at any framing.
 FLOOR_GAP_REL = 1e-4
-#: Bounding spheres (accel ``bsphere``) are grown, in the ray test, by this fraction of
-#: (radius + distance from the ray origin to the centre): it covers the rounding of the
-#: ray-sphere test (errors ~ eps |c - o|) and hits that the primitive routine reports a few
-#: ulps outside the primitive, so the bound never rejects a hit brute force finds.
-BSPHERE_PAD_REL = 1e-9

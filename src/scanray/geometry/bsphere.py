@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from scanray._jit import jit
-from scanray.tolerances import BSPHERE_PAD_REL
+from scanray.tolerances import BSPHERE_PAD_REL, CIRCLE_SLACK_REL
 
 
 def triangle_spheres(tri: np.ndarray) -> np.ndarray:
@@ -104,7 +104,7 @@ def _circle3(ax, ay, bx, by, qx, qy):
 @jit
 def _inside(cx, cy, r2, px, py):
     """p within the circle, with a relative slack so rounding does not re-trigger a rebuild."""
-    return (px - cx) ** 2 + (py - cy) ** 2 <= r2 * (1.0 + 1e-12)
+    return (px - cx) ** 2 + (py - cy) ** 2 <= r2 * (1.0 + CIRCLE_SLACK_REL)
 
 
 @jit

@@ -19,7 +19,7 @@ from scanray.errors import SceneError
 from scanray.scene import builtin
 from scanray.scene import model as m
 from scanray.scene.meshfiles.base import MESH_SUFFIXES
-from scanray.tolerances import PLANARITY_REL
+from scanray.tolerances import CAMERA_PARALLEL_REL, DEGENERATE_REL, PLANARITY_REL
 
 #: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
 #: RGB. Beyond it an allocation fails in a way the user cannot read.
@@ -144,7 +144,8 @@ def check_camera(c: m.Camera, ctx: _Ctx | None = None) -> None:
     f = np.subtract(c.look_at, c.position)
     if not np.any(f):
         raise ctx.fail("camera.look_at", "must differ from camera.position")
-    if np.linalg.norm(np.cross(f, c.up)) <= 1e-9 * np.linalg.norm(f) * np.linalg.norm(c.up):
+    if (np.linalg.norm(np.cross(f, c.up))
+            <= CAMERA_PARALLEL_REL * np.linalg.norm(f) * np.linalg.norm(c.up)):
         raise ctx.fail("camera.up", "must not be parallel to the viewing direction")
     if c.width * c.height > MAX_PIXELS:
         raise ctx.fail("camera.width", f"width*height = {c.width * c.height} exceeds the limit "
@@ -252,7 +253,7 @@ def _polygon_vertices(ctx, w, v) -> np.ndarray:
 
     n = newell_normal(verts)
     size = float(np.ptp(verts, axis=0).max())
-    if np.linalg.norm(n) <= 1e-12 * size * size:
+    if np.linalg.norm(n) <= DEGENERATE_REL * size * size:
         raise ctx.fail(w, "degenerate polygon (zero area)")
     n = n / np.linalg.norm(n)
     off = np.abs((verts - verts.mean(axis=0)) @ n).max()

@@ -4,10 +4,7 @@ import math
 
 from scanray._jit import jit
 from scanray.scene import layout as L
-
-#: Checker cells are offset by this fraction of a square, so a floor at exactly y = 0 whose
-#: hit points round to +-1e-17 does not flip parity pixel by pixel (speckle).
-CHECKER_BIAS = 1e-7
+from scanray.tolerances import CHECKER_BIAS
 
 
 @jit
