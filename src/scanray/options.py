@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from scanray.accel import NAMES as ACCELS
 from scanray.errors import SceneError
 from scanray.scene.load import MAX_DEPTH, MAX_SIDE, MAX_SPP
 
 RENDERERS = ("raytrace", "raster")
-ACCELS = ("none", "bsphere", "bvh", "grid", "octree")
 AOVS = ("depth", "normal", "albedo", "id", "cost", "tests", "nodes", "tree_depth")
 
 #: option -> default; None means "from the scene file".

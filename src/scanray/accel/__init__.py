@@ -17,9 +17,28 @@ wins. Because every accelerator computes t with the same primitive routine, the 
 (t, pid) comes back whatever the traversal order.
 """
 
+
+import importlib
+from types import ModuleType
+
 NONE = 0
 BSPHERE = 1
 BVH = 2
 GRID = 3
 OCTREE = 4
-KINDS = {"none": NONE, "bsphere": BSPHERE, "bvh": BVH, "grid": GRID, "octree": OCTREE}
+#: The one list of accelerators: name (CLI, scene, API) -> (tag A[0], module under
+#: scanray.accel). accel/traverse.py dispatches on the tags; the option choices, ``scanray
+#: info`` and RayCaster are derived from this table.
+REGISTRY: dict[str, tuple[int, str]] = {
+    "none": (NONE, "brute"), "bsphere": (BSPHERE, "bsphere"), "bvh": (BVH, "bvh"),
+    "grid": (GRID, "grid"), "octree": (OCTREE, "octree"),
+}
+#: name -> tag
+KINDS = {name: tag for name, (tag, _) in REGISTRY.items()}
+#: the accelerator names, in the registry's order
+NAMES = tuple(REGISTRY)
+
+
+def module(name: str) -> ModuleType:
+    """The module implementing accelerator ``name`` (build, closest, any_hit, describe)."""
+    return importlib.import_module(f"scanray.accel.{REGISTRY[name][1]}")

@@ -1,7 +1,19 @@
 """The one accelerator interface the integrator calls, dispatched on the tag ``A[0]``."""
 
 from scanray._jit import jit
-from scanray.accel import BSPHERE, BVH, GRID, OCTREE, brute, bsphere, bvh, grid, octree
+from scanray.accel import (
+    BSPHERE,
+    BVH,
+    GRID,
+    NAMES,
+    OCTREE,
+    brute,
+    bsphere,
+    bvh,
+    grid,
+    module,
+    octree,
+)
 
 
 @jit(inline="always")
@@ -41,6 +53,7 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
 
 
 def build(packed, kind: str = "bvh", **options) -> tuple:
-    """Build the accelerator ``kind`` (none | bsphere | bvh | grid | octree) over ``packed``."""
-    mod = {"none": brute, "bsphere": bsphere, "bvh": bvh, "grid": grid, "octree": octree}[kind]
-    return mod.build(packed, **options)
+    """Build the accelerator ``kind`` (one of scanray.accel.NAMES) over ``packed``."""
+    if kind not in NAMES:
+        raise KeyError(f"unknown accelerator {kind!r} (expected one of {', '.join(NAMES)})")
+    return module(kind).build(packed, **options)

@@ -16,12 +16,13 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from scanray.inspect.info import ACCEL_MODULES, format_info, scene_info
+    from scanray.accel import NAMES
+    from scanray.inspect.info import format_info, scene_info
     from scanray.options import ACCEL_OPTIONS
 
     opts = options_from_args(args)
     build = {k: opts[k] for k in ACCEL_OPTIONS if opts.get(k) is not None}
-    accels = (args.accel,) if args.accel else tuple(ACCEL_MODULES)
+    accels = (args.accel,) if args.accel else NAMES
     info = scene_info(scene_from_args(args), accels, build)
     print(json.dumps(info, indent=1) if args.json else format_info(info))
     return 0

@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from scanray.accel import NAMES as ACCEL_NAMES
 from scanray.errors import SceneError
 
 
@@ -28,7 +29,7 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-jitter", dest="jitter", action="store_false", default=None,
                    help="stratified samples at stratum centres (regular grid)")
     p.add_argument("--seed", type=int, help="jitter seed")
-    p.add_argument("--accel", choices=("none", "bsphere", "bvh", "grid", "octree"),
+    p.add_argument("--accel", choices=ACCEL_NAMES,
                    help="ray-tracing accelerator (default bvh)")
     p.add_argument("--renderer", choices=("raytrace", "raster"), help="pipeline (default raytrace)")
     p.add_argument("--threads", type=int, help="worker threads (default: all cores)")

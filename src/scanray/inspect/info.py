@@ -4,17 +4,14 @@ build time, size and memory (each accelerator's own ``describe(A) -> dict``)."""
 
 from __future__ import annotations
 
-import importlib
 import time
 from collections import Counter
 
 import numpy as np
 
+from scanray import accel
 from scanray.scene import layout as L
 
-#: accelerator name -> module under scanray.accel
-ACCEL_MODULES = {"none": "brute", "bsphere": "bsphere", "bvh": "bvh", "grid": "grid",
-                 "octree": "octree"}
 #: A first build shorter than this is timed again warm (without loading compiled kernels).
 REBUILD_UNDER_S = 2.0
 
@@ -65,7 +62,7 @@ def describe_accel(packed, kind: str, **options) -> dict:
         A = traverse.build(packed, kind, **options)
         warm = time.perf_counter() - t0
     d: dict = {"kind": kind}
-    mod = importlib.import_module(f"scanray.accel.{ACCEL_MODULES[kind]}")
+    mod = accel.module(kind)
     describe = getattr(mod, "describe", None)
     if describe is None:
         d["note"] = "no describe() for this accelerator"
@@ -81,7 +78,7 @@ def describe_accel(packed, kind: str, **options) -> dict:
     return d
 
 
-def scene_info(scene, accels=tuple(ACCEL_MODULES), accel_options: dict | None = None) -> dict:
+def scene_info(scene, accels=accel.NAMES, accel_options: dict | None = None) -> dict:
     """Everything ``scanray info`` prints, as JSON-ready data."""
     from scanray.scene.pack import pack
 
