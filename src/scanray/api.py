@@ -93,33 +93,20 @@ def render(scene=None, **options) -> RenderResult:
     tile_size, threads, cull, jitter, seed, quiet, progress, accelerator and raster options.
     Options override the scene file.
     """
-    from scanray.job import prepare
+    from scanray.renderer import Renderer
 
     t_start = time.perf_counter()
-    job = prepare(scene, **options)
-    if job.options["renderer"] == "raster":
-        from scanray.raster.pipeline import load_kernels, render_raster
-
-        kernel_seconds = load_kernels(job.options)  # compiled or loaded before the timing
-        t0 = time.perf_counter()
-        img, aovs, rstats = render_raster(job.scene, job.packed, job.options)
-        secs = time.perf_counter() - t0
-        s = {"renderer": "raster", "width": job.width, "height": job.height, "seconds": secs,
-             "kernel_seconds": kernel_seconds, **rstats}
-        return RenderResult(image=img, stats=s, aovs=aovs, job=job)
-    img, aov = job.new_buffers()
-    job.load_kernel()
-    t0 = time.perf_counter()
-    counters = run_with_progress(job, img, aov)
-    secs = time.perf_counter() - t0
-    s = summarize(counters, secs, job)
-    s["total_seconds"] = time.perf_counter() - t_start
-    aovs = aovs_from_buffer(aov, job.options["aov"]) if job.want_aov else {}
-    return RenderResult(image=img, stats=s, aovs=aovs, job=job)
+    r = Renderer(scene, **options)  # used once: its pixels are a kept Renderer's
+    result = r.render()
+    if "total_seconds" in result.stats:
+        result.stats["total_seconds"] = time.perf_counter() - t_start
+    return result
 
 
 #: kernel launches a render is split into (progress bar and checkpoint granularity)
 BATCHES = 32
+#: the progress bar appears once a render has run this long (seconds)
+BAR_DELAY_S = 0.5
 
 
 def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray | None = None,
@@ -137,10 +124,7 @@ def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray |
         show = not job.options["quiet"]
     counters = []
     bar = None
-    if show:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(tiles), unit="tile", delay=0.5, leave=False, dynamic_ncols=True)
+    t_start = time.perf_counter()
     try:
         for i in range(0, len(tiles), batch):
             rows = tiles[i:i + batch]
@@ -150,6 +134,12 @@ def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray |
                 on_batch(rows, c)
             if bar is not None:
                 bar.update(len(rows))
+            elif show and time.perf_counter() - t_start > BAR_DELAY_S and i + batch < len(tiles):
+                # tqdm is imported only by a render long enough to show its bar (~20 ms)
+                from tqdm import tqdm
+
+                bar = tqdm(total=len(tiles), initial=i + len(rows), unit="tile", leave=False,
+                           dynamic_ncols=True)
     finally:
         if bar is not None:
             bar.close()

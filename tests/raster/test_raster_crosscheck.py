@@ -11,6 +11,7 @@ import pytest
 from scanray import camera as cm
 from scanray._jit import jit
 from scanray.accel import traverse
+from scanray.accel.traverse import any_hit, closest_hit, specialised
 from scanray.raster.pipeline import render_raster
 from scanray.scene import layout as L
 from scanray.scene import model as m
@@ -28,7 +29,7 @@ def _trace(A, S, cam, W, H, depth, pid, shadow, cnt):
     for y in range(H):
         for x in range(W):
             o, d = cm.primary_ray(cam, x + 0.5, y + 0.5)
-            t, p, _, _ = traverse.closest_hit(A, S, o, d, 0.0, math.inf, False, cnt)
+            t, p, _, _ = closest_hit(A, S, o, d, 0.0, math.inf, False, cnt)
             depth[y, x] = t
             pid[y, x] = p
             if p < 0:
@@ -38,7 +39,7 @@ def _trace(A, S, cam, W, H, depth, pid, shadow, cnt):
                  o[2] + d[2] * t * (1 - 1e-7))
             for li in range(lights.shape[0]):
                 ld, dist, _ = light_at(lights[li], q)
-                blk = traverse.any_hit(A, S, q, ld, 1e-6 * t, dist, True, cnt)
+                blk = any_hit(A, S, q, ld, 1e-6 * t, dist, True, cnt)
                 shadow[y, x, li] = 1.0 if blk < 0 else 0.0
 
 
@@ -50,8 +51,9 @@ def ray_traced(scene, packed):
     depth = np.full((H, W), np.inf)
     pid = np.full((H, W), -1, np.int64)
     vis = np.zeros((H, W, len(S[L.S_LIGHTS])))
-    _trace(traverse.build(packed, "none"), S, cm.pack_camera(scene.camera), W, H, depth, pid,
-           vis, np.zeros(64, np.int64))
+    A = traverse.build(packed, "none")
+    specialised(_trace, A)(A, S, cm.pack_camera(scene.camera), W, H, depth, pid, vis,
+                           np.zeros(64, np.int64))
     obj = np.where(pid >= 0, S[L.S_PRIM_OBJ][np.maximum(pid, 0)], -1)
     return depth, obj, vis
 
@@ -87,10 +89,34 @@ def mesh_scene(width=64, height=48) -> m.Scene:
                      [[-3, 0, -3], [3, 0, -3], [3, 0, 3], [0, 0, 1.0], [-3, 0, 3]], float))])
 
 
+def prims_scene(width=64, height=48) -> m.Scene:
+    """A capped cylinder, an open tube seen into, a capped cone, an open frustum and an
+    annulus over a floor, lit by a directional light (their tessellation against their
+    quadrics)."""
+    return m.Scene(
+        camera=m.Camera(position=(0.5, 2.8, -4.5), look_at=(0.0, 0.6, 0.5), fov=50.0,
+                        width=width, height=height),
+        lights=[m.Light(kind="directional", direction=(0.5, -1.0, 0.4))],
+        materials={"a": m.Material(color=(0.8, 0.3, 0.2), ks=0.3),
+                   "b": m.Material(color=(0.7, 0.7, 0.7), two_sided=False)},
+        objects=[m.Cylinder("cylinder", material="b", base=(-1.3, 0, 0.2), cap=(-1.3, 1.3, 0.2),
+                            radius=0.45),
+                 m.Cylinder("cylinder", material="a", base=(0.3, 0.35, -0.8),
+                            cap=(1.5, 0.35, -0.2), radius=0.35, open=True),
+                 m.Cone("cone", material="b", base=(0.2, 0, 0.9), base_radius=0.7,
+                        cap=(0.2, 1.6, 0.9), cap_radius=0.0),
+                 m.Cone("cone", material="a", base=(1.6, 0, 1.0), base_radius=0.2,
+                        cap=(1.6, 0.8, 1.0), cap_radius=0.5, open=True),
+                 m.Disc("disc", material="a", center=(-0.4, 1.4, 2.0), normal=(0.2, 0, -1),
+                        radius=0.9, hole_radius=0.35),
+                 m.Polygon("polygon", material="a", vertices=np.array(
+                     [[-3, 0, -3], [3, 0, -3], [3, 0, 3], [-3, 0, 3]], float))])
+
+
 def _scenes():
     sc = default_scene()
     sc.camera.width, sc.camera.height = 80, 60
-    return {"default": sc, "mesh": mesh_scene(80, 60)}
+    return {"default": sc, "mesh": mesh_scene(80, 60), "prims": prims_scene(80, 60)}
 
 
 SCENES = _scenes()
@@ -109,7 +135,7 @@ def both(name):
     return _cache[name]
 
 
-@pytest.mark.parametrize("name", ["default", "mesh"])
+@pytest.mark.parametrize("name", ["default", "mesh", "prims"])
 def test_depth_matches_ray_traced(name):
     (tdepth, tid, _), (_, aovs, _) = both(name)
     rid = aovs["id"].astype(np.int64)
@@ -124,7 +150,7 @@ def test_depth_matches_ray_traced(name):
     assert np.all(np.isinf(aovs["depth"][interior(tid) & (tid < 0)]))
 
 
-@pytest.mark.parametrize("name", ["default", "mesh"])
+@pytest.mark.parametrize("name", ["default", "mesh", "prims"])
 def test_shadows_match_shadow_rays(name):
     (_, tid, tvis), (_, aovs, _) = both(name)
     rid = aovs["id"].astype(np.int64)

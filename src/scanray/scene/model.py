@@ -103,6 +103,17 @@ class Sphere(Object):
 
 
 @dataclass
+class Spheres(Object):
+    """Many spheres as arrays (``kind = "spheres"``): one object, one primitive a sphere,
+    packed without a Python step per sphere."""
+
+    centers: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    palette: list[str] = field(default_factory=list)  # material names material_index picks
+    material_index: np.ndarray | None = None  # (n,) int64 into palette; None: all `material`
+
+
+@dataclass
 class Plane(Object):
     point: Vec3 = (0.0, 0.0, 0.0)
     normal: Vec3 = (0.0, 1.0, 0.0)
@@ -117,6 +128,38 @@ class Polygon(Object):
 class Box(Object):
     min: Vec3 = (-0.5, -0.5, -0.5)
     max: Vec3 = (0.5, 0.5, 0.5)
+
+
+@dataclass
+class Cylinder(Object):
+    """A circular cylinder from ``base`` to ``cap``; closed by two discs unless ``open``."""
+
+    base: Vec3 = (0.0, 0.0, 0.0)
+    cap: Vec3 = (0.0, 1.0, 0.0)
+    radius: float = 1.0
+    open: bool = False
+
+
+@dataclass
+class Cone(Object):
+    """A truncated cone, ``base_radius`` at ``base`` to ``cap_radius`` at ``cap`` (either may
+    be 0, an apex); closed by its end discs unless ``open``."""
+
+    base: Vec3 = (0.0, 0.0, 0.0)
+    base_radius: float = 1.0
+    cap: Vec3 = (0.0, 1.0, 0.0)
+    cap_radius: float = 0.0
+    open: bool = False
+
+
+@dataclass
+class Disc(Object):
+    """A flat disc (an annulus when ``hole_radius`` > 0), two-sided like a polygon."""
+
+    center: Vec3 = (0.0, 0.0, 0.0)
+    normal: Vec3 = (0.0, 1.0, 0.0)
+    radius: float = 1.0
+    hole_radius: float = 0.0
 
 
 @dataclass
