@@ -109,8 +109,9 @@ class Renderer:
         return self._raster[key]
 
     def kernels(self, name: str, load: Callable[[], float]) -> float:
-        """Seconds ``load`` took to compile or load kind ``name``'s kernels: run the first
-        time only (0.0 afterwards)."""
+        """Seconds ``load`` took to compile or load the kernels named ``name`` (a kind, and
+        for the ray tracer its accelerator: each has its own specialised kernel): run the
+        first time only (0.0 afterwards)."""
         if name in self._kernels:
             return 0.0
         self._kernels[name] = load()
@@ -156,7 +157,7 @@ class Renderer:
         sc = self.frame_scene(camera, o, overrides)
         A, build_s = self.accelerator(o)
         job = job_for(sc, self.packed, o, A, build_s)
-        job.info["kernel_seconds"] = self.kernels("raytrace", job.load_kernel)
+        job.info["kernel_seconds"] = self.kernels(f"raytrace/{o['accel']}", job.load_kernel)
         return job
 
     def render(self, camera: dict | Camera | None = None, *, image_only: bool = False,
@@ -184,7 +185,7 @@ def _raytrace(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResult
     t_start = time.perf_counter()
     A, build_s = r.accelerator(o)
     job = job_for(sc, r.packed, o, A, build_s)
-    job.info["kernel_seconds"] = r.kernels("raytrace", job.load_kernel)
+    job.info["kernel_seconds"] = r.kernels(f"raytrace/{o['accel']}", job.load_kernel)
     img, aov = job.new_buffers()
     t0 = time.perf_counter()
     counters = run_with_progress(job, img, aov)
