@@ -29,6 +29,7 @@ import argparse
 import datetime
 import json
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -71,13 +72,25 @@ class Install:
         return wall
 
     def render(self, work: Path, *args: str) -> dict:
-        """One timed ``scanray render`` process: wall_seconds and its --stats."""
+        """One timed ``scanray render`` process: wall_seconds, cpu_seconds (user + system,
+        steadier than the wall time on a shared machine) and its --stats."""
         out = work / f"{self.name}.png"
         stats = work / f"{self.name}.json"
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         wall, _ = common.timed_process([self.scanray, "render", *args, "-o", str(out),
                                         "--stats", str(stats), "--quiet"], env=self.env,
                                        cwd=str(work))
-        return {"wall_seconds": wall, **json.loads(stats.read_text())}
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
+        return {"wall_seconds": wall, "cpu_seconds": cpu, **json.loads(stats.read_text())}
+
+
+def with_cpu(run) -> dict:
+    """``run()``'s result dict with the CPU seconds (user + system) of its child processes."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    out = run()
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return {**out, "cpu_seconds": r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime}
 
 
 def export(ref: str, dest: Path) -> Path:
@@ -95,9 +108,9 @@ def first_run(inst: Install, work: Path) -> list[str]:
     r = inst.render(work)  # the README's command: the default scene, 640x480
     total = t_install + r["wall_seconds"]
     print(f"  {inst.name}: install {t_install:.1f} s, first render {r['wall_seconds']:.1f} s "
-          f"(compile {r['kernel_seconds']:.1f} s)", flush=True)
+          f"(compile {r['kernel_seconds']:.1f} s, CPU {r['cpu_seconds']:.1f} s)", flush=True)
     return [inst.name, fmt(t_install, ".1f"), fmt(r["wall_seconds"], ".1f"),
-            fmt(r["kernel_seconds"], ".1f"), fmt(total, ".1f"),
+            fmt(r["kernel_seconds"], ".1f"), fmt(r["cpu_seconds"], ".1f"), fmt(total, ".1f"),
             fmt(total / FIRST_RUN_TARGET_S, ".2f")]
 
 
@@ -111,19 +124,19 @@ def warm_rows(installs: list[Install], work: Path, pov: str | None, runs: int,
         contenders = {i.name: (lambda i=i, a=(*scene, *size): i.render(work, *a))
                       for i in installs}
         if pov is not None:
-            contenders["povray"] = lambda w=w, h=h: povray.render(
-                pov, SCENES / "whitted.pov", work / "povray.png", w, h, threads)
+            contenders["povray"] = lambda w=w, h=h: with_cpu(lambda: povray.render(
+                pov, SCENES / "whitted.pov", work / "povray.png", w, h, threads))
         res = common.alternate(contenders, runs, warmup=1)
         base = median_of(res.get("povray", [{}]), "wall_seconds")
         first = median_of(res[installs[0].name], "wall_seconds")
         for name, r in res.items():
             if "error" in r[0]:
-                rows.append([label, name, r[0]["error"][:60], "", "", ""])
+                rows.append([label, name, r[0]["error"][:60], "", "", "", ""])
                 continue
             wall = median_of(r, "wall_seconds")
             trace = median_of(r, "seconds") if name != "povray" else median_of(r, "trace_seconds")
-            rows.append([label, name, fmt(wall), fmt(trace), fmt(ratio(wall, base), ".2f"),
-                         fmt(ratio(wall, first), ".2f")])
+            rows.append([label, name, fmt(wall), fmt(median_of(r, "cpu_seconds")), fmt(trace),
+                         fmt(ratio(wall, base), ".2f"), fmt(ratio(wall, first), ".2f")])
         print(f"  {label}: done", flush=True)
     return rows
 
@@ -188,8 +201,8 @@ def main(argv: list[str] | None = None) -> int:
             print("first run: pip install + scanray render -o whitted.png, empty kernel cache")
             rows = [first_run(i, work) for i in installs]
             report("First run: pip install + `scanray render -o whitted.png`, empty kernel cache",
-                   ["install", "pip install s", "render s", "of it compile s", "total s",
-                    "total / 30 s"], rows)
+                   ["install", "pip install s", "render s", "of it compile s", "render CPU s",
+                    "total s", "total / 30 s"], rows)
         else:
             for i in installs:
                 i.install()
@@ -197,7 +210,8 @@ def main(argv: list[str] | None = None) -> int:
         rows = warm_rows(installs, work, pov, a.runs, a.threads)
         report(f"Warm cache, whole process, {a.threads} threads, median of {a.runs} alternating "
                f"runs" + ("" if pov else f" (POV-Ray not found: {povray.INSTALL_HINT})"),
-               ["row", "who", "wall s", "trace s", "/ POV-Ray", f"/ {installs[0].name}"], rows)
+               ["row", "who", "wall s", "CPU s", "trace s", "wall / POV-Ray",
+                f"wall / {installs[0].name}"], rows)
         report("PNG encoding of the 1080p image (CPU ms, best of 5)",
                ["encoder", "size", "ms", "bytes"], png_rows(installs[0], work / "this.png"))
         facts["whole benchmark"] = f"{time.perf_counter() - t0:.0f} s"

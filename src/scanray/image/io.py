@@ -71,9 +71,10 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         raise
 
 
-#: zlib level of written PNGs. Level 1 with the Up filter encodes a 1920x1080 render in
-#: ~25 ms against Pillow's ~100 ms (level 6, adaptive filters), for files ~10% larger
-#: (benchmarks/startup.py measures both); the pixels are the same.
+#: zlib level of written PNGs. Level 1 with the Up filter encodes the 1920x1080 Whitted
+#: render in 18.5 ms of CPU against Pillow's 87 ms (level 6, adaptive filters), for a file
+#: of 247 KB instead of 141 KB (benchmarks/startup.py measures both; level 4 would give
+#: ~1.3x Pillow's size at ~1.6x level 1's time). The pixels are the same.
 PNG_LEVEL = 1
 
 
