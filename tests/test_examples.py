@@ -18,7 +18,7 @@ MESH_FILES = sorted(EXAMPLES.glob("**/*.gltf")) + sorted(EXAMPLES.glob("**/*.glb
 
 def test_the_examples_are_there():
     names = {p.stem for p in SCENES}
-    assert {"whitted", "cornell", "bunny", "showcase", "textured"} <= names
+    assert {"whitted", "cornell", "bunny", "showcase", "textured", "primitives"} <= names
     assert MESH_FILES
 
 

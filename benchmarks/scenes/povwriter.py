@@ -117,7 +117,8 @@ def header(scene: Scene, packed) -> str:
 
 
 def primitives(packed) -> tuple[str, str]:
-    """(spheres and planes, triangle meshes) as POV-Ray statements, one object per line."""
+    """(spheres, planes, cylinders, cones, discs; triangle meshes) as POV-Ray statements, one
+    object per line."""
     S = packed.arrays if hasattr(packed, "arrays") else packed
     kind, ref, mat = S[L.S_PRIM_KIND], S[L.S_PRIM_REF], S[L.S_PRIM_MAT]
     simple = []
@@ -131,15 +132,48 @@ def primitives(packed) -> tuple[str, str]:
         row = S[L.S_SPH][ref[pid]]
         simple.append(f"sphere {{ {vec(MIRROR * row[:3])}, {row[3]:.9g} "
                       f"material {{ M{mat[pid]} }} }}\n")
-    other = np.flatnonzero((kind != L.PLANE) & (kind != L.SPHERE) & (kind != L.TRIANGLE))
+    simple += _axial(S)
+    other = np.flatnonzero(~np.isin(kind, (L.PLANE, L.SPHERE, L.TRIANGLE, L.CYLINDER, L.CONE,
+                                           L.DISC)))
     if len(other):
-        raise ValueError("the .pov writer handles spheres, planes and triangles only")
+        raise ValueError("the .pov writer handles spheres, planes, cylinders, cones, discs and "
+                         "triangles only")
     meshes = []
     tri = np.flatnonzero(kind == L.TRIANGLE)
     for m in np.unique(mat[tri]) if len(tri) else []:
         sel = tri[mat[tri] == m]
         meshes.append(_mesh2(S, ref[sel], S[L.S_PRIM_FLAGS][sel], int(m)))
     return "".join(simple), "".join(meshes)
+
+
+def _axial(S) -> list[str]:
+    """POV-Ray's own cylinder, cone and disc for scanray's (one to one; ``open`` where the
+    packed row is not capped)."""
+    kind, ref, mat = S[L.S_PRIM_KIND], S[L.S_PRIM_REF], S[L.S_PRIM_MAT]
+    out = []
+    for pid in np.flatnonzero(np.isin(kind, (L.CYLINDER, L.CONE, L.DISC))):
+        m = f"material {{ M{mat[pid]} }}"
+        if kind[pid] == L.DISC:
+            r = S[L.S_DISC][ref[pid]]
+            c, n = r[L.DISC_CENTER:L.DISC_CENTER + 3], r[L.DISC_NORMAL:L.DISC_NORMAL + 3]
+            out.append(f"disc {{ {vec(MIRROR * c)}, {vec(MIRROR * n)}, "
+                       f"{r[L.DISC_RADIUS]:.9g}, {r[L.DISC_HOLE]:.9g} {m} }}\n")
+            continue
+        if kind[pid] == L.CYLINDER:
+            r = S[L.S_CYL][ref[pid]]
+            b, a, h = r[L.CYL_BASE:L.CYL_BASE + 3], r[L.CYL_AXIS:L.CYL_AXIS + 3], r[L.CYL_HEIGHT]
+            head = f"cylinder {{ {vec(MIRROR * b)}, {vec(MIRROR * (b + h * a))}, " \
+                   f"{r[L.CYL_RADIUS]:.9g}"
+            capped = r[L.CYL_CAPPED]
+        else:
+            r = S[L.S_CONE][ref[pid]]
+            b, a, h = (r[L.CONE_BASE:L.CONE_BASE + 3], r[L.CONE_AXIS:L.CONE_AXIS + 3],
+                       r[L.CONE_HEIGHT])
+            head = f"cone {{ {vec(MIRROR * b)}, {r[L.CONE_R0]:.9g}, " \
+                   f"{vec(MIRROR * (b + h * a))}, {r[L.CONE_R1]:.9g}"
+            capped = r[L.CONE_CAPPED]
+        out.append(f"{head}{'' if capped else ' open'} {m} }}\n")
+    return out
 
 
 def _mesh2(S, rows: np.ndarray, flags: np.ndarray, m: int) -> str:

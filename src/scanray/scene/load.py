@@ -351,10 +351,9 @@ def _axial(ctx, w, kind, d, common) -> m.Cylinder | m.Cone | m.Disc:
 
     if kind == "disc":
         o = m.Disc("disc", **common)
-        if "center" in d:
-            o.center = _vec(ctx, f"{w}.center", d["center"])
-        if "normal" in d:
-            o.normal = _vec(ctx, f"{w}.normal", d["normal"], nonzero=True)
+        for k in ("center", "normal"):
+            if k in d:
+                setattr(o, k, _vec(ctx, f"{w}.{k}", d[k], nonzero=k == "normal"))
         if "radius" in d:
             o.radius = _num(ctx, f"{w}.radius", d["radius"], 0.0, lo_open=True)
         if "hole_radius" in d:
