@@ -23,6 +23,7 @@ from scanray.scene import arrays as A
 from scanray.scene import builtin
 from scanray.scene import model as m
 from scanray.scene.meshfiles.base import MESH_SUFFIXES
+from scanray.scene.nogc import gc_paused
 from scanray.tolerances import CAMERA_PARALLEL_REL, DEGENERATE_REL, PLANARITY_REL
 
 #: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
@@ -644,14 +645,16 @@ def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
     if isinstance(source, m.Scene):
         return source
     if isinstance(source, dict):
-        return scene_from_dict(source)
+        with gc_paused():
+            return scene_from_dict(source)
     path = Path(source)
     if path.suffix.lower() in MESH_SUFFIXES:
         from scanray.scene.meshfiles import scene_for_mesh_file
 
         return scene_for_mesh_file(path)
-    d = read_scene_file(path)
-    return scene_from_dict(d, source=str(source), base=path.parent)
+    with gc_paused():  # a file of 100,000 tables: see scene/nogc.py
+        d = read_scene_file(path)
+        return scene_from_dict(d, source=str(source), base=path.parent)
 
 
 def default_scene() -> m.Scene:

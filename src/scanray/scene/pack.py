@@ -10,6 +10,7 @@ from scanray.errors import SceneError
 from scanray.geometry.axial import axial_boxes
 from scanray.scene import layout as L
 from scanray.scene import model as m
+from scanray.scene.nogc import gc_paused
 from scanray.tolerances import CIRCLE_REL
 
 
@@ -226,6 +227,11 @@ def load_texture(path: str) -> np.ndarray:
 
 def pack(scene: m.Scene) -> PackedScene:
     """Flatten ``scene``: one row per primitive, meshes split into their triangles."""
+    with gc_paused():  # a scene of 100,000 objects: see scene/nogc.py
+        return _pack(scene)
+
+
+def _pack(scene: m.Scene) -> PackedScene:
     mat_names = list(scene.materials)
     mat_index = {n: i for i, n in enumerate(mat_names)}
     textures: list[np.ndarray] = []
