@@ -32,16 +32,17 @@ from scanray.accel import (
     BVH,
     GRID,
     KINDS,
-    NONE,
+    NAMES,
     OCTREE,
     brute,
     bsphere,
     bvh,
     grid,
+    module,
     octree,
 )
 
-_MODULES = {NONE: brute, BSPHERE: bsphere, BVH: bvh, GRID: grid, OCTREE: octree}
+_MODULES = {tag: module(name) for name, tag in KINDS.items()}
 _NAMES = {v: k for k, v in KINDS.items()}
 
 
@@ -82,9 +83,10 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
 
 
 def build(packed, kind: str = "bvh", **options) -> tuple:
-    """Build the accelerator ``kind`` (none | bsphere | bvh | grid | octree) over ``packed``."""
-    mod = {"none": brute, "bsphere": bsphere, "bvh": bvh, "grid": grid, "octree": octree}[kind]
-    return mod.build(packed, **options)
+    """Build the accelerator ``kind`` (one of scanray.accel.NAMES) over ``packed``."""
+    if kind not in NAMES:
+        raise KeyError(f"unknown accelerator {kind!r} (expected one of {', '.join(NAMES)})")
+    return module(kind).build(packed, **options)
 
 
 # ---------------------------------------------------------------- per-accelerator kernels

@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from scanray.accel import NAMES as ACCEL_NAMES
 from scanray.errors import SceneError
 
 
@@ -34,7 +35,7 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     r.add_argument("--threads", type=int, help="worker threads (default: all cores)")
     r.add_argument("--tile-size", dest="tile_size", type=int, help="tile side in pixels")
     g = p.add_argument_group("accelerators (ray tracer)")
-    g.add_argument("--accel", choices=("none", "bsphere", "bvh", "grid", "octree"),
+    g.add_argument("--accel", choices=ACCEL_NAMES,
                    help="ray-tracing accelerator (default bvh)")
     g.add_argument("--leaf-size", dest="leaf_size", type=int, help="BVH: most primitives a leaf")
     g.add_argument("--bins", type=int, help="BVH: SAH bins per axis")

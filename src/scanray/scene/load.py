@@ -23,7 +23,7 @@ from scanray.scene import arrays as A
 from scanray.scene import builtin
 from scanray.scene import model as m
 from scanray.scene.meshfiles.base import MESH_SUFFIXES
-from scanray.tolerances import PLANARITY_REL
+from scanray.tolerances import CAMERA_PARALLEL_REL, DEGENERATE_REL, PLANARITY_REL
 
 #: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
 #: RGB. Beyond it an allocation fails in a way the user cannot read.
@@ -158,7 +158,8 @@ def check_camera(c: m.Camera, ctx: _Ctx | None = None) -> None:
     f = np.subtract(c.look_at, c.position)
     if not np.any(f):
         raise ctx.fail("camera.look_at", "must differ from camera.position")
-    if np.linalg.norm(np.cross(f, c.up)) <= 1e-9 * np.linalg.norm(f) * np.linalg.norm(c.up):
+    if (np.linalg.norm(np.cross(f, c.up))
+            <= CAMERA_PARALLEL_REL * np.linalg.norm(f) * np.linalg.norm(c.up)):
         raise ctx.fail("camera.up", "must not be parallel to the viewing direction")
     n = c.width * c.height
     need = n * IMAGE_BYTES_PER_PIXEL
@@ -279,7 +280,7 @@ def _polygon_vertices(ctx, w, v) -> np.ndarray:
 
     n = newell_normal(verts)
     size = float(np.ptp(verts, axis=0).max())
-    if np.linalg.norm(n) <= 1e-12 * size * size:
+    if np.linalg.norm(n) <= DEGENERATE_REL * size * size:
         raise ctx.fail(w, "degenerate polygon (zero area)")
     n = n / np.linalg.norm(n)
     off = np.abs((verts - verts.mean(axis=0)) @ n).max()
@@ -351,10 +352,9 @@ def _axial(ctx, w, kind, d, common) -> m.Cylinder | m.Cone | m.Disc:
 
     if kind == "disc":
         o = m.Disc("disc", **common)
-        if "center" in d:
-            o.center = _vec(ctx, f"{w}.center", d["center"])
-        if "normal" in d:
-            o.normal = _vec(ctx, f"{w}.normal", d["normal"], nonzero=True)
+        for k in ("center", "normal"):
+            if k in d:
+                setattr(o, k, _vec(ctx, f"{w}.{k}", d[k], nonzero=k == "normal"))
         if "radius" in d:
             o.radius = _num(ctx, f"{w}.radius", d["radius"], 0.0, lo_open=True)
         if "hole_radius" in d:
