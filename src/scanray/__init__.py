@@ -13,6 +13,9 @@ from scanray.scene.load import load_scene
 from scanray.scene.model import (
     Box,
     Camera,
+    Cone,
+    Cylinder,
+    Disc,
     Light,
     Material,
     Mesh,
@@ -27,9 +30,9 @@ from scanray.scene.model import (
 __version__ = "0.1.0"
 
 __all__ = [
-    "Box", "Camera", "Light", "Material", "Mesh", "Plane", "Polygon", "RenderResult",
-    "RenderSettings", "Renderer", "Scene", "SceneError", "Sphere", "Transform", "load_scene",
-    "render", "__version__",
+    "Box", "Camera", "Cone", "Cylinder", "Disc", "Light", "Material", "Mesh", "Plane", "Polygon",
+    "RenderResult", "RenderSettings", "Renderer", "Scene", "SceneError", "Sphere", "Transform",
+    "load_scene", "render", "__version__",
 ]
 
 
@@ -39,8 +42,8 @@ def __getattr__(name):
         from scanray.raycaster import RayCaster
 
         return RayCaster
-    if name == "view":  # the live viewer pulls in the web server: imported on first use
-        from scanray.view.notebook import view
+    if name == "view":  # the live viewer (a callable package): imported on first use
+        import scanray.view
 
-        return view
+        return scanray.view
     raise AttributeError(f"module 'scanray' has no attribute {name!r}")
