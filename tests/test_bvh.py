@@ -75,7 +75,7 @@ def random_rays(rng: np.random.Generator, packed, n: int = 256):
     span = np.maximum(hi - lo, 1e-12)
     o = lo + (rng.random((n, 3)) * 1.4 - 0.2) * span
     d = rng.normal(size=(n, 3))
-    pts = np.concatenate([S[L.S_TRI].reshape(-1, 3), S[L.S_POLY_VERTS],
+    pts = np.concatenate([S[L.S_VERTS], S[L.S_POLY_VERTS],
                           S[L.S_BOX][:, :3], S[L.S_BOX][:, 3:], S[L.S_SPH][:, :3],
                           (S[L.S_BOX][:, :3] + S[L.S_BOX][:, 3:]) / 2])
     for i in range(n):
@@ -113,29 +113,37 @@ def blocked(A, S, o, d, tmin, tmax, opaque_only):
 
 
 def check_tree(A, packed) -> None:
-    kind, fa, ia, prims, fp, ip = A
+    """Every pid in exactly one leaf, every box around what it holds, the depth as told."""
+    box, kids, sizes, prims = bvh.unpack(A)
     S = packed.arrays
-    assert kind == BVH
+    assert A[0] == BVH
     bounded = S[L.S_BOUNDED]
     assert sorted(prims.tolist()) == sorted(bounded.tolist())  # each pid in one leaf
     boxes = dict(zip(bounded.tolist(), packed.prim_bounds(), strict=True))
     leaf_cover = np.zeros(len(prims), np.int64)
-    depth = np.zeros(len(fa), np.int64)
+    depth = np.zeros(len(box), np.int64)
     depth[0] = 1
-    for i in range(len(fa)):
-        first, count = ia[i]
-        if count == 0:
-            assert i < first < len(fa) - 1  # children after their parent, adjacent
-            for c in (first, first + 1):
-                assert (fa[c, :3] >= fa[i, :3]).all() and (fa[c, 3:] <= fa[i, 3:]).all()
-                depth[c] = depth[i] + 1
-        else:
-            leaf_cover[first:first + count] += 1
-            for pid in prims[first:first + count]:
-                b = boxes[int(pid)]
-                assert (fa[i, :3] <= b[:3]).all() and (fa[i, 3:] >= b[3:]).all()
+    for i in range(len(box)):
+        for c in range(bvh.WIDTH):
+            lo, hi = box[i, :3, c], box[i, 3:, c]
+            if not (lo <= hi).all():
+                assert kids[i, c] == -1 and sizes[i, c] == 0  # an empty slot
+                continue
+            if sizes[i, c] == 0:
+                j = kids[i, c]
+                assert i < j < len(box)  # children after their parent
+                depth[j] = depth[i] + 1
+                cb = box[j][:, (box[j, :3] <= box[j, 3:]).all(axis=0)]  # its used slots
+                assert cb.shape[1] >= 2
+                assert (cb[:3] >= lo[:, None]).all() and (cb[3:] <= hi[:, None]).all()
+            else:
+                first, count = kids[i, c], sizes[i, c]
+                leaf_cover[first:first + count] += 1
+                for pid in prims[first:first + count]:
+                    b = boxes[int(pid)]
+                    assert (lo <= b[:3]).all() and (hi >= b[3:]).all()
     assert (leaf_cover == 1).all()
-    assert depth.max() == ip[0] <= MAX_DEPTH
+    assert depth.max() == A[5][0] <= MAX_DEPTH
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)
@@ -211,7 +219,8 @@ def test_describe():
     packed = pack(random_scene(np.random.default_rng(7), n=50, planes=False))
     A = bvh.build(packed, leaf_size=3, bins=12)
     info = bvh.describe(A)
-    assert info["nodes"] == len(A[1]) == 2 * info["leaves"] - 1
+    assert info["binary_nodes"] == 2 * info["leaves"] - 1
+    assert info["nodes"] == len(A[1]) <= info["binary_nodes"] // 2
     assert info["primitives"] == len(packed.arrays[L.S_BOUNDED])
     assert 1 <= info["depth"] <= MAX_DEPTH
     assert info["memory_bytes"] >= A[1].nbytes + A[2].nbytes

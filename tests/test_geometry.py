@@ -58,7 +58,8 @@ TRI = np.array([[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]])
 
 
 def tri(o, d, tmin=0.0, tmax=INF, t=TRI):
-    return intersect_triangle(t, 0, tuple(map(float, o)), tuple(map(float, d)), tmin, tmax)
+    return intersect_triangle(np.ascontiguousarray(t.reshape(3, 3)), np.array([[0, 1, 2]]), 0,
+                              tuple(map(float, o)), tuple(map(float, d)), tmin, tmax)
 
 
 class TestTriangle:

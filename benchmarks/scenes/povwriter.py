@@ -32,6 +32,7 @@ import numpy as np
 
 from scanray.scene import layout as L
 from scanray.scene.model import Camera, Scene
+from scanray.scene.pack import corner_attributes, triangle_corners
 from scanray.tolerances import WEIGHT_CUTOFF
 
 #: x -> -x: scanray's right-handed world as POV-Ray's left-handed one
@@ -138,16 +139,17 @@ def primitives(packed) -> tuple[str, str]:
     tri = np.flatnonzero(kind == L.TRIANGLE)
     for m in np.unique(mat[tri]) if len(tri) else []:
         sel = tri[mat[tri] == m]
-        meshes.append(_mesh2(S, ref[sel], S[L.S_PRIM_FLAGS][sel], int(m)))
+        meshes.append(_mesh2(S, sel, S[L.S_PRIM_FLAGS][sel], int(m)))
     return "".join(simple), "".join(meshes)
 
 
-def _mesh2(S, rows: np.ndarray, flags: np.ndarray, m: int) -> str:
-    """One ``mesh2`` per material, corners shared again where position and normal agree
-    (the packed scene stores 3 corners per triangle; sharing keeps POV-Ray's parse short)."""
-    v = S[L.S_TRI][rows].reshape(-1, 3) * MIRROR
+def _mesh2(S, pids: np.ndarray, flags: np.ndarray, m: int) -> str:
+    """One ``mesh2`` per material, corners shared where position and normal agree (a
+    material's triangles may come from several meshes; sharing keeps POV-Ray's parse short)."""
+    v = triangle_corners(S, S[L.S_PRIM_REF][pids]).reshape(-1, 3) * MIRROR
     smooth = bool(np.all(flags & L.FLAG_SMOOTH))
-    key = np.hstack([v, S[L.S_TRI_NORMALS][rows].reshape(-1, 3) * MIRROR]) if smooth else v
+    key = np.hstack([v, corner_attributes(S, pids, 0).reshape(-1, 3) * MIRROR]) if smooth \
+        else v
     uniq, inv = np.unique(key, axis=0, return_inverse=True)
     out = [f"mesh2 {{\n  vertex_vectors {{ {len(uniq)},\n", _rows(uniq[:, :3]), "  }\n"]
     if smooth:

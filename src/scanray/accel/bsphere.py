@@ -37,6 +37,7 @@ from scanray.geometry.bsphere import (
     triangle_spheres,
 )
 from scanray.scene import layout as L
+from scanray.scene.pack import triangle_corners
 from scanray.stats import BOUND_HITS, BOUND_TESTS
 
 
@@ -50,7 +51,7 @@ def bounding_spheres(S: tuple) -> np.ndarray:
     out[sel] = S[L.S_SPH][ref[sel]]
     sel = kind == L.TRIANGLE
     if sel.any():
-        out[sel] = triangle_spheres(S[L.S_TRI][ref[sel]])
+        out[sel] = triangle_spheres(triangle_corners(S, ref[sel]))
     sel = kind == L.BOX
     if sel.any():
         out[sel] = box_spheres(S[L.S_BOX][ref[sel]])

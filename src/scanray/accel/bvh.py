@@ -1,21 +1,39 @@
-"""``bvh``: a bounding volume hierarchy of axis-aligned boxes (binned SAH, flattened).
+"""``bvh``: a 4-wide bounding volume hierarchy of axis-aligned boxes (binned SAH, collapsed
+from a binary tree, flattened, compact).
 
-Built by :func:`scanray.accel.bvh_build.build_kernel`; walked with a fixed stack, nearer
-child first, skipping any node whose entry t is strictly greater than the closest hit so
-far (pbrt-v4 section 7.3; the tie rule of :mod:`scanray.accel` needs the "strictly").
-Unbounded primitives (planes) are kept outside the tree and always tested. The two
-queries are inlined into their callers (Numba IR inlining): a call passes the scene tuple
-of ~20 arrays by value, measured at ~45 ns of a ~140 ns primary ray on the bunny.
+Built in two steps: :func:`scanray.accel.bvh_build.build_kernel` makes a binary SAH tree
+and :func:`scanray.accel.bvh_build.collapse4` pulls each node's grandchildren up until it
+has four children (the largest-area inner child is opened first; Dammertz et al. 2008,
+"Shallow Bounding Volume Hierarchies for Fast SIMD Ray Tracing of Incoherent Rays";
+Wald et al. 2014, Embree). A node stores its four child boxes as float32
+struct-of-arrays (all min x, then all min y, ...), so the four slab tests read contiguous
+lanes; the slab arithmetic itself stays float64. A walk tests the four children, pushes the
+farther hit ones with their entry t and goes on with the nearest (pbrt-v4 section 7.3,
+ordered by entry distance rather than by direction sign: it also orders siblings that the
+split plane does not separate), skipping any entry t strictly greater than the closest hit
+so far (the tie rule of :mod:`scanray.accel` needs the "strictly"). Unbounded primitives
+(planes) are kept outside the tree and always tested. The two queries are inlined into
+their callers (Numba IR inlining): a call passes the scene tuple of ~20 arrays by value.
 
-What the accelerator tuple holds (m nodes, n bounded primitives):
+Every accelerator tuple has the same array types (float64 2-D, int64 2-D, int64 1-D, ...),
+so that the integrator compiles once whatever accelerator a render picks. The compact
+arrays are therefore stored in the bytes of those types and viewed as what they are inside
+the queries (``ndarray.view``, free):
 
-- ``A[1]`` fa    : (m, 6) float64, node boxes (min xyz, max xyz), grown by BVH_PAD_REL;
-  node 0 is the root, the children of an inner node are adjacent rows ``l`` and ``l + 1``
-- ``A[2]`` ia    : (m, 2) int64, ``(l, 0)`` for an inner node with children l, l + 1;
-  ``(first, count)`` for a leaf holding ``prims[first:first + count]``
-- ``A[3]`` prims : (n,) int64, pids of the bounded primitives in leaf order
+- ``A[1]`` boxes : (m, 12) float64 holding (m, 24) float32; column ``4 k + c`` is bound k
+  (min x, y, z, max x, y, z) of child slot c, grown by BVH_PAD_REL and rounded outward to
+  float32 (:func:`outward_f32`); an empty slot is the empty box (+inf, -inf). Node 0 is the
+  root.
+- ``A[2]`` kids  : (m, 3) int64 holding (m, 6) int32: columns 0..3, child c's node row, or
+  its first record in ``prims`` when it is a leaf; columns 4 and 5, the leaf sizes of slots
+  (0, 1) and (2, 3) in 16 bits each (0: an inner child or an empty slot).
+- ``A[3]`` prims : (ceil(n / 2),) int64 holding (n,) int32 (padded with -1), pids of the
+  bounded primitives in leaf order
 - ``A[4]`` fp    : (2,) float64, build seconds, box padding used
-- ``A[5]`` ip    : (4,) int64, depth, leaves, leaf_size, bins
+- ``A[5]`` ip    : (5,) int64, depth, leaves, leaf_size, bins, binary nodes
+
+Memory: 112 bytes a 4-wide node, about 0.36 of them a triangle, plus 4 bytes a primitive
+(a binary tree of float64 boxes took 64 bytes a node, 1.08 nodes a triangle).
 """
 
 from __future__ import annotations
@@ -28,7 +46,7 @@ import numpy as np
 from scanray._jit import jit
 from scanray._stack import stack_f64, stack_i64
 from scanray.accel import BVH
-from scanray.accel.bvh_build import MAX_DEPTH, build_kernel, prim_boxes
+from scanray.accel.bvh_build import MAX_DEPTH, build_kernel, collapse4, prim_boxes
 from scanray.accel.prims import (
     any_unbounded,
     closer,
@@ -42,9 +60,10 @@ from scanray.stats import NODES
 from scanray.tolerances import BVH_PAD_REL, SLAB_ROBUST
 
 DEFAULTS = {"leaf_size": 4, "bins": 16, "traversal_cost": 1.0}
-#: Traversal stack entries: a walk pushes at most one node per level.
-STACK = 128
-assert MAX_DEPTH <= STACK
+#: Traversal stack entries: a visit pushes at most three children, one visit per level.
+STACK = 3 * MAX_DEPTH + 4
+#: Child slots a node.
+WIDTH = 4
 
 
 def _options(options: dict) -> dict:
@@ -64,6 +83,20 @@ def _options(options: dict) -> dict:
     return o
 
 
+def outward_f32(boxes: np.ndarray) -> np.ndarray:
+    """(m, 2 w) float64 boxes, w min columns then w max columns, as float32 boxes that
+    contain them: each bound rounded to nearest, then stepped one ulp outward where
+    rounding moved it inward. A node box only decides which leaves are tested, so a larger
+    one never changes a hit, only its cost."""
+    with np.errstate(over="ignore"):  # beyond float32's range: +-inf, still containing
+        f = boxes.astype(np.float32)
+    w = boxes.shape[1] // 2
+    lo, hi = f[:, :w], f[:, w:]
+    np.copyto(lo, np.nextafter(lo, np.float32(-np.inf)), where=lo > boxes[:, :w])
+    np.copyto(hi, np.nextafter(hi, np.float32(np.inf)), where=hi < boxes[:, w:])
+    return f
+
+
 def build(packed, **options) -> tuple:
     """The BVH of ``packed`` (a PackedScene).
 
@@ -76,33 +109,62 @@ def build(packed, **options) -> tuple:
     S = packed.arrays
     pids = S[L.S_BOUNDED]
     if len(pids) == 0:
-        fa = np.zeros((0, 6))
-        ia = np.zeros((0, 2), np.int64)
-        prims = np.zeros(0, np.int64)
-        depth = 0
+        box32 = np.zeros((0, 24), np.float32)
+        kids = np.zeros((0, 6), np.int32)
+        prims = np.zeros(0, np.int32)
+        depth = m2 = 0
         pad = 0.0
     else:
         boxes = prim_boxes(S)
         pad = BVH_PAD_REL * float(np.abs(boxes).max())
         boxes[:, :3] -= pad
         boxes[:, 3:] += pad
-        fa, ia, order, depth = build_kernel(boxes, int(o["bins"]), int(o["leaf_size"]),
-                                            float(o["traversal_cost"]))
-        prims = np.ascontiguousarray(pids[order])
+        fa, ia, order, _ = build_kernel(boxes, int(o["bins"]), int(o["leaf_size"]),
+                                        float(o["traversal_cost"]))
+        del boxes
+        m2 = len(fa)
+        box64, kids, depth = collapse4(fa, ia)
+        box32 = outward_f32(box64)
+        prims = pids[order].astype(np.int32)
+    if len(prims) % 2:
+        prims = np.append(prims, np.int32(-1))
     seconds = time.perf_counter() - t0
-    leaves = int(np.count_nonzero(ia[:, 1])) if len(ia) else 0
+    leaves = int(np.count_nonzero(leaf_sizes(kids)))
     fp = np.array([seconds, pad])
-    ip = np.array([depth, leaves, o["leaf_size"], o["bins"]], np.int64)
-    return (np.int64(BVH), fa, ia, prims, fp, ip)
+    ip = np.array([depth, leaves, o["leaf_size"], o["bins"], m2], np.int64)
+    return (np.int64(BVH), box32.view(np.float64), kids.view(np.int64),
+            prims.view(np.int64), fp, ip)
+
+
+def leaf_sizes(kids: np.ndarray) -> np.ndarray:
+    """(m, 4) int: the leaf size of every child slot (0 for inner children and empty
+    slots) from the (m, 6) int32 ``kids`` table."""
+    k = kids[:, 4:6].astype(np.int64)
+    return np.stack([k[:, 0] & 0xFFFF, k[:, 0] >> 16 & 0xFFFF,
+                     k[:, 1] & 0xFFFF, k[:, 1] >> 16 & 0xFFFF], axis=1)
+
+
+def unpack(A: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The BVH's arrays as what they are: boxes (m, 6, 4) float32 (bound, child slot),
+    child targets (m, 4) int32, leaf sizes (m, 4), pids (n,) int32 in leaf order."""
+    box = A[1].view(np.float32).reshape(-1, 6, WIDTH)
+    kids = A[2].view(np.int32).reshape(-1, 6)
+    prims = A[3].view(np.int32)
+    if len(prims) and prims[-1] < 0:
+        prims = prims[:-1]
+    return box, kids[:, :WIDTH], leaf_sizes(kids), prims
 
 
 def describe(A: tuple) -> dict:
     """Statistics of a built BVH for ``scanray info``: nodes, leaves, depth, bytes, seconds."""
-    _, fa, ia, prims, fp, ip = A
-    counts = ia[ia[:, 1] > 0, 1] if len(ia) else np.zeros(0, np.int64)
+    _, _, sizes, prims = unpack(A)
+    fp, ip = A[4], A[5]
+    counts = sizes[sizes > 0]
     return {
         "kind": "bvh",
-        "nodes": int(len(fa)),
+        "nodes": int(len(sizes)),
+        "width": WIDTH,
+        "binary_nodes": int(ip[4]),
         "leaves": int(ip[1]),
         "depth": int(ip[0]),
         "primitives": int(len(prims)),
@@ -117,50 +179,53 @@ def describe(A: tuple) -> dict:
 
 
 @jit(inline="always")
-def _slab(fa, i, ox, oy, oz, ix, iy, iz, nx, ny, nz, tmin, tmax):
-    """(entry, exit) of the ray in box ``i`` clipped to [tmin, tmax]; entry > exit: miss.
+def _ray_setup(d):
+    """1/d per axis (a -0.0 component made +0.0 first, so its inverse is +inf) and the
+    columns of the four children's near planes and far planes per axis (module doc)."""
+    ix = 1.0 / (d[0] + 0.0)
+    iy = 1.0 / (d[1] + 0.0)
+    iz = 1.0 / (d[2] + 0.0)
+    nx = 0 if ix >= 0.0 else 12
+    ny = 4 if iy >= 0.0 else 16
+    nz = 8 if iz >= 0.0 else 20
+    return ix, iy, iz, nx, ny, nz, 12 - nx, 20 - ny, 28 - nz
 
-    ``nx`` is the column of the box's near x plane (0 if ix >= 0 else 3), likewise y, z.
+
+@jit(inline="always")
+def _slab(bx, i, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy, fz, tmin, tmax):
+    """(entry, exit) of the ray in child box ``c`` of node ``i`` clipped to [tmin, tmax];
+    entry > exit: miss. ``nx`` is the first column of the x near planes (0: the min planes,
+    12: the max planes), ``ny`` 4 / 16, ``nz`` 8 / 20; ``fx``, ``fy``, ``fz`` the far ones.
+
     A NaN slab (origin on a plane, direction parallel to it) fails every comparison and so
-    leaves the interval as it was: the ray counts as inside that slab.
+    leaves the interval as it was: the ray counts as inside that slab. (Selects, not
+    branches, so that LLVM can test the four children side by side.)
     """
-    t0 = tmin
-    tx0 = (fa[i, nx] - ox) * ix
-    ty0 = (fa[i, ny + 1] - oy) * iy
-    tz0 = (fa[i, nz + 2] - oz) * iz
-    tx1 = (fa[i, 3 - nx] - ox) * ix
-    ty1 = (fa[i, 4 - ny] - oy) * iy
-    tz1 = (fa[i, 5 - nz] - oz) * iz
-    if tx0 > t0:
-        t0 = tx0
-    if ty0 > t0:
-        t0 = ty0
-    if tz0 > t0:
-        t0 = tz0
-    tf = math.inf
-    if tx1 < tf:
-        tf = tx1
-    if ty1 < tf:
-        tf = ty1
-    if tz1 < tf:
-        tf = tz1
+    tx0 = (bx[i, nx + c] - ox) * ix
+    ty0 = (bx[i, ny + c] - oy) * iy
+    tz0 = (bx[i, nz + c] - oz) * iz
+    tx1 = (bx[i, fx + c] - ox) * ix
+    ty1 = (bx[i, fy + c] - oy) * iy
+    tz1 = (bx[i, fz + c] - oz) * iz
+    t0 = tx0 if tx0 > tmin else tmin
+    t0 = ty0 if ty0 > t0 else t0
+    t0 = tz0 if tz0 > t0 else t0
+    tf = tx1 if tx1 < math.inf else math.inf
+    tf = ty1 if ty1 < tf else tf
+    tf = tz1 if tz1 < tf else tf
     tf += abs(tf) * SLAB_ROBUST
-    if tmax < tf:
-        tf = tmax
+    tf = tmax if tmax < tf else tf
     return t0, tf
 
 
 @jit(inline="always")
-def _ray_setup(d):
-    """1/d per axis (a -0.0 component made +0.0 first, so its inverse is +inf) and the
-    column offsets of the near planes."""
-    ix = 1.0 / (d[0] + 0.0)
-    iy = 1.0 / (d[1] + 0.0)
-    iz = 1.0 / (d[2] + 0.0)
-    nx = 0 if ix >= 0.0 else 3
-    ny = 0 if iy >= 0.0 else 3
-    nz = 0 if iz >= 0.0 else 3
-    return ix, iy, iz, nx, ny, nz
+def _child(kid, i, c):
+    """Walk code of child slot ``c`` of node ``i``: its node row (>= 0) for an inner child,
+    ``-1 - (first * 65536 + count)`` for a leaf of prims[first:first + count]."""
+    count = (kid[i, 4 + c // 2] >> (16 * (c % 2))) & 0xFFFF
+    if count == 0:
+        return np.int64(kid[i, c])
+    return -1 - (np.int64(kid[i, c]) * 65536 + count)
 
 
 @jit(inline="always")
@@ -180,79 +245,67 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     if S[L.S_UNBOUNDED].shape[0] > 0:
         best_t, best_pid, best_u, best_v = closest_unbounded(S, o, d, tmin, tmax, cull, cnt,
                                                              best_t, best_pid, best_u, best_v)
-    fa = A[1]
-    ia = A[2]
-    prims = A[3]
-    if fa.shape[0] > 0:
+    if A[1].shape[0] > 0:
+        bx = A[1].view(np.float32)
+        kid = A[2].view(np.int32)
+        prims = A[3].view(np.int32)
         ox = o[0]
         oy = o[1]
         oz = o[2]
-        ix, iy, iz, nx, ny, nz = _ray_setup(d)
-        t0, t1 = _slab(fa, 0, ox, oy, oz, ix, iy, iz, nx, ny, nz, tmin, best_t)
-        if t0 <= t1:
-            st_node = stack_i64(STACK)
-            st_t = stack_f64(STACK)
-            sp = 0
-            # (first, count) of the node being visited: a child's row of ia is read
-            # together with its box, so no load waits on the previous one
-            first = ia[0, 0]
-            count = ia[0, 1]
-            visited = 0
-            while True:
-                visited += 1
-                if count > 0:
-                    for k in range(first, first + count):
-                        pid = prims[k]
-                        t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
-                        if t < math.inf and closer(t, pid, best_t, best_pid):
-                            best_t = t
-                            best_pid = pid
-                            best_u = u
-                            best_v = v
-                else:
-                    la = ia[first, 0]
-                    lc = ia[first, 1]
-                    ra = ia[first + 1, 0]
-                    rc = ia[first + 1, 1]
-                    a0, a1 = _slab(fa, first, ox, oy, oz, ix, iy, iz, nx, ny, nz, tmin, best_t)
-                    b0, b1 = _slab(fa, first + 1, ox, oy, oz, ix, iy, iz, nx, ny, nz, tmin,
-                                   best_t)
-                    hit_a = a0 <= a1
-                    hit_b = b0 <= b1
-                    if hit_a and hit_b:
-                        # nearer child now, the other on the stack with its entry t
-                        if b0 < a0:
-                            st_node[sp] = first
-                            st_t[sp] = a0
-                            first = ra
-                            count = rc
-                        else:
-                            st_node[sp] = first + 1
-                            st_t[sp] = b0
-                            first = la
-                            count = lc
+        ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
+        st_node = stack_i64(STACK)
+        st_t = stack_f64(STACK)
+        hit_t = stack_f64(4)
+        hit_c = stack_i64(4)
+        sp = 0
+        cur = np.int64(0)
+        visited = 0
+        while True:
+            visited += 1
+            if cur >= 0:
+                # the four children, nearest entry first
+                nhit = 0
+                for c in range(4):
+                    t0, t1 = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy,
+                                   fz, tmin, best_t)
+                    if t0 <= t1:
+                        k = nhit
+                        while k > 0 and hit_t[k - 1] > t0:
+                            hit_t[k] = hit_t[k - 1]
+                            hit_c[k] = hit_c[k - 1]
+                            k -= 1
+                        hit_t[k] = t0
+                        hit_c[k] = _child(kid, cur, c)
+                        nhit += 1
+                if nhit > 0:
+                    for k in range(nhit - 1, 0, -1):
+                        st_node[sp] = hit_c[k]
+                        st_t[sp] = hit_t[k]
                         sp += 1
-                        continue
-                    if hit_a:
-                        first = la
-                        count = lc
-                        continue
-                    if hit_b:
-                        first = ra
-                        count = rc
-                        continue
-                # pop the next node still worth visiting
-                node = -1
-                while sp > 0:
-                    sp -= 1
-                    if st_t[sp] <= best_t:
-                        node = st_node[sp]
-                        break
-                if node < 0:
+                    cur = hit_c[0]
+                    continue
+            else:
+                code = -1 - cur
+                first = code >> 16
+                for k in range(first, first + (code & 0xFFFF)):
+                    pid = prims[k]
+                    t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
+                    if t < math.inf and closer(t, pid, best_t, best_pid):
+                        best_t = t
+                        best_pid = pid
+                        best_u = u
+                        best_v = v
+            # pop the next node still worth visiting
+            found = False
+            while sp > 0:
+                sp -= 1
+                if st_t[sp] <= best_t:
+                    cur = st_node[sp]
+                    found = True
                     break
-                first = ia[node, 0]
-                count = ia[node, 1]
-            cnt[NODES] += visited
+            if not found:
+                break
+        cnt[NODES] += visited
     if best_pid < 0:
         best_t = math.inf
     return best_t, best_pid, best_u, best_v
@@ -268,54 +321,39 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
         pid = any_unbounded(S, o, d, tmin, tmax, opaque_only, cnt)
         if pid >= 0:
             return pid
-    fa = A[1]
-    ia = A[2]
-    prims = A[3]
-    if fa.shape[0] == 0:
+    if A[1].shape[0] == 0:
         return -1
+    bx = A[1].view(np.float32)
+    kid = A[2].view(np.int32)
+    prims = A[3].view(np.int32)
     ox = o[0]
     oy = o[1]
     oz = o[2]
-    ix, iy, iz, nx, ny, nz = _ray_setup(d)
-    t0, t1 = _slab(fa, 0, ox, oy, oz, ix, iy, iz, nx, ny, nz, tmin, tmax)
-    if not t0 <= t1:
-        return -1
+    ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
     st_node = stack_i64(STACK)
     sp = 0
-    node = 0
+    cur = np.int64(0)
     while True:
         cnt[NODES] += 1
-        first = ia[node, 0]
-        count = ia[node, 1]
-        if count > 0:
-            for k in range(first, first + count):
+        if cur >= 0:
+            # every child hit goes on the stack (any order finds a blocker)
+            for c in range(4):
+                t0, t1 = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy, fz,
+                               tmin, tmax)
+                if t0 <= t1:
+                    st_node[sp] = _child(kid, cur, c)
+                    sp += 1
+        else:
+            code = -1 - cur
+            first = code >> 16
+            for k in range(first, first + (code & 0xFFFF)):
                 pid = prims[k]
                 if opaque_only and not is_opaque(S, pid):
                     continue
                 t, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
                 if t < math.inf:
                     return pid
-        else:
-            a0, a1 = _slab(fa, first, ox, oy, oz, ix, iy, iz, nx, ny, nz, tmin, tmax)
-            b0, b1 = _slab(fa, first + 1, ox, oy, oz, ix, iy, iz, nx, ny, nz, tmin, tmax)
-            hit_a = a0 <= a1
-            hit_b = b0 <= b1
-            if hit_a and hit_b:
-                if b0 < a0:
-                    st_node[sp] = first
-                    node = first + 1
-                else:
-                    st_node[sp] = first + 1
-                    node = first
-                sp += 1
-                continue
-            if hit_a:
-                node = first
-                continue
-            if hit_b:
-                node = first + 1
-                continue
         if sp == 0:
             return -1
         sp -= 1
-        node = st_node[sp]
+        cur = st_node[sp]

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import prange
 
 from scanray._jit import jit
 from scanray.scene import layout as L
@@ -44,26 +45,31 @@ def _half_area(x0, y0, z0, x1, y1, z1):
     return dx * dy + dy * dz + dz * dx
 
 
-@jit(nrt=True)
+@jit(nrt=True, parallel=True)
 def prim_boxes(S):
     """(n_bounded, 6) float64 min/max boxes of the bounded primitives in S[S_BOUNDED] order.
 
-    The same boxes as ``scene.pack.prim_bounds``, in one jitted pass: the NumPy version
-    takes 0.6 s of a million-triangle build here.
+    The same boxes as ``scene.pack.prim_bounds`` (the plain reading the tests hold it
+    to), in one jitted pass over the primitives, shared out between the threads: the NumPy
+    version took 0.55 s of a million-triangle build here.
     """
     bnd = S[L.S_BOUNDED]
     kind = S[L.S_PRIM_KIND]
     ref = S[L.S_PRIM_REF]
     out = np.empty((bnd.shape[0], 6))
-    for k in range(bnd.shape[0]):
+    for k in prange(bnd.shape[0]):
         pid = bnd[k]
         r = ref[pid]
         kd = kind[pid]
         for a in range(3):
             if kd == L.TRIANGLE:
                 tri = S[L.S_TRI]
-                lo = min(tri[r, a], tri[r, a + 3], tri[r, a + 6])
-                hi = max(tri[r, a], tri[r, a + 3], tri[r, a + 6])
+                vt = S[L.S_VERTS]
+                x0 = vt[tri[r, 0], a]
+                x1 = vt[tri[r, 1], a]
+                x2 = vt[tri[r, 2], a]
+                lo = min(x0, x1, x2)
+                hi = max(x0, x1, x2)
             elif kd == L.SPHERE:
                 sph = S[L.S_SPH]
                 lo = sph[r, a] - sph[r, 3]
@@ -349,3 +355,85 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
         sp += 1
 
     return node_box[:n_nodes].copy(), node_ia[:n_nodes].copy(), order, max_depth
+
+
+@jit(nrt=True)
+def collapse4(fa, ia):
+    """The 4-wide tree of a binary one (``fa``, ``ia`` as :func:`build_kernel` returns them).
+
+    Each 4-wide node starts from a binary node's two children and, while it has fewer than
+    four, replaces its inner child of largest surface area by that child's two children
+    (Dammertz et al. 2008; Wald et al. 2014). Every binary leaf stays a leaf, so the
+    records, their order and the tests per ray are unchanged; only the visits shrink.
+
+    Returns ``(box (m4, 24) float64, kids (m4, 6) int32, depth)`` laid out as the
+    ``A[1]`` and ``A[2]`` of :mod:`scanray.accel.bvh` (box still float64, not rounded).
+    """
+    m = fa.shape[0]
+    cap = max(1, (m - 1) // 2)  # a 4-wide node per binary inner node at most
+    box = np.empty((cap, 24))
+    box[:, :12] = math.inf
+    box[:, 12:] = -math.inf
+    kids = np.zeros((cap, 6), np.int32)
+    kids[:, :4] = -1
+    t2 = np.empty(cap, np.int64)
+    t4 = np.empty(cap, np.int64)
+    td = np.empty(cap, np.int64)
+    cand = np.empty(4, np.int64)
+    t2[0] = 0
+    t4[0] = 0
+    td[0] = 1
+    sp = 1
+    n4 = 1
+    depth = 1
+    while sp > 0:
+        sp -= 1
+        i2 = t2[sp]
+        i4 = t4[sp]
+        d = td[sp]
+        depth = max(depth, d)
+        if ia[i2, 1] > 0:  # a root that is a leaf
+            nc = 1
+            cand[0] = i2
+        else:
+            nc = 2
+            cand[0] = ia[i2, 0]
+            cand[1] = ia[i2, 0] + 1
+        while nc < 4:
+            best = -1
+            best_a = -1.0
+            for j in range(nc):
+                c = cand[j]
+                if ia[c, 1] == 0:
+                    a = _half_area(fa[c, 0], fa[c, 1], fa[c, 2], fa[c, 3], fa[c, 4], fa[c, 5])
+                    if a > best_a:
+                        best_a = a
+                        best = j
+            if best < 0:
+                break
+            c = cand[best]
+            cand[best] = ia[c, 0]
+            cand[nc] = ia[c, 0] + 1
+            nc += 1
+        size01 = 0
+        size23 = 0
+        for j in range(nc):
+            c = cand[j]
+            for k in range(6):
+                box[i4, 4 * k + j] = fa[c, k]
+            if ia[c, 1] > 0:
+                kids[i4, j] = ia[c, 0]
+                if j < 2:
+                    size01 |= ia[c, 1] << (16 * j)
+                else:
+                    size23 |= ia[c, 1] << (16 * (j - 2))
+            else:
+                kids[i4, j] = n4
+                t2[sp] = c
+                t4[sp] = n4
+                td[sp] = d + 1
+                sp += 1
+                n4 += 1
+        kids[i4, 4] = size01
+        kids[i4, 5] = size23
+    return box[:n4].copy(), kids[:n4].copy(), depth

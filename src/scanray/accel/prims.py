@@ -26,20 +26,23 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     v = 0.0
     if kind == L.TRIANGLE:
         if cull and (S[L.S_PRIM_FLAGS][pid] & L.FLAG_CLOSED) != 0:
-            tri = S[L.S_TRI]
-            e1x = tri[ref, 3] - tri[ref, 0]
-            e1y = tri[ref, 4] - tri[ref, 1]
-            e1z = tri[ref, 5] - tri[ref, 2]
-            e2x = tri[ref, 6] - tri[ref, 0]
-            e2y = tri[ref, 7] - tri[ref, 1]
-            e2z = tri[ref, 8] - tri[ref, 2]
+            vt = S[L.S_VERTS]
+            a = S[L.S_TRI][ref, 0]
+            b = S[L.S_TRI][ref, 1]
+            c = S[L.S_TRI][ref, 2]
+            e1x = vt[b, 0] - vt[a, 0]
+            e1y = vt[b, 1] - vt[a, 1]
+            e1z = vt[b, 2] - vt[a, 2]
+            e2x = vt[c, 0] - vt[a, 0]
+            e2y = vt[c, 1] - vt[a, 1]
+            e2z = vt[c, 2] - vt[a, 2]
             nx = e1y * e2z - e1z * e2y
             ny = e1z * e2x - e1x * e2z
             nz = e1x * e2y - e1y * e2x
             if d[0] * nx + d[1] * ny + d[2] * nz >= 0.0:
                 cnt[CULLED] += 1
                 return math.inf, 0.0, 0.0
-        t, u, v = intersect_triangle(S[L.S_TRI], ref, o, d, tmin, tmax)
+        t, u, v = intersect_triangle(S[L.S_VERTS], S[L.S_TRI], ref, o, d, tmin, tmax)
     elif kind == L.SPHERE:
         s = S[L.S_SPH]
         t = intersect_sphere(s[ref, 0], s[ref, 1], s[ref, 2], s[ref, 3], o, d, tmin, tmax)

@@ -14,20 +14,24 @@ from scanray.tolerances import PARALLEL_EPS
 
 
 @jit
-def intersect_triangle(tri, i, o, d, tmin, tmax):
-    """Hit of ray (o, d) with triangle row ``i`` of ``tri`` ((n, 9) float64: v0, v1, v2).
+def intersect_triangle(verts, tri, i, o, d, tmin, tmax):
+    """Hit of ray (o, d) with triangle row ``i`` of ``tri`` ((n, 3) int: rows of ``verts``,
+    (nv, 3) float64, holding v0, v1, v2).
 
     Returns ``(t, u, v)``: t = inf where missed; (u, v) the barycentrics of v1 and v2.
     """
-    v0x = tri[i, 0]
-    v0y = tri[i, 1]
-    v0z = tri[i, 2]
-    e1x = tri[i, 3] - v0x
-    e1y = tri[i, 4] - v0y
-    e1z = tri[i, 5] - v0z
-    e2x = tri[i, 6] - v0x
-    e2y = tri[i, 7] - v0y
-    e2z = tri[i, 8] - v0z
+    a = tri[i, 0]
+    b = tri[i, 1]
+    c = tri[i, 2]
+    v0x = verts[a, 0]
+    v0y = verts[a, 1]
+    v0z = verts[a, 2]
+    e1x = verts[b, 0] - v0x
+    e1y = verts[b, 1] - v0y
+    e1z = verts[b, 2] - v0z
+    e2x = verts[c, 0] - v0x
+    e2y = verts[c, 1] - v0y
+    e2z = verts[c, 2] - v0z
     # p = d x e2
     px = d[1] * e2z - d[2] * e2y
     py = d[2] * e2x - d[0] * e2z

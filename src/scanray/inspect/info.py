@@ -116,6 +116,11 @@ def scene_info(scene, accels=tuple(ACCEL_MODULES), accel_options: dict | None = 
         "pack_seconds": pack_s,
         "accelerators": [describe_accel(packed, k, **(accel_options or {})) for k in accels],
     }
+    # what a primitive costs in memory, the packed scene alone and with each accelerator
+    n = max(1, info["primitive_count"])
+    info["bytes_per_primitive"] = packed.nbytes / n
+    for a in info["accelerators"]:
+        a["bytes_per_primitive"] = (packed.nbytes + a["memory_bytes"]) / n
     return info
 
 
@@ -159,7 +164,8 @@ def format_info(info: dict) -> str:
               if info["unbounded_primitives"] else ""),
            f"  bounds {_vec(info['bounds']['min'])} .. {_vec(info['bounds']['max'])} "
            "(bounded primitives)",
-           f"  packed scene {_bytes(info['packed_bytes'])} in memory: "
+           f"  packed scene {_bytes(info['packed_bytes'])} in memory "
+           f"({info['bytes_per_primitive']:.1f} B a primitive): "
            + ", ".join(f"{k} {_bytes(v)}" for k, v in
                        sorted(info["packed_arrays"].items(), key=lambda kv: -kv[1])[:4]),
            f"materials {len(info['materials'])}:"]
@@ -178,7 +184,8 @@ def format_info(info: dict) -> str:
     out.append("accelerators (build: warm, first call including kernel load in brackets):")
     for a in info["accelerators"]:
         line = (f"  {a['kind']:>8}: build {a['build_seconds'] * 1e3:8.2f} ms "
-                f"({a['first_build_seconds'] * 1e3:.0f} ms), memory {_bytes(a['memory_bytes'])}")
+                f"({a['first_build_seconds'] * 1e3:.0f} ms), memory {_bytes(a['memory_bytes'])}"
+                f" ({a['bytes_per_primitive']:.1f} B a primitive with the scene)")
         words = _size_words(a)
         if words:
             line += f"; {words}"

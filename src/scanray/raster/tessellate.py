@@ -37,6 +37,7 @@ from functools import cache
 import numpy as np
 
 from scanray.scene import layout as L
+from scanray.scene.pack import corner_attributes, triangle_corners
 from scanray.tolerances import RASTER_LOD_PIXELS, RASTER_PLANE_EXTENT
 
 
@@ -256,11 +257,15 @@ def tessellate(packed, eye, sphere_subdiv: int = 5, cull: bool = True,
     tri_pids = np.flatnonzero(kinds == L.TRIANGLE)
     if len(tri_pids):
         r = refs[tri_pids]
-        t = S[L.S_TRI][r]
+        t = triangle_corners(S, r)
         nrm = face_normals(t)
         smooth = (flags[tri_pids] & L.FLAG_SMOOTH) != 0
-        nrm[smooth] = S[L.S_TRI_NORMALS][r[smooth]]
-        uv = np.where(((flags[tri_pids] & L.FLAG_UV) != 0)[:, None], S[L.S_TRI_UV][r], 0.0)
+        if smooth.any():
+            nrm[smooth] = corner_attributes(S, tri_pids[smooth], 0)
+        uv = np.zeros((len(t), 6))
+        has_uv = (flags[tri_pids] & L.FLAG_UV) != 0
+        if has_uv.any():
+            uv[has_uv] = corner_attributes(S, tri_pids[has_uv], 1)
         add(t, nrm, tri_pids, uv)
     # the spheres, one block per level, in pid order within a level
     sph_pids = np.flatnonzero(kinds == L.SPHERE)

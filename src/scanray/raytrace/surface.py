@@ -23,19 +23,24 @@ def surface_at(S, pid, o, d, t, u, v):
         ng = (pl[ref, 3], pl[ref, 4], pl[ref, 5])
         ns = ng
     elif kind == L.TRIANGLE:
-        tri = S[L.S_TRI]
-        v0 = (tri[ref, 0], tri[ref, 1], tri[ref, 2])
-        e1 = sub((tri[ref, 3], tri[ref, 4], tri[ref, 5]), v0)
-        e2 = sub((tri[ref, 6], tri[ref, 7], tri[ref, 8]), v0)
+        vt = S[L.S_VERTS]
+        a = S[L.S_TRI][ref, 0]
+        b = S[L.S_TRI][ref, 1]
+        c = S[L.S_TRI][ref, 2]
+        v0 = (vt[a, 0], vt[a, 1], vt[a, 2])
+        e1 = sub((vt[b, 0], vt[b, 1], vt[b, 2]), v0)
+        e2 = sub((vt[c, 0], vt[c, 1], vt[c, 2]), v0)
         ng = normalize(cross(e1, e2))
         ns = ng
         w = 1.0 - u - v
         flags = S[L.S_PRIM_FLAGS][pid]
         if (flags & L.FLAG_SMOOTH) != 0:
+            # per-vertex normals: the vertex rows shifted by the object's offset
             tn = S[L.S_TRI_NORMALS]
-            n = (w * tn[ref, 0] + u * tn[ref, 3] + v * tn[ref, 6],
-                 w * tn[ref, 1] + u * tn[ref, 4] + v * tn[ref, 7],
-                 w * tn[ref, 2] + u * tn[ref, 5] + v * tn[ref, 8])
+            k = S[L.S_OBJ_ATTR][S[L.S_PRIM_OBJ][pid], 0]
+            n = (w * tn[a + k, 0] + u * tn[b + k, 0] + v * tn[c + k, 0],
+                 w * tn[a + k, 1] + u * tn[b + k, 1] + v * tn[c + k, 1],
+                 w * tn[a + k, 2] + u * tn[b + k, 2] + v * tn[c + k, 2])
             if dot(n, n) > 0.0:
                 ns = normalize(n)
                 # keep the shading normal on the geometric normal's side
@@ -43,8 +48,9 @@ def surface_at(S, pid, o, d, t, u, v):
                     ns = (-ns[0], -ns[1], -ns[2])
         if (flags & L.FLAG_UV) != 0:
             tu = S[L.S_TRI_UV]
-            uv = (w * tu[ref, 0] + u * tu[ref, 2] + v * tu[ref, 4],
-                  w * tu[ref, 1] + u * tu[ref, 3] + v * tu[ref, 5])
+            k = S[L.S_OBJ_ATTR][S[L.S_PRIM_OBJ][pid], 1]
+            uv = (w * tu[a + k, 0] + u * tu[b + k, 0] + v * tu[c + k, 0],
+                  w * tu[a + k, 1] + u * tu[b + k, 1] + v * tu[c + k, 1])
     elif kind == L.POLYGON:
         pp = S[L.S_POLY_PLANE]
         ng = (pp[ref, 0], pp[ref, 1], pp[ref, 2])

@@ -16,25 +16,29 @@ KIND_NAMES = ("sphere", "plane", "triangle", "polygon", "box")
 # positions in the scene tuple S
 S_SPH = 0  # (ns, 4) float64: centre xyz, radius
 S_PLN = 1  # (np, 6) float64: point xyz, unit normal xyz
-S_TRI = 2  # (nt, 9) float64: v0, v1, v2
+S_TRI = 2  # (nt, 3) int32: rows of S_VERTS holding v0, v1, v2 (indexed, not copied)
 S_POLY_VERTS = 3  # (nv, 3) float64
 S_POLY_INFO = 4  # (npoly, 2) int64: first vertex, vertex count
 S_POLY_PLANE = 5  # (npoly, 4) float64: unit normal, offset w (n.x = w)
 S_BOX = 6  # (nb, 6) float64: min xyz, max xyz
-S_PRIM_KIND = 7  # (n,) int64
-S_PRIM_REF = 8  # (n,) int64: row in the kind's table
-S_PRIM_MAT = 9  # (n,) int64: row in S_MAT
-S_PRIM_OBJ = 10  # (n,) int64: index of the scene object it came from
-S_PRIM_FLAGS = 11  # (n,) int64: FLAG_* bits
-S_UNBOUNDED = 12  # (nu,) int64: pids of planes, tested by every accelerator outside its tree
-S_BOUNDED = 13  # (nbnd,) int64: pids that accelerators organise
+S_PRIM_KIND = 7  # (n,) int8
+S_PRIM_REF = 8  # (n,) int32: row in the kind's table
+S_PRIM_MAT = 9  # (n,) int32: row in S_MAT
+S_PRIM_OBJ = 10  # (n,) int32: index of the scene object it came from
+S_PRIM_FLAGS = 11  # (n,) int8: FLAG_* bits
+S_UNBOUNDED = 12  # (nu,) int32: pids of planes, tested by every accelerator outside its tree
+S_BOUNDED = 13  # (nbnd,) int32: pids that accelerators organise
 S_MAT = 14  # (nm, MAT_N) float64
 S_LIGHTS = 15  # (nl, LIGHT_N) float64
-S_TRI_NORMALS = 16  # (nt, 9) float64: shading normals at v0, v1, v2 (used with FLAG_SMOOTH)
-S_TRI_UV = 17  # (nt, 6) float64: uv at v0, v1, v2
+S_TRI_NORMALS = 16  # (nvn, 3) float64: per-vertex shading normals of smooth meshes only;
+#                     vertex row r has its normal at row r + S_OBJ_ATTR[obj, 0] (FLAG_SMOOTH)
+S_TRI_UV = 17  # (nvu, 2) float64: per-vertex uv of meshes that have them, row
+#                r + S_OBJ_ATTR[obj, 1] (FLAG_UV)
 S_TEX_INFO = 18  # (ntex, 4) int64: first texel, width, height, wrap (0 repeat, 1 clamp)
 S_TEX_TEXELS = 19  # (ntexels, 3) float64: linear RGB, rows top to bottom
-S_N = 20
+S_VERTS = 20  # (nv, 3) float64: mesh vertex positions (each vertex once, shared by faces)
+S_OBJ_ATTR = 21  # (nobj, 2) int64: offset from a vertex row to its normal row, to its uv row
+S_N = 22
 
 # primitive flags
 FLAG_CLOSED = 1  # part of a closed surface: back faces may be culled for primary rays

@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+from itertools import repeat
 from pathlib import Path
 from typing import Any
 
@@ -91,8 +92,12 @@ def _table(ctx, where, v, allowed):
 
 
 def _array(ctx, where, v, cols, dtype):
+    from scanray.scene.meshfiles.base import list_rows
+
+    a = list_rows(v, cols, frozenset({float, int}), np.float64) \
+        if dtype is float and isinstance(v, list) else None
     try:
-        a = np.asarray(v, dtype=dtype)
+        a = np.asarray(v, dtype=dtype) if a is None else a
     except (TypeError, ValueError, OverflowError):
         raise ctx.fail(where, f"expected a list of [{cols} numbers]") from None
     if a.ndim != 2 or a.shape[1] != cols or len(a) == 0:
@@ -343,7 +348,8 @@ def _mesh(ctx, w, d, common, materials) -> m.Mesh | list[m.Mesh]:
         o = m.Mesh("mesh", **common)
         o.vertices = _array(ctx, f"{w}.vertices", d["vertices"], 3, float)
         faces = d["faces"]
-        if not isinstance(faces, list) or not all(isinstance(f, list) for f in faces):
+        if not (isinstance(faces, np.ndarray) and faces.ndim == 2) and (
+                not isinstance(faces, list) or not all(map(isinstance, faces, repeat(list)))):
             raise ctx.fail(f"{w}.faces", "expected a list of [i, j, k] index lists")
         try:
             o.faces = meshes.triangulate_faces(faces, len(o.vertices))

@@ -46,8 +46,27 @@ class PackedScene:
         return int(sum(a.nbytes for a in self.arrays))
 
 
+def triangle_corners(S: tuple, rows=None) -> np.ndarray:
+    """(k, 9) float64 v0, v1, v2 of triangle rows ``rows`` of S[S_TRI] (all when None)."""
+    F = S[L.S_TRI] if rows is None else S[L.S_TRI][rows]
+    return S[L.S_VERTS][F].reshape(-1, 9)
+
+
+def corner_attributes(S: tuple, pids: np.ndarray, column: int) -> np.ndarray:
+    """Per-corner shading normals (``column`` 0: (k, 9)) or uvs (1: (k, 6)) of triangle
+    ``pids``, which must all have them (FLAG_SMOOTH / FLAG_UV)."""
+    table = S[L.S_TRI_NORMALS] if column == 0 else S[L.S_TRI_UV]
+    rows = S[L.S_TRI][S[L.S_PRIM_REF][pids]] \
+        + S[L.S_OBJ_ATTR][S[L.S_PRIM_OBJ][pids], column][:, None]
+    return table[rows].reshape(len(pids), -1)
+
+
 def prim_bounds(S: tuple) -> np.ndarray:
-    """Boxes of the bounded primitives (rows in the order of ``S[S_BOUNDED]``)."""
+    """Boxes of the bounded primitives (rows in the order of ``S[S_BOUNDED]``).
+
+    The plain NumPy reading of ``accel.bvh_build.prim_boxes`` (the builds use that one);
+    kept as the reference the tests hold it to.
+    """
     bounded = S[L.S_BOUNDED]
     kind = S[L.S_PRIM_KIND][bounded]
     ref = S[L.S_PRIM_REF][bounded]
@@ -59,7 +78,7 @@ def prim_bounds(S: tuple) -> np.ndarray:
         out[sel, 3:] = s[:, :3] + s[:, 3:4]
     sel = kind == L.TRIANGLE
     if sel.any():
-        t = S[L.S_TRI][ref[sel]].reshape(-1, 3, 3)
+        t = triangle_corners(S, ref[sel]).reshape(-1, 3, 3)
         out[sel, :3] = t.min(axis=1)
         out[sel, 3:] = t.max(axis=1)
     sel = kind == L.BOX
@@ -74,6 +93,31 @@ def prim_bounds(S: tuple) -> np.ndarray:
             out[k, :3] = verts[a:a + n].min(axis=0)
             out[k, 3:] = verts[a:a + n].max(axis=0)
     return out
+
+
+def scene_bounds(S: tuple) -> np.ndarray:
+    """(2, 3) min and max over the bounded primitives (zeros if none), without a box per
+    primitive: a mesh contributes the vertices its faces use."""
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    V = S[L.S_VERTS]
+    if len(S[L.S_TRI]):
+        used = np.zeros(len(V), np.bool_)
+        used[S[L.S_TRI].ravel()] = True
+        pts = V if used.all() else V[used]
+        lo = np.minimum(lo, pts.min(axis=0))
+        hi = np.maximum(hi, pts.max(axis=0))
+    sph = S[L.S_SPH]
+    if len(sph):
+        lo = np.minimum(lo, (sph[:, :3] - sph[:, 3:4]).min(axis=0))
+        hi = np.maximum(hi, (sph[:, :3] + sph[:, 3:4]).max(axis=0))
+    for pts in (S[L.S_BOX][:, :3], S[L.S_BOX][:, 3:], S[L.S_POLY_VERTS]):
+        if len(pts):
+            lo = np.minimum(lo, pts.min(axis=0))
+            hi = np.maximum(hi, pts.max(axis=0))
+    if not len(S[L.S_BOUNDED]):
+        return np.zeros((2, 3))
+    return np.array([lo, hi])
 
 
 def _material_row(mt: m.Material, tex_index: int) -> np.ndarray:
@@ -150,7 +194,12 @@ def pack(scene: m.Scene) -> PackedScene:
             ti = tex_of[key]
         mat_rows.append(_material_row(mt, ti))
 
-    sph, pln, tri, tri_n, tri_uv, boxes = [], [], [], [], [], []
+    sph, pln, boxes = [], [], []
+    # meshes: vertices once each, faces as rows of vertex indices; normals and uvs only for
+    # the meshes that have them (S_OBJ_ATTR maps a vertex row to their rows)
+    verts, tri, tri_n, tri_uv = [], [], [], []
+    obj_attr = np.zeros((len(scene.objects), 2), np.int64)
+    n_verts = n_normals = n_uvs = 0
     poly_verts, poly_info, poly_plane = [], [], []
     # one run of primitives per object: (kind, first row, count, material, object, flags);
     # expanded to per-primitive arrays once at the end (a scene of 100,000 spheres must not
@@ -196,40 +245,37 @@ def pack(scene: m.Scene) -> PackedScene:
         else:
             # meshes, and boxes under a transform (no longer axis-aligned): triangles
             if isinstance(o, m.Box):
-                t = _xform_points(xf, _box_triangles(o.min, o.max).reshape(-1, 3))
-                t = t.reshape(-1, 9)
-                nrm = np.zeros_like(t)
-                uv = np.zeros((len(t), 6))
+                v = _xform_points(xf, _box_triangles(o.min, o.max).reshape(-1, 3))
+                f = np.arange(len(v)).reshape(-1, 3)
                 fl = L.FLAG_CLOSED
             else:
                 v = _xform_points(xf, o.vertices)
-                t = v[o.faces].reshape(-1, 9)
+                f = o.faces
                 fl = L.FLAG_CLOSED if o.closed else 0
                 vn = o.normals
                 if vn is None and o.smooth:
                     vn = vertex_normals(o.vertices, o.faces)
                 if vn is not None:
-                    vn = _xform_normals(xf, vn)
-                    nrm = vn[o.faces].reshape(-1, 9)
+                    tri_n.append(_xform_normals(xf, vn))
+                    obj_attr[oi, 0] = n_normals - n_verts
+                    n_normals += len(vn)
                     fl |= L.FLAG_SMOOTH
-                else:
-                    nrm = np.zeros_like(t)
                 if o.uvs is not None:
-                    uv = o.uvs[o.faces].reshape(-1, 6)
+                    tri_uv.append(o.uvs)
+                    obj_attr[oi, 1] = n_uvs - n_verts
+                    n_uvs += len(o.uvs)
                     fl |= L.FLAG_UV
-                else:
-                    uv = np.zeros((len(t), 6))
-            add(L.TRIANGLE, n_tris, mi, oi, fl, count=len(t))
-            n_tris += len(t)
-            tri.append(t)
-            tri_n.append(nrm)
-            tri_uv.append(uv)
+            add(L.TRIANGLE, n_tris, mi, oi, fl, count=len(f))
+            n_tris += len(f)
+            tri.append(np.asarray(f, dtype=np.int64) + n_verts)
+            verts.append(v)
+            n_verts += len(v)
 
     def cat(rows, cols, dtype=np.float64):
         if not rows:
             return np.zeros((0, cols), dtype=dtype)
         if isinstance(rows[0], np.ndarray) and rows[0].ndim == 2:
-            return np.ascontiguousarray(np.concatenate(rows), dtype=dtype)
+            return np.concatenate(rows, dtype=dtype)  # one copy, converted on the way
         return np.ascontiguousarray(np.asarray(rows, dtype=dtype).reshape(-1, cols))
 
     r = np.asarray(runs, dtype=np.int64).reshape(-1, 6)
@@ -238,6 +284,9 @@ def pack(scene: m.Scene) -> PackedScene:
     # row within the kind's table: the run's first row plus the offset inside the run
     starts = np.cumsum(counts) - counts
     prim_ref = np.repeat(r[:, 1] - starts, counts) + np.arange(counts.sum(), dtype=np.int64)
+    if n_verts >= 2**31 or len(prim_ref) >= 2**31:
+        raise SceneError(f"{len(prim_ref):,} primitives, {n_verts:,} vertices: at most "
+                         f"{2**31 - 1:,} of each", scene.source)
     tex_info = np.zeros((len(textures), 4), np.int64)
     off = 0
     for i, t in enumerate(textures):
@@ -257,33 +306,34 @@ def pack(scene: m.Scene) -> PackedScene:
     S = [None] * L.S_N
     S[L.S_SPH] = cat(sph, 4)
     S[L.S_PLN] = cat(pln, 6)
-    S[L.S_TRI] = cat(tri, 9)
+    S[L.S_TRI] = cat(tri, 3, np.int32)
     S[L.S_POLY_VERTS] = cat(poly_verts, 3)
     S[L.S_POLY_INFO] = cat(poly_info, 2, np.int64)
     S[L.S_POLY_PLANE] = cat(poly_plane, 4)
     S[L.S_BOX] = cat(boxes, 6)
-    S[L.S_PRIM_KIND] = prim_kind
-    S[L.S_PRIM_REF] = prim_ref
-    S[L.S_PRIM_MAT] = np.repeat(r[:, 3], counts)
-    S[L.S_PRIM_OBJ] = np.repeat(r[:, 4], counts)
-    S[L.S_PRIM_FLAGS] = np.repeat(r[:, 5], counts)
-    S[L.S_UNBOUNDED] = np.flatnonzero(prim_kind == L.PLANE).astype(np.int64)
-    S[L.S_BOUNDED] = np.flatnonzero(prim_kind != L.PLANE).astype(np.int64)
+    # per-primitive columns in the narrowest type that holds them (they are most of the
+    # memory of a mesh after its vertices): kinds and flags in a byte, rows in 32 bits
+    S[L.S_PRIM_KIND] = prim_kind.astype(np.int8)
+    S[L.S_PRIM_REF] = prim_ref.astype(np.int32)
+    S[L.S_PRIM_MAT] = np.repeat(r[:, 3], counts).astype(np.int32)
+    S[L.S_PRIM_OBJ] = np.repeat(r[:, 4], counts).astype(np.int32)
+    S[L.S_PRIM_FLAGS] = np.repeat(r[:, 5], counts).astype(np.int8)
+    S[L.S_UNBOUNDED] = np.flatnonzero(prim_kind == L.PLANE).astype(np.int32)
+    S[L.S_BOUNDED] = np.flatnonzero(prim_kind != L.PLANE).astype(np.int32)
     S[L.S_MAT] = cat(mat_rows, L.MAT_N)
     S[L.S_LIGHTS] = np.ascontiguousarray(light_rows)
-    S[L.S_TRI_NORMALS] = cat(tri_n, 9)
-    S[L.S_TRI_UV] = cat(tri_uv, 6)
+    S[L.S_TRI_NORMALS] = cat(tri_n, 3)
+    S[L.S_TRI_UV] = cat(tri_uv, 2)
     S[L.S_TEX_INFO] = tex_info
     S[L.S_TEX_TEXELS] = np.ascontiguousarray(texels, dtype=np.float64)
+    S[L.S_VERTS] = cat(verts, 3)
+    S[L.S_OBJ_ATTR] = obj_attr
     S = tuple(S)
     check_degenerate(S, scene.source)
-    pb = prim_bounds(S)
-    bounds = np.array([pb[:, :3].min(axis=0), pb[:, 3:].max(axis=0)]) if len(pb) else \
-        np.zeros((2, 3))
     return PackedScene(arrays=S, material_names=mat_names, object_names=names,
                        background=np.asarray(scene.render.background, dtype=np.float64),
                        ambient=np.asarray(scene.render.ambient, dtype=np.float64),
-                       bounds=bounds)
+                       bounds=scene_bounds(S))
 
 
 def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -297,10 +347,14 @@ def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 
 def check_degenerate(S: tuple, source: str) -> None:
-    """Refuse NaN/inf anywhere in the geometry (zero-area triangles are allowed: never hit)."""
-    for k, name in ((L.S_SPH, "spheres"), (L.S_PLN, "planes"), (L.S_TRI, "triangles"),
+    """Refuse NaN/inf anywhere in the geometry (zero-area triangles are allowed: never hit);
+    a mesh vertex no face uses may be anything."""
+    for k, name in ((L.S_SPH, "spheres"), (L.S_PLN, "planes"), (L.S_VERTS, "triangles"),
                     (L.S_POLY_VERTS, "polygons"), (L.S_BOX, "boxes")):
-        if not np.isfinite(S[k]).all():
+        ok = np.isfinite(S[k]).all()
+        if not ok and k == L.S_VERTS:
+            ok = np.isfinite(S[k][np.unique(S[L.S_TRI])]).all()
+        if not ok:
             raise SceneError(f"non-finite coordinates in {name} after transforms", source)
 
 
