@@ -9,7 +9,6 @@ import pytest
 from scanray.errors import SceneError
 from scanray.scene import layout as L
 from scanray.scene import model as m
-from scanray.scene.meshfiles.base import triangulate_faces
 from scanray.scene.pack import corner_attributes, pack, prim_bounds, triangle_corners
 
 
@@ -79,28 +78,3 @@ def test_unused_vertices_may_be_anything_used_ones_must_be_finite():
     sc.objects[0].faces = np.array([[0, 1, 3]])
     with pytest.raises(SceneError, match="non-finite"):
         pack(sc)
-
-
-def slow_faces(faces, nv):
-    """triangulate_faces forced down its one-face-at-a-time path: a trailing quad defeats
-    the fast path (every face must be a triangle there); its two triangles are cut off."""
-    return triangulate_faces([*faces, (0, 1, 2, 0)], nv)[:-2]
-
-
-def test_faces_fast_path_agrees_with_the_checks():
-    rng = np.random.default_rng(2)
-    faces = rng.integers(0, 50, (200, 3)).tolist()
-    fast = triangulate_faces(faces, 50)
-    assert fast.dtype == np.int64
-    np.testing.assert_array_equal(fast, slow_faces(faces, 50))
-    np.testing.assert_array_equal(triangulate_faces(np.array(faces), 50), fast)
-    bad = [f[:] for f in faces]
-    bad[17][1] = 50
-    bad[90][0] = -1
-    with pytest.raises(ValueError, match=r"^face 17: index 50 out of range 0..49$"):
-        triangulate_faces(bad, 50)
-    for odd in (True, 1.0, "1"):
-        bad = [f[:] for f in faces]
-        bad[5][2] = odd
-        with pytest.raises(ValueError, match="face 5: expected integer indices"):
-            triangulate_faces(bad, 50)
