@@ -111,7 +111,7 @@ def main(argv=None) -> int:
     print(f"scanray big-mesh benchmark: {copies} bunnies, {len(f):,} triangles, "
           f"{len(v):,} vertices, {os.cpu_count()} CPUs")
     cpus = one_cpu()
-    RayCaster(v[:3], f[:1])  # load the build kernels
+    RayCaster(np.eye(3), [[0, 1, 2]])  # load the build kernels
     caster = RayCaster(v, f)
     packed_b = caster._packed.nbytes
     accel_b = bvh.describe(caster.accelerator)["memory_bytes"]

@@ -177,7 +177,8 @@ def bench_build(name, v, f, repeat):
     if te is not None:
         line += f"   embree {te:7.3f} s   ratio {tb / te:5.2f}"
     print(line + f"   ({info['nodes']:,} nodes, depth {info['depth']}, "
-          f"{info['memory_bytes'] / 2**20:.1f} MiB)")
+          f"{info['memory_bytes'] / 2**20:.1f} MiB; "
+          f"{(packed.nbytes + info['memory_bytes']) / len(f):.0f} B a triangle with the mesh)")
 
 
 def main(argv=None) -> int:

@@ -77,3 +77,29 @@ def test_cli(tmp_path, capsys):
     out = capsys.readouterr().out
     assert out.startswith("scene <default scene>") and "octree" in out
     assert main(["info", str(tmp_path / "missing.toml")]) == 2
+
+
+def test_bytes_a_primitive():
+    """A mesh of 2 k^2 triangles on (k + 1)^2 vertices (a real mesh's ratio) costs under
+    100 bytes a triangle with its BVH; both figures are printed."""
+    import numpy as np
+
+    from scanray.scene import model as m
+
+    k = 30
+    x, z = np.meshgrid(np.arange(k + 1.0), np.arange(k + 1.0))
+    v = np.stack([x.ravel(), np.sin(x.ravel() * z.ravel()), z.ravel()], axis=1)
+    i = (np.arange(k)[:, None] * (k + 1) + np.arange(k)[None, :]).ravel()
+    f = np.concatenate([np.stack([i, i + 1, i + k + 1], 1),
+                        np.stack([i + 1, i + k + 2, i + k + 1], 1)])
+    sc = default_scene()
+    sc.objects = [m.Mesh("mesh", vertices=v, faces=f)]
+    d = I.scene_info(sc, ("bvh",))
+    n = d["primitive_count"]
+    assert n == 2 * k * k
+    assert d["bytes_per_primitive"] == d["packed_bytes"] / n
+    (bvh,) = d["accelerators"]
+    assert bvh["bytes_per_primitive"] == (d["packed_bytes"] + bvh["memory_bytes"]) / n < 100
+    text = I.format_info(d)
+    assert f"({d['bytes_per_primitive']:.1f} B a primitive)" in text
+    assert f"({bvh['bytes_per_primitive']:.1f} B a primitive with the scene)" in text

@@ -20,20 +20,23 @@ so that the integrator compiles once whatever accelerator a render picks. The co
 arrays are therefore stored in the bytes of those types and viewed as what they are inside
 the queries (``ndarray.view``, free):
 
-- ``A[1]`` boxes : (m, 12) float64 holding (m, 24) float32; column ``4 k + c`` is bound k
-  (min x, y, z, max x, y, z) of child slot c, grown by BVH_PAD_REL and rounded outward to
-  float32 (:func:`outward_f32`); an empty slot is the empty box (+inf, -inf). Node 0 is the
-  root.
-- ``A[2]`` kids  : (m, 3) int64 holding (m, 6) int32: columns 0..3, child c's node row, or
-  its first record in ``prims`` when it is a leaf; columns 4 and 5, the leaf sizes of slots
-  (0, 1) and (2, 3) in 16 bits each (0: an inner child or an empty slot).
+- ``A[1]`` nodes : (m, 16) float64, 128 bytes a node starting on a 64-byte boundary (two
+  cache lines, one fetch per visit), holding as float32 (columns 0..23 of the (m, 32)
+  float32 view) the four child boxes: column ``4 k + c`` is bound k (min x, y, z, max x,
+  y, z) of child slot c, grown by BVH_PAD_REL and rounded outward to float32
+  (:func:`outward_f32`), an empty slot the empty box (+inf, -inf); and as int32 (columns
+  24..29 of the (m, 32) int32 view) the children: columns 24 + c, child c's node row, or
+  its first record in ``prims`` when it is a leaf; columns 28 and 29, the leaf sizes of
+  slots (0, 1) and (2, 3) in 16 bits each (0: an inner child or an empty slot). Node 0 is
+  the root.
+- ``A[2]``       : (0, 1) int64, unused
 - ``A[3]`` prims : (ceil(n / 2),) int64 holding (n,) int32 (padded with -1), pids of the
   bounded primitives in leaf order
 - ``A[4]`` fp    : (2,) float64, build seconds, box padding used
 - ``A[5]`` ip    : (5,) int64, depth, leaves, leaf_size, bins, binary nodes
 
-Memory: 112 bytes a 4-wide node, about 0.36 of them a triangle, plus 4 bytes a primitive
-(a binary tree of float64 boxes took 64 bytes a node, 1.08 nodes a triangle).
+Memory: 128 bytes a 4-wide node, about 0.27 of them a triangle, plus 4 bytes a primitive
+(the binary tree of float64 boxes took 64 bytes a node, 1.08 nodes a triangle).
 """
 
 from __future__ import annotations
@@ -119,12 +122,15 @@ def build(packed, **options) -> tuple:
         pad = BVH_PAD_REL * float(np.abs(boxes).max())
         boxes[:, :3] -= pad
         boxes[:, 3:] += pad
+        # (boxes end partitioned in leaf order: no longer needed)
         fa, ia, order, _ = build_kernel(boxes, int(o["bins"]), int(o["leaf_size"]),
                                         float(o["traversal_cost"]))
         del boxes
         m2 = len(fa)
         box64, kids, depth = collapse4(fa, ia)
+        del fa, ia
         box32 = outward_f32(box64)
+        del box64
         prims = pids[order].astype(np.int32)
     if len(prims) % 2:
         prims = np.append(prims, np.int32(-1))
@@ -132,8 +138,20 @@ def build(packed, **options) -> tuple:
     leaves = int(np.count_nonzero(leaf_sizes(kids)))
     fp = np.array([seconds, pad])
     ip = np.array([depth, leaves, o["leaf_size"], o["bins"], m2], np.int64)
-    return (np.int64(BVH), box32.view(np.float64), kids.view(np.int64),
+    return (np.int64(BVH), node_rows(box32, kids), np.zeros((0, 1), np.int64),
             prims.view(np.int64), fp, ip)
+
+
+def node_rows(box32: np.ndarray, kids: np.ndarray) -> np.ndarray:
+    """Boxes (m, 24) float32 and children (m, 6) int32 in one (m, 16) float64 array whose
+    rows start on 64-byte boundaries (see the module doc)."""
+    m = len(box32)
+    buf = np.zeros(m * 16 + 8)
+    skip = (-buf.ctypes.data % 64) // 8
+    rows = buf[skip:skip + m * 16].reshape(m, 16)
+    rows.view(np.float32)[:, :24] = box32
+    rows.view(np.int32)[:, 24:30] = kids
+    return rows
 
 
 def leaf_sizes(kids: np.ndarray) -> np.ndarray:
@@ -147,8 +165,8 @@ def leaf_sizes(kids: np.ndarray) -> np.ndarray:
 def unpack(A: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The BVH's arrays as what they are: boxes (m, 6, 4) float32 (bound, child slot),
     child targets (m, 4) int32, leaf sizes (m, 4), pids (n,) int32 in leaf order."""
-    box = A[1].view(np.float32).reshape(-1, 6, WIDTH)
-    kids = A[2].view(np.int32).reshape(-1, 6)
+    box = A[1].view(np.float32)[:, :24].reshape(-1, 6, WIDTH)
+    kids = A[1].view(np.int32)[:, 24:30]
     prims = A[3].view(np.int32)
     if len(prims) and prims[-1] < 0:
         prims = prims[:-1]
@@ -222,10 +240,10 @@ def _slab(bx, i, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy, fz, tmin, tmax):
 def _child(kid, i, c):
     """Walk code of child slot ``c`` of node ``i``: its node row (>= 0) for an inner child,
     ``-1 - (first * 65536 + count)`` for a leaf of prims[first:first + count]."""
-    count = (kid[i, 4 + c // 2] >> (16 * (c % 2))) & 0xFFFF
+    count = (kid[i, 28 + c // 2] >> (16 * (c % 2))) & 0xFFFF
     if count == 0:
-        return np.int64(kid[i, c])
-    return -1 - (np.int64(kid[i, c]) * 65536 + count)
+        return np.int64(kid[i, 24 + c])
+    return -1 - (np.int64(kid[i, 24 + c]) * 65536 + count)
 
 
 @jit(inline="always")
@@ -247,7 +265,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
                                                              best_t, best_pid, best_u, best_v)
     if A[1].shape[0] > 0:
         bx = A[1].view(np.float32)
-        kid = A[2].view(np.int32)
+        kid = A[1].view(np.int32)
         prims = A[3].view(np.int32)
         ox = o[0]
         oy = o[1]
@@ -255,6 +273,8 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
         ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
+        e0 = stack_f64(4)
+        e1 = stack_f64(4)
         hit_t = stack_f64(4)
         hit_c = stack_i64(4)
         sp = 0
@@ -263,12 +283,15 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
         while True:
             visited += 1
             if cur >= 0:
-                # the four children, nearest entry first
+                # the four slab tests first, as straight-line code LLVM can vectorise,
+                # then the children hit, nearest entry first
+                for c in range(4):
+                    e0[c], e1[c] = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx,
+                                         fy, fz, tmin, best_t)
                 nhit = 0
                 for c in range(4):
-                    t0, t1 = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy,
-                                   fz, tmin, best_t)
-                    if t0 <= t1:
+                    t0 = e0[c]
+                    if t0 <= e1[c]:
                         k = nhit
                         while k > 0 and hit_t[k - 1] > t0:
                             hit_t[k] = hit_t[k - 1]
@@ -324,13 +347,15 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     if A[1].shape[0] == 0:
         return -1
     bx = A[1].view(np.float32)
-    kid = A[2].view(np.int32)
+    kid = A[1].view(np.int32)
     prims = A[3].view(np.int32)
     ox = o[0]
     oy = o[1]
     oz = o[2]
     ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
     st_node = stack_i64(STACK)
+    e0 = stack_f64(4)
+    e1 = stack_f64(4)
     sp = 0
     cur = np.int64(0)
     while True:
@@ -338,9 +363,10 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
         if cur >= 0:
             # every child hit goes on the stack (any order finds a blocker)
             for c in range(4):
-                t0, t1 = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy, fz,
-                               tmin, tmax)
-                if t0 <= t1:
+                e0[c], e1[c] = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy,
+                                     fz, tmin, tmax)
+            for c in range(4):
+                if e0[c] <= e1[c]:
                     st_node[sp] = _child(kid, cur, c)
                     sp += 1
         else:

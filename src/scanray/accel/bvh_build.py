@@ -129,7 +129,9 @@ def _range_bounds(bx, s, e, out_box, out_cb):
 def build_kernel(boxes, bins, leaf_size, trav_cost):
     """Build the hierarchy over ``boxes``.
 
-    boxes     : (n, 6) float64, min xyz, max xyz of every primitive (n >= 1)
+    boxes     : (n, 6) float64, min xyz, max xyz of every primitive (n >= 1); its rows are
+                partitioned in place (they end in leaf order), so that a build of n
+                primitives does not hold a second copy
     bins      : int, SAH bins per axis
     leaf_size : int, most primitives a leaf may hold when a split is possible
     trav_cost : float, cost of a node visit relative to one primitive test
@@ -143,7 +145,7 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
     node_box = np.empty((cap, 6))
     node_ia = np.zeros((cap, 2), np.int64)
     # primitive records, partitioned in place: sequential reads at every level
-    bx = boxes.copy()
+    bx = boxes
     order = np.arange(n)
 
     # per-axis bins: box (6), count; the SAH sweep's right-side areas
@@ -354,32 +356,14 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
         t_cb[sp, :] = lcb
         sp += 1
 
-    return node_box[:n_nodes].copy(), node_ia[:n_nodes].copy(), order, max_depth
+    # views, not copies: the caller only reads them once (collapse4) and lets them go
+    return node_box[:n_nodes], node_ia[:n_nodes], order, max_depth
 
 
-@jit(nrt=True)
-def collapse4(fa, ia):
-    """The 4-wide tree of a binary one (``fa``, ``ia`` as :func:`build_kernel` returns them).
-
-    Each 4-wide node starts from a binary node's two children and, while it has fewer than
-    four, replaces its inner child of largest surface area by that child's two children
-    (Dammertz et al. 2008; Wald et al. 2014). Every binary leaf stays a leaf, so the
-    records, their order and the tests per ray are unchanged; only the visits shrink.
-
-    Returns ``(box (m4, 24) float64, kids (m4, 6) int32, depth)`` laid out as the
-    ``A[1]`` and ``A[2]`` of :mod:`scanray.accel.bvh` (box still float64, not rounded).
-    """
-    m = fa.shape[0]
-    cap = max(1, (m - 1) // 2)  # a 4-wide node per binary inner node at most
-    box = np.empty((cap, 24))
-    box[:, :12] = math.inf
-    box[:, 12:] = -math.inf
-    kids = np.zeros((cap, 6), np.int32)
-    kids[:, :4] = -1
-    t2 = np.empty(cap, np.int64)
-    t4 = np.empty(cap, np.int64)
-    td = np.empty(cap, np.int64)
-    cand = np.empty(4, np.int64)
+@jit
+def _collapse_walk(fa, ia, box, kids, fill, t2, t4, td, cand):
+    """The walk of :func:`collapse4`; writes ``box`` and ``kids`` when ``fill``, and returns
+    (nodes, depth) of the 4-wide tree either way."""
     t2[0] = 0
     t4[0] = 0
     td[0] = 1
@@ -419,21 +403,55 @@ def collapse4(fa, ia):
         size23 = 0
         for j in range(nc):
             c = cand[j]
-            for k in range(6):
-                box[i4, 4 * k + j] = fa[c, k]
+            if fill:
+                for k in range(6):
+                    box[i4, 4 * k + j] = fa[c, k]
             if ia[c, 1] > 0:
-                kids[i4, j] = ia[c, 0]
+                if fill:
+                    kids[i4, j] = ia[c, 0]
                 if j < 2:
                     size01 |= ia[c, 1] << (16 * j)
                 else:
                     size23 |= ia[c, 1] << (16 * (j - 2))
             else:
-                kids[i4, j] = n4
+                if fill:
+                    kids[i4, j] = n4
                 t2[sp] = c
                 t4[sp] = n4
                 td[sp] = d + 1
                 sp += 1
                 n4 += 1
-        kids[i4, 4] = size01
-        kids[i4, 5] = size23
-    return box[:n4].copy(), kids[:n4].copy(), depth
+        if fill:
+            kids[i4, 4] = size01
+            kids[i4, 5] = size23
+    return n4, depth
+
+
+@jit(nrt=True)
+def collapse4(fa, ia):
+    """The 4-wide tree of a binary one (``fa``, ``ia`` as :func:`build_kernel` returns them).
+
+    Each 4-wide node starts from a binary node's two children and, while it has fewer than
+    four, replaces its inner child of largest surface area by that child's two children
+    (Dammertz et al. 2008; Wald et al. 2014). Every binary leaf stays a leaf, so the
+    records, their order and the tests per ray are unchanged; only the visits shrink. One
+    walk counts the nodes and a second fills them, so nothing is allocated beyond them.
+
+    Returns ``(box (m4, 24) float64, kids (m4, 6) int32, depth)`` laid out as the node rows
+    of :mod:`scanray.accel.bvh` (box still float64, not rounded).
+    """
+    # a walk pops one node and pushes at most four: 3 entries a level at most
+    t2 = np.empty(3 * MAX_DEPTH + 4, np.int64)
+    t4 = np.empty(3 * MAX_DEPTH + 4, np.int64)
+    td = np.empty(3 * MAX_DEPTH + 4, np.int64)
+    cand = np.empty(4, np.int64)
+    box = np.empty((0, 24))
+    kids = np.zeros((0, 6), np.int32)
+    n4, _ = _collapse_walk(fa, ia, box, kids, False, t2, t4, td, cand)
+    box = np.empty((n4, 24))
+    box[:, :12] = math.inf
+    box[:, 12:] = -math.inf
+    kids = np.zeros((n4, 6), np.int32)
+    kids[:, :4] = -1
+    _, depth = _collapse_walk(fa, ia, box, kids, True, t2, t4, td, cand)
+    return box, kids, depth

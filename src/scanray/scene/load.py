@@ -13,6 +13,7 @@ import math
 import numbers
 import os
 import warnings
+from itertools import repeat
 from pathlib import Path
 from typing import Any
 
@@ -405,8 +406,9 @@ def _material_names(ctx, where, names, n, materials) -> tuple[list[str], np.ndar
 def _faces(ctx, where, faces, n_vertices) -> np.ndarray:
     """(n, 3) int64 triangles: an (n, 3) array or sequence checked in bulk, or index lists
     of any length >= 3 (polygons, fan-triangulated) as TOML and JSON write them."""
-    if isinstance(faces, list) and faces and all(isinstance(f, list) for f in faces) \
-            and any(len(f) != 3 for f in faces):
+    # C-level passes (map, set): a million faces take ~0.1 s here, generators ~1 s
+    if isinstance(faces, list) and faces and all(map(isinstance, faces, repeat(list))) \
+            and set(map(len, faces)) != {3}:
         from scanray.scene.meshfiles.base import triangulate_faces
 
         try:
