@@ -28,6 +28,14 @@ only globals its module imported). A new jitted file anywhere is therefore in th
 default, while editing a front end (CLI, loaders, writers) does not recompile. Counting a
 file too many only costs a recompile, never a stale kernel. Folders unused for a week are
 removed. ``NUMBA_CACHE_DIR``, when set, is respected as it is.
+
+Loading a kernel from that cache does not need Numba's typing and lowering registries:
+Numba's ``FunctionCache.load_overload`` nevertheless refreshes the target context first,
+which imports and installs every registry (``numba.cpython.*``, ``numba.np.*``, typed
+containers, ...): ~0.16 s of CPU, a quarter of a warm ``scanray render``. Our dispatchers
+load without it (:func:`_load_without_refresh`), after initialising only Numba's runtime
+(NRT), which the loaded code links against. A cache miss still compiles as before: Numba's
+compiler refreshes the context itself before typing anything.
 """
 
 import hashlib
@@ -35,6 +43,7 @@ import os
 import re
 import shutil
 import time
+import types
 from pathlib import Path
 
 import numba
@@ -110,10 +119,50 @@ _set_cache_dir()
 OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False, "nogil": True}
 
 
+def _load_without_refresh(dispatcher):
+    """Make ``dispatcher`` load its cached code without refreshing the target context (see
+    the module doc). Uses ``FunctionCache`` internals of Numba 0.59-0.68 (pyproject bounds
+    the version); where they are missing, Numba's own loading is kept."""
+    cache = getattr(dispatcher, "_cache", None)
+    load = getattr(cache, "_load_overload", None)
+    guard = getattr(cache, "_guard_against_spurious_io_errors", None)
+    if load is None or guard is None:
+        return dispatcher
+
+    def load_overload(sig, target_context):
+        from numba.core.runtime import rtsys
+
+        rtsys.initialize(target_context)  # NRT symbols the loaded object code may call
+        with guard():
+            return load(sig, target_context)
+
+    cache.load_overload = load_overload
+    return dispatcher
+
+
+def with_globals(fn, replace: dict, suffix: str):
+    """A new cached dispatcher compiling ``fn``'s Python function with some of the globals
+    it reads replaced (the same source against other callees), with ``fn``'s options.
+
+    The copy is named ``<name>__<suffix>``: Numba names a function's cache files by its
+    qualified name, so the copy keeps entries of its own (same file, bytecode and argument
+    types as ``fn``, other code) and shows under its own name in profiles.
+    """
+    py = fn.py_func
+    g = dict(py.__globals__)
+    g.update(replace)
+    new = types.FunctionType(py.__code__, g, f"{py.__name__}__{suffix}", py.__defaults__,
+                             py.__closure__)
+    new.__qualname__ = f"{py.__qualname__}__{suffix}"
+    new.__module__, new.__doc__ = py.__module__, py.__doc__
+    opts = {k: v for k, v in fn.targetoptions.items() if k != "nopython"}
+    return _load_without_refresh(_njit(cache=True, **opts)(new))
+
+
 def jit(fn=None, *, nrt: bool = False, **extra):
     """``@jit`` / ``@jit(parallel=True)`` / ``@jit(nrt=True)``: numba.njit with the
     project's options; ``nrt=True`` for kernels that allocate arrays."""
     opts = dict(OPTIONS, _nrt=nrt, **extra)
     if fn is None:
-        return lambda f: _njit(**opts)(f)
-    return _njit(**opts)(fn)
+        return lambda f: _load_without_refresh(_njit(**opts)(f))
+    return _load_without_refresh(_njit(**opts)(fn))

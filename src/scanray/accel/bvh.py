@@ -13,7 +13,8 @@ ordered by entry distance rather than by direction sign: it also orders siblings
 split plane does not separate), skipping any entry t strictly greater than the closest hit
 so far (the tie rule of :mod:`scanray.accel` needs the "strictly"). Unbounded primitives
 (planes) are kept outside the tree and always tested. The two queries are inlined into
-their callers (Numba IR inlining): a call passes the scene tuple of ~20 arrays by value.
+their callers by :mod:`scanray.accel.traverse`, like every accelerator's: a call passes the
+scene tuple of ~20 arrays by value.
 
 Every accelerator tuple has the same array types (float64 2-D, int64 2-D, int64 1-D, ...),
 so that the integrator compiles once whatever accelerator a render picks. The compact
@@ -32,7 +33,9 @@ the queries (``ndarray.view``, free):
 - ``A[2]``       : (0, 1) int64, unused
 - ``A[3]`` prims : (ceil(n / 2),) int64 holding (n,) int32 (padded with -1), pids of the
   bounded primitives in leaf order
-- ``A[4]`` fp    : (2,) float64, build seconds, box padding used
+- ``A[4]`` fp    : (8,) float64, build seconds, box padding used, the root's box (min xyz,
+  max xyz, float64): a ray that misses it (most primary rays of a small object) is done
+  after one slab test instead of four
 - ``A[5]`` ip    : (5,) int64, depth, leaves, leaf_size, bins, binary nodes
 
 Memory: 128 bytes a 4-wide node, about 0.27 of them a triangle, plus 4 bytes a primitive
@@ -117,6 +120,7 @@ def build(packed, **options) -> tuple:
         prims = np.zeros(0, np.int32)
         depth = m2 = 0
         pad = 0.0
+        root = np.zeros(6)
     else:
         boxes = prim_boxes(S)
         pad = BVH_PAD_REL * float(np.abs(boxes).max())
@@ -127,6 +131,7 @@ def build(packed, **options) -> tuple:
                                         float(o["traversal_cost"]))
         del boxes
         m2 = len(fa)
+        root = fa[0].copy()
         box64, kids, depth = collapse4(fa, ia)
         del fa, ia
         box32 = outward_f32(box64)
@@ -136,7 +141,7 @@ def build(packed, **options) -> tuple:
         prims = np.append(prims, np.int32(-1))
     seconds = time.perf_counter() - t0
     leaves = int(np.count_nonzero(leaf_sizes(kids)))
-    fp = np.array([seconds, pad])
+    fp = np.array([seconds, pad, *root])
     ip = np.array([depth, leaves, o["leaf_size"], o["bins"], m2], np.int64)
     return (np.int64(BVH), node_rows(box32, kids), np.zeros((0, 1), np.int64),
             prims.view(np.int64), fp, ip)
@@ -237,6 +242,27 @@ def _slab(bx, i, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy, fz, tmin, tmax):
 
 
 @jit(inline="always")
+def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
+    """(entry, exit) of the ray in the root's float64 box ``fp[2:8]``, clipped to
+    [tmin, tmax], by the same rules as :func:`_slab`."""
+    tx0 = ((fp[2] if ix >= 0.0 else fp[5]) - ox) * ix
+    ty0 = ((fp[3] if iy >= 0.0 else fp[6]) - oy) * iy
+    tz0 = ((fp[4] if iz >= 0.0 else fp[7]) - oz) * iz
+    tx1 = ((fp[5] if ix >= 0.0 else fp[2]) - ox) * ix
+    ty1 = ((fp[6] if iy >= 0.0 else fp[3]) - oy) * iy
+    tz1 = ((fp[7] if iz >= 0.0 else fp[4]) - oz) * iz
+    t0 = tx0 if tx0 > tmin else tmin
+    t0 = ty0 if ty0 > t0 else t0
+    t0 = tz0 if tz0 > t0 else t0
+    tf = tx1 if tx1 < math.inf else math.inf
+    tf = ty1 if ty1 < tf else tf
+    tf = tz1 if tz1 < tf else tf
+    tf += abs(tf) * SLAB_ROBUST
+    tf = tmax if tmax < tf else tf
+    return t0, tf
+
+
+@jit(inline="always")
 def _child(kid, i, c):
     """Walk code of child slot ``c`` of node ``i``: its node row (>= 0) for an inner child,
     ``-1 - (first * 65536 + count)`` for a leaf of prims[first:first + count]."""
@@ -246,7 +272,7 @@ def _child(kid, i, c):
     return -1 - (np.int64(kid[i, 24 + c]) * 65536 + count)
 
 
-@jit(inline="always")
+@jit
 def closest(A, S, o, d, tmin, tmax, cull, cnt):
     """(t, pid, u, v) of the closest hit of (o, d) in (tmin, tmax); pid -1, t inf if none.
 
@@ -263,14 +289,15 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     if S[L.S_UNBOUNDED].shape[0] > 0:
         best_t, best_pid, best_u, best_v = closest_unbounded(S, o, d, tmin, tmax, cull, cnt,
                                                              best_t, best_pid, best_u, best_v)
-    if A[1].shape[0] > 0:
+    ox = o[0]
+    oy = o[1]
+    oz = o[2]
+    ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
+    r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, best_t)
+    if A[1].shape[0] > 0 and r0 <= r1:
         bx = A[1].view(np.float32)
         kid = A[1].view(np.int32)
         prims = A[3].view(np.int32)
-        ox = o[0]
-        oy = o[1]
-        oz = o[2]
-        ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
         e0 = stack_f64(4)
@@ -334,7 +361,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     return best_t, best_pid, best_u, best_v
 
 
-@jit(inline="always")
+@jit
 def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     """pid of some primitive hit in (tmin, tmax) (opaque ones only if asked), else -1.
 
@@ -346,13 +373,16 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
             return pid
     if A[1].shape[0] == 0:
         return -1
-    bx = A[1].view(np.float32)
-    kid = A[1].view(np.int32)
-    prims = A[3].view(np.int32)
     ox = o[0]
     oy = o[1]
     oz = o[2]
     ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
+    r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, tmax)
+    if not r0 <= r1:
+        return -1
+    bx = A[1].view(np.float32)
+    kid = A[1].view(np.int32)
+    prims = A[3].view(np.int32)
     st_node = stack_i64(STACK)
     e0 = stack_f64(4)
     e1 = stack_f64(4)
