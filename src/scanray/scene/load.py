@@ -13,6 +13,7 @@ import math
 import numbers
 import os
 import warnings
+from itertools import repeat
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +24,8 @@ from scanray.scene import arrays as A
 from scanray.scene import builtin
 from scanray.scene import model as m
 from scanray.scene.meshfiles.base import MESH_SUFFIXES
-from scanray.tolerances import PLANARITY_REL
+from scanray.scene.nogc import gc_paused
+from scanray.tolerances import CAMERA_PARALLEL_REL, DEGENERATE_REL, PLANARITY_REL
 
 #: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
 #: RGB. Beyond it an allocation fails in a way the user cannot read.
@@ -169,7 +171,8 @@ def check_camera(c: m.Camera, ctx: _Ctx | None = None) -> None:
     f = np.subtract(c.look_at, c.position)
     if not np.any(f):
         raise ctx.fail("camera.look_at", "must differ from camera.position")
-    if np.linalg.norm(np.cross(f, c.up)) <= 1e-9 * np.linalg.norm(f) * np.linalg.norm(c.up):
+    if (np.linalg.norm(np.cross(f, c.up))
+            <= CAMERA_PARALLEL_REL * np.linalg.norm(f) * np.linalg.norm(c.up)):
         raise ctx.fail("camera.up", "must not be parallel to the viewing direction")
     n = c.width * c.height
     need = n * IMAGE_BYTES_PER_PIXEL
@@ -318,7 +321,7 @@ def _polygon_vertices(ctx, w, v) -> np.ndarray:
 
     n = newell_normal(verts)
     size = float(np.ptp(verts, axis=0).max())
-    if np.linalg.norm(n) <= 1e-12 * size * size:
+    if np.linalg.norm(n) <= DEGENERATE_REL * size * size:
         raise ctx.fail(w, "degenerate polygon (zero area)")
     n = n / np.linalg.norm(n)
     off = np.abs((verts - verts.mean(axis=0)) @ n).max()
@@ -390,10 +393,9 @@ def _axial(ctx, w, kind, d, common) -> m.Cylinder | m.Cone | m.Disc:
 
     if kind == "disc":
         o = m.Disc("disc", **common)
-        if "center" in d:
-            o.center = _vec(ctx, f"{w}.center", d["center"])
-        if "normal" in d:
-            o.normal = _vec(ctx, f"{w}.normal", d["normal"], nonzero=True)
+        for k in ("center", "normal"):
+            if k in d:
+                setattr(o, k, _vec(ctx, f"{w}.{k}", d[k], nonzero=k == "normal"))
         if "radius" in d:
             o.radius = _num(ctx, f"{w}.radius", d["radius"], 0.0, lo_open=True)
         if "hole_radius" in d:
@@ -497,8 +499,9 @@ def _material_names(ctx, where, names, n, materials) -> tuple[list[str], np.ndar
 def _faces(ctx, where, faces, n_vertices) -> np.ndarray:
     """(n, 3) int64 triangles: an (n, 3) array or sequence checked in bulk, or index lists
     of any length >= 3 (polygons, fan-triangulated) as TOML and JSON write them."""
-    if isinstance(faces, list) and faces and all(isinstance(f, list) for f in faces) \
-            and any(len(f) != 3 for f in faces):
+    # C-level passes (map, set): a million faces take ~0.1 s here, generators ~1 s
+    if isinstance(faces, list) and faces and all(map(isinstance, faces, repeat(list))) \
+            and set(map(len, faces)) != {3}:
         from scanray.scene.meshfiles.base import triangulate_faces
 
         try:
@@ -686,7 +689,8 @@ def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
     if isinstance(source, m.Scene):
         return source
     if isinstance(source, dict):
-        return scene_from_dict(source)
+        with gc_paused():
+            return scene_from_dict(source)
     path = Path(source)
     if path.suffix.lower() == ".pov":
         from scanray.scene.pov import load_pov
@@ -696,8 +700,9 @@ def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
         from scanray.scene.meshfiles import scene_for_mesh_file
 
         return scene_for_mesh_file(path)
-    d = read_scene_file(path)
-    return scene_from_dict(d, source=str(source), base=path.parent)
+    with gc_paused():  # a file of 100,000 tables: see scene/nogc.py
+        d = read_scene_file(path)
+        return scene_from_dict(d, source=str(source), base=path.parent)
 
 
 def default_scene() -> m.Scene:

@@ -103,19 +103,6 @@ def finish_terms(n, v, l, c, M, mi, il):
 
 
 @jit
-def distance_factor(light, dist):
-    """How a point light's colour falls off at distance ``dist``: 1 / d^2
-    (``falloff = "inverse_square"``), POV-Ray's fade 2 / (1 + (d / fade_distance)^power)
-    (reference 3.4.6.4.1), or 1."""
-    if light[L.LIGHT_FALLOFF] > 0:
-        return 1.0 / (dist * dist)
-    fd = light[L.LIGHT_FADE_DIST]
-    if fd > 0.0:
-        return 2.0 / (1.0 + (dist / fd) ** light[L.LIGHT_FADE_POW])
-    return 1.0
-
-
-@jit
 def interior_fade(M, mi, depth):
     """POV-Ray's interior fade over ``depth`` units travelled inside (fade colour black):
     1 / (1 + (depth / fade_distance)^fade_power), or exp(-depth / fade_distance) for a power
