@@ -152,3 +152,19 @@ def test_file_io_is_refused_with_a_warning(run_pov, tmp_path):
 def test_unclosed_directive(run_pov):
     with pytest.raises(SceneError, match="never closed"):
         run_pov("#if (1) #declare A = 1;")
+
+
+def test_values_from_arrays_macros_and_old_spellings(run_pov):
+    sp = run_pov("""
+    #declare T = array[2] { texture { pigment { rgb 1 } }, texture { pigment { rgb 0.5 } } }
+    #macro Two(A, B) (A + B) #end
+    #declare S = Two(1 2);
+    default { finish { ambient 0.25 } }
+    #declare Sky = sky_sphere { pigment { rgb <0, 0, 1> } }
+    sky_sphere { Sky }
+    sphere { 0, 1 texture { T[1] } }
+    """)
+    assert sp.lookup("S") == 3.0
+    assert sp.default_texture.finish.ambient == (0.25, 0.25, 0.25)
+    assert sp.sky.color[:3] == (0.0, 0.0, 1.0)
+    assert sp.objects[0].texture.pigment.color[:3] == (0.5, 0.5, 0.5)

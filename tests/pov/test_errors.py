@@ -63,3 +63,11 @@ def test_include_path_flag(tmp_path, capsys):
     assert code == 0, err
     code, err = _cli(tmp_path, capsys, CAM + '#include "mine.inc" sphere { 0, R }')
     assert code == 2 and "mine.inc" in err and "not found" in err
+
+
+def test_the_rasteriser_refuses_an_orthographic_camera(tmp_path, capsys):
+    p = tmp_path / "o.pov"
+    p.write_text("camera { orthographic location <0, 0, -5> look_at 0 } sphere { 0, 1 }")
+    code = main(["render", str(p), "--renderer", "raster", "-o", str(tmp_path / "o.png"),
+                 "--width", "16", "--height", "12"])
+    assert code == 2 and "perspective cameras only" in capsys.readouterr().err

@@ -99,3 +99,8 @@ def test_expression_errors(value):
         value("sqrt(-1)")
     with pytest.raises(SceneError, match="expected an expression"):
         value("*")
+
+
+def test_povray_leniencies(value):
+    assert value("(0 < 5 < 360)") == 1.0  # ((0 < 5) < 360), left to right
+    assert value("F.x + F.y", "#declare F = 2;") == 4.0  # a float promoted to a vector

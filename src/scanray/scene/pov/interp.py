@@ -525,9 +525,8 @@ class Core:
                 self.f.pos += 1
                 continue
             args.append(self.rvalue())
-            if not self.accept_op(","):
-                self.expect_op(")")
-                break
+            if not self.accept_op(",") and self.accept_op(")"):
+                break  # (a missing comma between arguments is read, as POV-Ray does)
         if len(args) > len(m.params):
             raise self.error(f"macro {m.name} takes {len(m.params)} arguments, got "
                              f"{len(args)}", t)
@@ -566,8 +565,12 @@ class Core:
             v = self.full()
             self.expect_op("}")
         except SceneError as e:
-            raise SceneError(f"{e.detail} (in a function body: only float expressions are "
-                             f"supported there)", e.source) from None
+            # pattern functions, transforms, splines...: not float expressions we evaluate
+            if self.strict:
+                raise SceneError(f"{e.detail} (in a function body: only float expressions "
+                                 f"are supported there)", e.source) from None
+            self.unsupported("function body beyond float expressions (0 is used)", fn.where)
+            v = 0.0
         self.frames.pop()
         self.scopes.pop()
         self.f = self.frames[-1]
@@ -650,12 +653,14 @@ class Core:
 
     def rel(self):
         a = self.expr()
-        t = self.peek()
-        if t[0] is T_OP and t[1] in ("<", "<=", "=", "!=", ">=", ">"):
-            self.f.pos += 1
-            b = self.expr()
-            return compare(t[1], a, b, self, t)
-        return a
+        while True:  # left to right: (0 < M < 360) is ((0 < M) < 360), as in POV-Ray
+            t = self.peek()
+            if t[0] is T_OP and t[1] in ("<", "<=", "=", "!=", ">=", ">"):
+                self.f.pos += 1
+                b = self.expr()
+                a = compare(t[1], a, b, self, t)
+            else:
+                return a
 
     def float_full(self) -> float:
         t = self.cur()
@@ -973,6 +978,8 @@ def compare(op, a, b, ctx, t) -> float:
 
 def dot_access(v, nt, ctx) -> float:
     name = nt[1]
+    if isinstance(v, float):
+        return v  # a float promoted to a vector has it in every component
     if not isinstance(v, tuple):
         raise ctx.error(f"'.{name}' needs a vector or colour, got {B.describe(v)}", nt)
     if name == "gray":

@@ -117,6 +117,9 @@ class SceneParser(Core):
             self.expect_op("}")
         elif w == "sky_sphere":
             self.sky = self.parse_sky()
+        elif w == "default":  # POV-Ray 3.0's spelling of #default, still read by 3.7
+            self.f.pos += 1
+            self.parse_default(t)
         elif w == "global_settings":
             self.parse_global_settings()
         elif w in OBJECTS:
@@ -171,9 +174,11 @@ class SceneParser(Core):
                 return self.parse_color_map()
             if w == "function":
                 return self.parse_function()
+            if w == "sky_sphere":
+                return self.parse_sky()
             if w in ("normal", "material", "media", "density", "spline",
                      "pigment_map", "normal_map", "texture_map", "slope_map", "photons",
-                     "sky_sphere", "fog", "rainbow", "interior_texture"):
+                     "fog", "rainbow", "interior_texture"):
                 self.f.pos += 1
                 where = self.where(t)
                 if self.is_op(self.f.toks[self.f.pos], "("):
@@ -489,6 +494,12 @@ class SceneParser(Core):
             t = self.cur()
             if t[0] is T_NAME and t[1] in OBJECTS:
                 o.children.append(self.parse_object())
+            elif t[0] is T_NAME and t[1] == "light_source":
+                # a light in a union: placed where it is (later transforms of the union
+                # do not move it)
+                self.lights.append(self.parse_light())
+                o.unsupported.append(("light_source inside an object (not moved with it)",
+                                      self.where(t)))
             elif t[0] is T_NAME and isinstance(self.lookup(t[1]), PovObject) and \
                     not self.is_op(self.f.toks[self.f.pos + 1], "{"):
                 self.f.pos += 1
@@ -587,9 +598,9 @@ class SceneParser(Core):
         self.expect_op("{")
         tex = base or self.new_texture()
         t = self.cur()
-        if t[0] is T_NAME and isinstance(self.lookup(t[1]), Texture):
-            self.f.pos += 1
-            tex = clone(self.lookup(t[1]))
+        v = self._declared(t, Texture)
+        if v is not None:
+            tex = clone(v)
         while True:
             t = self.next()
             if self.is_op(t, "}"):
@@ -620,9 +631,9 @@ class SceneParser(Core):
         p = clone(base) if base is not None else \
             clone(self.default_texture.pigment)
         t = self.cur()
-        if t[0] is T_NAME and isinstance(self.lookup(t[1]), Pigment):
-            self.f.pos += 1
-            p = clone(self.lookup(t[1]))
+        v = self._declared(t, Pigment)
+        if v is not None:
+            p = clone(v)
         while True:
             t = self.cur()
             if self.is_op(t, "}"):
@@ -700,9 +711,9 @@ class SceneParser(Core):
         f = clone(base) if base is not None else \
             clone(self.default_texture.finish)
         t = self.cur()
-        if t[0] is T_NAME and isinstance(self.lookup(t[1]), Finish):
-            self.f.pos += 1
-            f = clone(self.lookup(t[1]))
+        v = self._declared(t, Finish)
+        if v is not None:
+            f = clone(v)
         while True:
             t = self.next()
             if self.is_op(t, "}"):
@@ -714,9 +725,9 @@ class SceneParser(Core):
                 c = to_color(self.color_spec(), self, t)[:3]
                 setattr(f, w, c)
             elif w in ("diffuse", "brilliance", "phong", "phong_size", "specular"):
-                if w == "diffuse" and self.peek()[1] == "albedo":
+                if w in ("diffuse", "specular", "phong") and self.peek()[1] == "albedo":
                     self.f.pos += 1
-                    f.unsupported.append(("diffuse albedo", self.where(t)))
+                    f.unsupported.append((f"{w} albedo", self.where(t)))
                 v = self.num()
                 if w == "diffuse" and self.accept_op(","):
                     self.num()
@@ -876,6 +887,7 @@ class SceneParser(Core):
                     setattr(c, w, v)
             elif w == "angle":
                 c.angle = self.num()
+                self.accept_op(",")
                 if self.peek()[0] == "num":
                     self.num()  # vertical angle of non-perspective cameras
             elif w in ("fisheye", "ultra_wide_angle", "omnimax", "panoramic", "cylinder",
@@ -953,6 +965,10 @@ class SceneParser(Core):
         t = self.next()
         self.expect_op("{")
         s = Sky()
+        nt = self.cur()
+        if nt[0] is T_NAME and isinstance(self.lookup(nt[1]), Sky):
+            self.f.pos += 1
+            s = clone(self.lookup(nt[1]))
         while True:
             t = self.next()
             if self.is_op(t, "}"):
@@ -980,8 +996,7 @@ class SceneParser(Core):
             elif w in ("color_map", "colour_map"):
                 self.f.pos += 1
                 s.color_map = self.parse_color_map()
-            elif w in _PIGMENT_PATTERNS or w in ("turbulence", "translate", "rotate", "scale",
-                                                "octaves", "omega", "lambda", "matrix"):
+            elif w in _PIGMENT_PATTERNS or (w in K.WORDS and w not in ("color", "colour")):
                 self.f.pos += 1
                 s.unsupported.append((f"sky_sphere pigment {w}", self.where(t)))
                 self._skip_pattern_args()
@@ -1006,6 +1021,8 @@ class SceneParser(Core):
             elif w in ("radiosity", "photons", "subsurface"):
                 self.unsupported(f"global_settings {w}", self.where(t))
                 self.skip_balanced("{", "}")
+            elif w == "charset":
+                self.raw_next()
             elif w in _SETTINGS_IGNORED:
                 if self.is_op(self.f.toks[self.f.pos], "{"):
                     self.skip_balanced("{", "}")
@@ -1013,6 +1030,23 @@ class SceneParser(Core):
                     self.expr()
             else:
                 raise self.expected("a global_settings keyword or '}'", t)
+
+    def _declared(self, t, cls):
+        """A declared value of type ``cls`` named by token t (an array element too), read;
+        else None with nothing consumed."""
+        if t[0] is not T_NAME:
+            return None
+        v = self.lookup(t[1])
+        if isinstance(v, cls):
+            self.f.pos += 1
+            return v
+        if isinstance(v, PovArray) and self.is_op(self.f.toks[self.f.pos + 1], "["):
+            save = self.f.pos
+            v = self.primary()
+            if isinstance(v, cls):
+                return v
+            self.f.pos = save
+        return None
 
     # ---- small readers -------------------------------------------------------------
     def num(self) -> float:
