@@ -168,3 +168,8 @@ def test_values_from_arrays_macros_and_old_spellings(run_pov):
     assert sp.default_texture.finish.ambient == (0.25, 0.25, 0.25)
     assert sp.sky.color[:3] == (0.0, 0.0, 1.0)
     assert sp.objects[0].texture.pigment.color[:3] == (0.5, 0.5, 0.5)
+
+
+def test_version(run_pov):
+    sp = run_pov("#version 3.5; #declare V = version; #version 3.7;")
+    assert sp.lookup("V") == 3.5 and sp.version == 3.7
