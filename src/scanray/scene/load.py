@@ -13,6 +13,7 @@ import math
 import numbers
 import os
 import warnings
+from itertools import repeat
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +24,7 @@ from scanray.scene import arrays as A
 from scanray.scene import builtin
 from scanray.scene import model as m
 from scanray.scene.meshfiles.base import MESH_SUFFIXES
+from scanray.scene.nogc import gc_paused
 from scanray.tolerances import CAMERA_PARALLEL_REL, DEGENERATE_REL, PLANARITY_REL
 
 #: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
@@ -458,8 +460,9 @@ def _material_names(ctx, where, names, n, materials) -> tuple[list[str], np.ndar
 def _faces(ctx, where, faces, n_vertices) -> np.ndarray:
     """(n, 3) int64 triangles: an (n, 3) array or sequence checked in bulk, or index lists
     of any length >= 3 (polygons, fan-triangulated) as TOML and JSON write them."""
-    if isinstance(faces, list) and faces and all(isinstance(f, list) for f in faces) \
-            and any(len(f) != 3 for f in faces):
+    # C-level passes (map, set): a million faces take ~0.1 s here, generators ~1 s
+    if isinstance(faces, list) and faces and all(map(isinstance, faces, repeat(list))) \
+            and set(map(len, faces)) != {3}:
         from scanray.scene.meshfiles.base import triangulate_faces
 
         try:
@@ -644,14 +647,16 @@ def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
     if isinstance(source, m.Scene):
         return source
     if isinstance(source, dict):
-        return scene_from_dict(source)
+        with gc_paused():
+            return scene_from_dict(source)
     path = Path(source)
     if path.suffix.lower() in MESH_SUFFIXES:
         from scanray.scene.meshfiles import scene_for_mesh_file
 
         return scene_for_mesh_file(path)
-    d = read_scene_file(path)
-    return scene_from_dict(d, source=str(source), base=path.parent)
+    with gc_paused():  # a file of 100,000 tables: see scene/nogc.py
+        d = read_scene_file(path)
+        return scene_from_dict(d, source=str(source), base=path.parent)
 
 
 def default_scene() -> m.Scene:
