@@ -4,7 +4,8 @@
     python benchmarks/accel.py --quick    # about a minute (once the Numba cache is warm)
 
 (a) Primary rays of a pinhole camera (scanray.camera.primary_ray) cast through
-    accel.traverse.closest_hit in a prange kernel over image rows, for every accelerator:
+    accel.traverse.closest_hit in a prange kernel over image rows, for every accelerator
+    (the kernel compiled for each one, ``traverse.specialised``: every query inlined alike):
     cast time per ray, intersection tests per ray and nodes (cells) visited per ray, against
     N random spheres and against meshes (an icosphere, Spot, the Stanford bunny, and the
     bunny subdivided with trimesh to 278k and 1.1M triangles), one line per accelerator.
@@ -17,8 +18,9 @@ Timings are the best of ``--repeat`` (5) casts after one untimed cast (which als
 compiles the kernel); build time is one build. Casts of a few milliseconds are at the mercy
 of the scheduler on a busy machine; the test and node counts per ray are exact and do not
 depend on load. Prints tables, writes PNG plots into
-benchmarks/plots/ (accel_vs_n.png, accel_cell_size.png). Meshes come from shared/models
-beside the checkout; without it the mesh rows are skipped with a message.
+benchmarks/plots/ (accel_vs_n.png, accel_cell_size.png). The bunny ships in
+examples/models; Spot is read from ``--models DIR`` / ``$SCANRAY_MODELS`` (benchmarks/models.py)
+and its rows are skipped with a message naming the missing file when it is not there.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from __future__ import annotations
 import argparse
 import functools
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -36,11 +39,14 @@ from numba import prange
 from scanray import stats
 from scanray._jit import jit
 from scanray.accel import traverse
+from scanray.accel.traverse import closest_hit, specialised
 from scanray.camera import pack_camera, primary_ray
 from scanray.scene import model as m
 from scanray.scene.pack import pack
 
-MODELS = Path(__file__).resolve().parents[2] / "shared" / "models"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import models  # noqa: E402
+
 PLOTS = Path(__file__).resolve().parent / "plots"
 KINDS = ("none", "bsphere", "bvh", "grid", "octree")
 
@@ -53,7 +59,7 @@ def cast_primary(A, S, cam, width, height, depth, C):
         c = C[j]
         for i in range(width):
             o, d = primary_ray(cam, i + 0.5, j + 0.5)
-            t, _, _, _ = traverse.closest_hit(A, S, o, d, 0.0, math.inf, False, c)
+            t, _, _, _ = closest_hit(A, S, o, d, 0.0, math.inf, False, c)
             depth[j, i] = t
             c[stats.RAYS_PRIMARY] += 1
 
@@ -80,7 +86,7 @@ def sphere_scene(n: int, seed: int = 0):
 
 @functools.lru_cache(maxsize=2)
 def mesh_scenes(quick: bool):
-    """(name, packed) of the meshes, smallest first; [] without shared/models."""
+    """(name, packed) of the meshes, smallest first (spot only where models.find finds it)."""
     import trimesh
 
     from scanray.scene.pack import single_mesh
@@ -88,11 +94,12 @@ def mesh_scenes(quick: bool):
     out = []
     ico = trimesh.creation.icosphere(subdivisions=3)
     out.append(("icosphere", single_mesh(ico.vertices, ico.faces)))
-    if not MODELS.is_dir():
-        print(f"(no {MODELS}: mesh rows beyond the icosphere skipped)")
-        return out
     for name in ("spot", "stanford-bunny"):
-        mesh = trimesh.load(MODELS / f"{name}.obj", force="mesh", process=False)
+        path = models.find(f"{name}.obj")
+        if path is None:
+            print(f"({models.missing(f'{name}.obj')})")
+            continue
+        mesh = trimesh.load(path, force="mesh", process=False)
         out.append((name, single_mesh(mesh.vertices, mesh.faces)))
     if not quick:
         v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
@@ -111,12 +118,13 @@ def measure(packed, kind, width, height, repeat, **options) -> dict:
     S = packed.arrays
     C = stats.new(height)
     depth = np.empty((height, width))
-    cast_primary(A, S, cam, width, height, depth, C)  # loads (or compiles) the kernel
+    kernel = specialised(cast_primary, A)
+    kernel(A, S, cam, width, height, depth, C)  # loads (or compiles) the kernel
     best = math.inf
     for _ in range(repeat):
         C[:] = 0
         t0 = time.perf_counter()
-        cast_primary(A, S, cam, width, height, depth, C)
+        kernel(A, S, cam, width, height, depth, C)
         best = min(best, time.perf_counter() - t0)
     tot = C.sum(axis=0)
     rays = width * height
@@ -249,7 +257,9 @@ def main(argv=None) -> None:
     ap.add_argument("--repeat", type=int, default=None, help="timed casts per case (best of)")
     ap.add_argument("--out", type=Path, default=PLOTS, help="folder for the PNG plots")
     ap.add_argument("--threads", type=int, default=None, help="Numba threads (default: all)")
+    models.add_argument(ap)
     args = ap.parse_args(argv)
+    models.use(args)
     args.repeat = args.repeat or 5
     if args.threads:
         numba.set_num_threads(args.threads)

@@ -30,6 +30,7 @@ from scanray.accel.prims import (
     intersect_prim,
     is_opaque,
 )
+from scanray.geometry.axial import axial_spheres
 from scanray.geometry.bsphere import (
     box_spheres,
     polygon_spheres,
@@ -37,6 +38,7 @@ from scanray.geometry.bsphere import (
     triangle_spheres,
 )
 from scanray.scene import layout as L
+from scanray.scene.pack import axial_params, triangle_corners
 from scanray.stats import BOUND_HITS, BOUND_TESTS
 
 
@@ -50,10 +52,14 @@ def bounding_spheres(S: tuple) -> np.ndarray:
     out[sel] = S[L.S_SPH][ref[sel]]
     sel = kind == L.TRIANGLE
     if sel.any():
-        out[sel] = triangle_spheres(S[L.S_TRI][ref[sel]])
+        out[sel] = triangle_spheres(triangle_corners(S, ref[sel]))
     sel = kind == L.BOX
     if sel.any():
         out[sel] = box_spheres(S[L.S_BOX][ref[sel]])
+    for k in (L.CYLINDER, L.CONE, L.DISC):
+        sel = kind == k
+        if sel.any():
+            out[sel] = axial_spheres(*axial_params(S, k, ref[sel]))
     sel = kind == L.POLYGON
     if sel.any():
         out[sel] = polygon_spheres(S[L.S_POLY_VERTS], S[L.S_POLY_INFO],

@@ -4,6 +4,9 @@ import math
 
 from scanray._jit import jit
 from scanray.geometry.aabb import intersect_box
+from scanray.geometry.cone import intersect_cone
+from scanray.geometry.cylinder import intersect_cylinder
+from scanray.geometry.disc import intersect_disc
 from scanray.geometry.plane import intersect_plane
 from scanray.geometry.polygon import intersect_polygon
 from scanray.geometry.sphere import intersect_sphere
@@ -17,7 +20,8 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     """``(t, u, v)`` of ray (o, d) with primitive ``pid``; t = inf where missed.
 
     ``cull``: skip back faces (d.n >= 0) of triangles and polygons that belong to closed
-    surfaces (FLAG_CLOSED); used for primary rays only, counted in CULLED.
+    surfaces (FLAG_CLOSED); used for primary rays only, counted in CULLED. For cylinders
+    and cones u is the part hit (layout.PART_*), v is 0.
     """
     kind = S[L.S_PRIM_KIND][pid]
     ref = S[L.S_PRIM_REF][pid]
@@ -26,20 +30,23 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     v = 0.0
     if kind == L.TRIANGLE:
         if cull and (S[L.S_PRIM_FLAGS][pid] & L.FLAG_CLOSED) != 0:
-            tri = S[L.S_TRI]
-            e1x = tri[ref, 3] - tri[ref, 0]
-            e1y = tri[ref, 4] - tri[ref, 1]
-            e1z = tri[ref, 5] - tri[ref, 2]
-            e2x = tri[ref, 6] - tri[ref, 0]
-            e2y = tri[ref, 7] - tri[ref, 1]
-            e2z = tri[ref, 8] - tri[ref, 2]
+            vt = S[L.S_VERTS]
+            a = S[L.S_TRI][ref, 0]
+            b = S[L.S_TRI][ref, 1]
+            c = S[L.S_TRI][ref, 2]
+            e1x = vt[b, 0] - vt[a, 0]
+            e1y = vt[b, 1] - vt[a, 1]
+            e1z = vt[b, 2] - vt[a, 2]
+            e2x = vt[c, 0] - vt[a, 0]
+            e2y = vt[c, 1] - vt[a, 1]
+            e2z = vt[c, 2] - vt[a, 2]
             nx = e1y * e2z - e1z * e2y
             ny = e1z * e2x - e1x * e2z
             nz = e1x * e2y - e1y * e2x
             if d[0] * nx + d[1] * ny + d[2] * nz >= 0.0:
                 cnt[CULLED] += 1
                 return math.inf, 0.0, 0.0
-        t, u, v = intersect_triangle(S[L.S_TRI], ref, o, d, tmin, tmax)
+        t, u, v = intersect_triangle(S[L.S_VERTS], S[L.S_TRI], ref, o, d, tmin, tmax)
     elif kind == L.SPHERE:
         s = S[L.S_SPH]
         t = intersect_sphere(s[ref, 0], s[ref, 1], s[ref, 2], s[ref, 3], o, d, tmin, tmax)
@@ -50,6 +57,14 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     elif kind == L.POLYGON:
         t = intersect_polygon(S[L.S_POLY_VERTS], S[L.S_POLY_INFO], S[L.S_POLY_PLANE], ref,
                               o, d, tmin, tmax)
+    elif kind == L.CYLINDER:
+        # u carries the part hit (side or a cap) to surface_at; capped ones are convex,
+        # so their nearest hit from outside is a front face and culling has nothing to skip
+        t, u = intersect_cylinder(S[L.S_CYL], ref, o, d, tmin, tmax)
+    elif kind == L.CONE:
+        t, u = intersect_cone(S[L.S_CONE], ref, o, d, tmin, tmax)
+    elif kind == L.DISC:
+        t = intersect_disc(S[L.S_DISC], ref, o, d, tmin, tmax)
     else:
         t = intersect_box(S[L.S_BOX], ref, o, d, tmin, tmax)
     if t < math.inf:
@@ -59,8 +74,9 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
 
 @jit(inline="always")
 def is_opaque(S, pid):
-    """A blocker for shadow rays: its material transmits nothing (kt == 0)."""
-    return S[L.S_MAT][S[L.S_PRIM_MAT][pid], L.MAT_KT] <= 0.0
+    """A blocker for shadow rays: its material lets no light through (kt, filter and
+    transmit 0, and it casts shadows; MAT_PASSES)."""
+    return S[L.S_MAT][S[L.S_PRIM_MAT][pid], L.MAT_PASSES] <= 0.0
 
 
 @jit(inline="always")

@@ -7,35 +7,38 @@ import json
 import sys
 from pathlib import Path
 
+from scanray.accel import NAMES as ACCEL_NAMES
 from scanray.errors import SceneError
 
 
 def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     """SCENE and the options that override it, shared by render, compare and explain."""
     p.add_argument("scene", nargs="?", default=None,
-                   help="scene file (.toml/.json) or mesh file (.obj/.ply/.stl/.gltf/.glb); "
-                        "the built-in Whitted scene when left out")
-    p.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
-    p.add_argument("--height", type=int, help="image height in pixels")
-    p.add_argument("--max-depth", dest="max_depth", type=int, help="ray-tree depth limit")
-    p.add_argument("--spp", type=int, help="camera samples per pixel (stratified)")
-    p.add_argument("--aa", choices=("none", "stratified", "adaptive"),
+                   help="scene file (.toml/.json/.pov) or mesh file (.obj/.ply/.stl/.gltf/"
+                        ".glb); the built-in Whitted scene when left out")
+    c = p.add_argument_group("camera and sampling")
+    c.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
+    c.add_argument("--height", type=int, help="image height in pixels")
+    c.add_argument("--max-depth", dest="max_depth", type=int, help="ray-tree depth limit")
+    c.add_argument("--spp", type=int, help="camera samples per pixel (stratified)")
+    c.add_argument("--aa", choices=("none", "stratified", "adaptive"),
                    help="anti-aliasing: stratified supersampling or Whitted's adaptive")
-    p.add_argument("--aa-threshold", dest="aa_threshold", type=float,
+    c.add_argument("--aa-threshold", dest="aa_threshold", type=float,
                    help="adaptive: corner colour difference that subdivides (default 0.1)")
-    p.add_argument("--aa-levels", dest="aa_levels", type=int,
+    c.add_argument("--aa-levels", dest="aa_levels", type=int,
                    help="adaptive: most subdivision levels per pixel (default 2)")
-    p.add_argument("--no-jitter", dest="jitter", action="store_false", default=None,
+    c.add_argument("--no-jitter", dest="jitter", action="store_false", default=None,
                    help="stratified samples at stratum centres (regular grid)")
-    p.add_argument("--seed", type=int, help="jitter seed")
-    p.add_argument("--accel", choices=("none", "bsphere", "bvh", "grid", "octree"),
-                   help="ray-tracing accelerator (default bvh)")
+    c.add_argument("--seed", type=int, help="jitter seed")
+    r = p.add_argument_group("pipeline and threads")
     from scanray.options import RENDERERS
 
-    p.add_argument("--renderer", choices=RENDERERS, help="pipeline (default raytrace)")
-    p.add_argument("--threads", type=int, help="worker threads (default: all cores)")
-    p.add_argument("--tile-size", dest="tile_size", type=int, help="tile side in pixels")
-    g = p.add_argument_group("accelerator build")
+    r.add_argument("--renderer", choices=RENDERERS, help="pipeline (default raytrace)")
+    r.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    r.add_argument("--tile-size", dest="tile_size", type=int, help="tile side in pixels")
+    g = p.add_argument_group("accelerators (ray tracer)")
+    g.add_argument("--accel", choices=ACCEL_NAMES,
+                   help="ray-tracing accelerator (default bvh)")
     g.add_argument("--leaf-size", dest="leaf_size", type=int, help="BVH: most primitives a leaf")
     g.add_argument("--bins", type=int, help="BVH: SAH bins per axis")
     g.add_argument("--grid-lambda", dest="grid_lambda", type=float,
@@ -50,12 +53,24 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
                    help="add a key light (default: only when the file has no lights)")
     m.add_argument("--smooth", action="store_true",
                    help="interpolate vertex normals on every mesh")
+    add_pov_arguments(p)
     from scanray.raster.options import add_arguments
 
     add_arguments(p)
     from scanray.radiosity.options import add_arguments as add_radiosity_arguments
 
     add_radiosity_arguments(p)
+
+
+def add_pov_arguments(p: argparse.ArgumentParser) -> None:
+    """--include-path and --strict: how a POV-Ray scene (.pov) is read (docs/povray.md)."""
+    g = p.add_argument_group("POV-Ray scenes (.pov)")
+    g.add_argument("--include-path", dest="include_path", action="append", default=[],
+                   metavar="DIR", help="folder searched for #include files, after the "
+                   "scene's folder and before POV-Ray's standard includes (repeatable)")
+    g.add_argument("--strict", action="store_true",
+                   help="stop (exit code 2) at the first POV-Ray feature scanray does not "
+                        "support, instead of warning and rendering the rest")
 
 
 OPTION_NAMES = ("width", "height", "max_depth", "spp", "aa", "aa_threshold", "aa_levels",
@@ -87,6 +102,14 @@ def scene_from_args(args: argparse.Namespace):
         from scanray.scene.meshfiles import scene_for_mesh_file
 
         scene = scene_for_mesh_file(Path(path), floor=args.floor, auto_light=args.auto_light)
+    elif path is not None and Path(path).suffix.lower() == ".pov":
+        from scanray.scene.pov import load_pov
+
+        if args.floor:
+            raise SceneError("--floor applies to mesh files only", path)
+        scene = load_pov(path, include_path=getattr(args, "include_path", []),
+                         strict=getattr(args, "strict", False),
+                         width=getattr(args, "width", None), height=getattr(args, "height", None))
     else:
         if args.floor:
             raise SceneError("--floor applies to mesh files only", path or "<default scene>")
@@ -101,22 +124,23 @@ def scene_from_args(args: argparse.Namespace):
 def add_parser(sub) -> None:
     p = sub.add_parser("render", help="render a scene to an image")
     add_common_scene_arguments(p)
-    p.add_argument("-o", "--output", default="render.png",
+    o = p.add_argument_group("output")
+    o.add_argument("-o", "--output", default="render.png",
                    help="output image: .png (sRGB), .pfm / .exr (linear) (default render.png)")
-    p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bits per channel")
-    p.add_argument("--exposure", type=float, default=0.0, metavar="EV",
+    o.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bits per channel")
+    o.add_argument("--exposure", type=float, default=0.0, metavar="EV",
                    help="PNG: scale by 2^EV before the tone map (stops, default 0)")
-    p.add_argument("--tonemap", choices=("clamp", "reinhard"), default="clamp",
+    o.add_argument("--tonemap", choices=("clamp", "reinhard"), default="clamp",
                    help="PNG: radiances past 1 clipped, or rolled off by Reinhard's operator "
                         "on the luminance (default clamp); PFM/EXR stay linear")
-    p.add_argument("--aov", default="", help="extra outputs beside the image, comma separated: "
+    o.add_argument("--aov", default="", help="extra outputs beside the image, comma separated: "
                    "depth,normal,albedo,id,cost (layers of OUT when it is .exr, "
                    "else OUT.<name>.pfm)")
-    p.add_argument("--heatmap", default="", metavar="tests,nodes,depth",
+    o.add_argument("--heatmap", default="", metavar="tests,nodes,depth",
                    help="false-colour cost maps with a colour bar, written as "
                         "OUT.heatmap-<kind>.png (--aov cost writes all three)")
-    p.add_argument("--stats", metavar="FILE.json", help="write the counters as JSON")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    o.add_argument("--stats", metavar="FILE.json", help="write the counters as JSON")
+    o.add_argument("--quiet", action="store_true", help="print nothing but errors")
     from scanray.commands.render_tiled import add_arguments as add_tiled_arguments
 
     add_tiled_arguments(p)

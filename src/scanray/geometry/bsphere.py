@@ -11,6 +11,8 @@ Constructions (each the minimal enclosing sphere of the primitive, or the box's 
   centred in their plane (reflecting it through the plane gives another minimal ball, and
   the minimal ball is unique).
 - box: its circumsphere (centre, half the diagonal). A sphere is its own bound.
+- cylinder, cone, disc: the minimal sphere of the two end circles
+  (:func:`scanray.geometry.axial.axial_spheres`).
 
 Every radius is finally recomputed as the largest distance from the centre to a vertex, so
 containment holds to rounding whatever the arithmetic of the construction did.
@@ -23,7 +25,7 @@ import math
 import numpy as np
 
 from scanray._jit import jit
-from scanray.tolerances import BSPHERE_PAD_REL
+from scanray.tolerances import BSPHERE_PAD_REL, CIRCLE_SLACK_REL
 
 
 def triangle_spheres(tri: np.ndarray) -> np.ndarray:
@@ -104,7 +106,7 @@ def _circle3(ax, ay, bx, by, qx, qy):
 @jit
 def _inside(cx, cy, r2, px, py):
     """p within the circle, with a relative slack so rounding does not re-trigger a rebuild."""
-    return (px - cx) ** 2 + (py - cy) ** 2 <= r2 * (1.0 + 1e-12)
+    return (px - cx) ** 2 + (py - cy) ** 2 <= r2 * (1.0 + CIRCLE_SLACK_REL)
 
 
 @jit

@@ -4,17 +4,14 @@ build time, size and memory (each accelerator's own ``describe(A) -> dict``)."""
 
 from __future__ import annotations
 
-import importlib
 import time
 from collections import Counter
 
 import numpy as np
 
+from scanray import accel
 from scanray.scene import layout as L
 
-#: accelerator name -> module under scanray.accel
-ACCEL_MODULES = {"none": "brute", "bsphere": "bsphere", "bvh": "bvh", "grid": "grid",
-                 "octree": "octree"}
 #: A first build shorter than this is timed again warm (without loading compiled kernels).
 REBUILD_UNDER_S = 2.0
 
@@ -65,7 +62,7 @@ def describe_accel(packed, kind: str, **options) -> dict:
         A = traverse.build(packed, kind, **options)
         warm = time.perf_counter() - t0
     d: dict = {"kind": kind}
-    mod = importlib.import_module(f"scanray.accel.{ACCEL_MODULES[kind]}")
+    mod = accel.module(kind)
     describe = getattr(mod, "describe", None)
     if describe is None:
         d["note"] = "no describe() for this accelerator"
@@ -81,7 +78,7 @@ def describe_accel(packed, kind: str, **options) -> dict:
     return d
 
 
-def scene_info(scene, accels=tuple(ACCEL_MODULES), accel_options: dict | None = None) -> dict:
+def scene_info(scene, accels=accel.NAMES, accel_options: dict | None = None) -> dict:
     """Everything ``scanray info`` prints, as JSON-ready data."""
     from scanray.scene.pack import pack
 
@@ -116,6 +113,11 @@ def scene_info(scene, accels=tuple(ACCEL_MODULES), accel_options: dict | None = 
         "pack_seconds": pack_s,
         "accelerators": [describe_accel(packed, k, **(accel_options or {})) for k in accels],
     }
+    # what a primitive costs in memory, the packed scene alone and with each accelerator
+    n = max(1, info["primitive_count"])
+    info["bytes_per_primitive"] = packed.nbytes / n
+    for a in info["accelerators"]:
+        a["bytes_per_primitive"] = (packed.nbytes + a["memory_bytes"]) / n
     return info
 
 
@@ -159,7 +161,8 @@ def format_info(info: dict) -> str:
               if info["unbounded_primitives"] else ""),
            f"  bounds {_vec(info['bounds']['min'])} .. {_vec(info['bounds']['max'])} "
            "(bounded primitives)",
-           f"  packed scene {_bytes(info['packed_bytes'])} in memory: "
+           f"  packed scene {_bytes(info['packed_bytes'])} in memory "
+           f"({info['bytes_per_primitive']:.1f} B a primitive): "
            + ", ".join(f"{k} {_bytes(v)}" for k, v in
                        sorted(info["packed_arrays"].items(), key=lambda kv: -kv[1])[:4]),
            f"materials {len(info['materials'])}:"]
@@ -178,7 +181,8 @@ def format_info(info: dict) -> str:
     out.append("accelerators (build: warm, first call including kernel load in brackets):")
     for a in info["accelerators"]:
         line = (f"  {a['kind']:>8}: build {a['build_seconds'] * 1e3:8.2f} ms "
-                f"({a['first_build_seconds'] * 1e3:.0f} ms), memory {_bytes(a['memory_bytes'])}")
+                f"({a['first_build_seconds'] * 1e3:.0f} ms), memory {_bytes(a['memory_bytes'])}"
+                f" ({a['bytes_per_primitive']:.1f} B a primitive with the scene)")
         words = _size_words(a)
         if words:
             line += f"; {words}"

@@ -1,10 +1,11 @@
-"""``render_radiosity(scene, packed, options)``: mesh, light, solve, draw.
+"""Radiosity's two halves: mesh, light and solve once; draw any camera.
 
     mesh (patches -> elements) -> direct light of point / directional lights (shadow rays)
     -> progressive shooting, a hemicube per shot -> vertex radiances -> one raster pass
 
 :func:`solve_scene` stops before the drawing: a solved scene is view-independent, and
-:func:`draw_view` renders any camera from it at rasteriser speed.
+:func:`draw_view` renders any camera from it at rasteriser speed. ``--renderer radiosity``
+is the ``radiosity`` kind of :mod:`scanray.renderer`, which keeps the solution.
 """
 
 from __future__ import annotations
@@ -113,16 +114,3 @@ def draw_view(solved: Solved, camera, tile: int = 128,
           "display_spp": sub * sub}
     return img, elem, st
 
-
-def render_radiosity(scene, packed, options: dict | None = None):
-    """Render ``scene`` with radiosity: (image, aovs, stats, solved). aovs: 'element' (H, W) int32,
-    the element each pixel shows (-1 none); stats: shots, patches, elements, hemicubes
-    drawn, unshot energy left (a fraction of the emitted), seconds by stage."""
-    t0 = time.perf_counter()
-    solved = solve_scene(scene, packed, options)
-    o = options or {}
-    img, elem, st = draw_view(solved, scene.camera, o.get("raster_tile", 128),
-                              o.get("spp") or scene.render.spp)
-    stats = {**solved.stats, **st, "width": int(scene.camera.width),
-             "height": int(scene.camera.height), "seconds": time.perf_counter() - t0}
-    return img, {"element": elem}, stats, solved

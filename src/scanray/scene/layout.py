@@ -11,35 +11,76 @@ PLANE = 1
 TRIANGLE = 2
 POLYGON = 3
 BOX = 4
-KIND_NAMES = ("sphere", "plane", "triangle", "polygon", "box")
+CYLINDER = 5
+CONE = 6
+DISC = 7
+KIND_NAMES = ("sphere", "plane", "triangle", "polygon", "box", "cylinder", "cone", "disc")
 
 # positions in the scene tuple S
 S_SPH = 0  # (ns, 4) float64: centre xyz, radius
 S_PLN = 1  # (np, 6) float64: point xyz, unit normal xyz
-S_TRI = 2  # (nt, 9) float64: v0, v1, v2
+S_TRI = 2  # (nt, 3) int32: rows of S_VERTS holding v0, v1, v2 (indexed, not copied)
 S_POLY_VERTS = 3  # (nv, 3) float64
 S_POLY_INFO = 4  # (npoly, 2) int64: first vertex, vertex count
 S_POLY_PLANE = 5  # (npoly, 4) float64: unit normal, offset w (n.x = w)
 S_BOX = 6  # (nb, 6) float64: min xyz, max xyz
-S_PRIM_KIND = 7  # (n,) int64
-S_PRIM_REF = 8  # (n,) int64: row in the kind's table
-S_PRIM_MAT = 9  # (n,) int64: row in S_MAT
-S_PRIM_OBJ = 10  # (n,) int64: index of the scene object it came from
-S_PRIM_FLAGS = 11  # (n,) int64: FLAG_* bits
-S_UNBOUNDED = 12  # (nu,) int64: pids of planes, tested by every accelerator outside its tree
-S_BOUNDED = 13  # (nbnd,) int64: pids that accelerators organise
+S_PRIM_KIND = 7  # (n,) int8
+S_PRIM_REF = 8  # (n,) int32: row in the kind's table
+S_PRIM_MAT = 9  # (n,) int32: row in S_MAT
+S_PRIM_OBJ = 10  # (n,) int32: index of the scene object it came from
+S_PRIM_FLAGS = 11  # (n,) int8: FLAG_* bits
+S_UNBOUNDED = 12  # (nu,) int32: pids of planes, tested by every accelerator outside its tree
+S_BOUNDED = 13  # (nbnd,) int32: pids that accelerators organise
 S_MAT = 14  # (nm, MAT_N) float64
 S_LIGHTS = 15  # (nl, LIGHT_N) float64
-S_TRI_NORMALS = 16  # (nt, 9) float64: shading normals at v0, v1, v2 (used with FLAG_SMOOTH)
-S_TRI_UV = 17  # (nt, 6) float64: uv at v0, v1, v2
+S_TRI_NORMALS = 16  # (nvn, 3) float64: per-vertex shading normals of smooth meshes only;
+#                     vertex row r has its normal at row r + S_OBJ_ATTR[obj, 0] (FLAG_SMOOTH)
+S_TRI_UV = 17  # (nvu, 2) float64: per-vertex uv of meshes that have them, row
+#                r + S_OBJ_ATTR[obj, 1] (FLAG_UV)
 S_TEX_INFO = 18  # (ntex, 4) int64: first texel, width, height, wrap (0 repeat, 1 clamp)
 S_TEX_TEXELS = 19  # (ntexels, 3) float64: linear RGB, rows top to bottom
-S_N = 20
+S_CYL = 20  # (ncyl, CYL_N) float64, columns CYL_*
+S_CONE = 21  # (ncone, CONE_N) float64, columns CONE_*
+S_DISC = 22  # (ndisc, DISC_N) float64, columns DISC_*
+S_VERTS = 23  # (nv, 3) float64: mesh vertex positions (each vertex once, shared by faces)
+S_OBJ_ATTR = 24  # (nobj, 2) int64: offset from a vertex row to its normal row, to its uv row
+S_N = 25
 
 # primitive flags
 FLAG_CLOSED = 1  # part of a closed surface: back faces may be culled for primary rays
 FLAG_SMOOTH = 2  # triangle with interpolated shading normals
 FLAG_UV = 4  # triangle with texture coordinates
+
+# cylinder columns: the side r = radius about the axis for 0 <= z <= height (z measured from
+# base along the unit axis), closed by two discs when capped; REF is a unit vector
+# perpendicular to the axis where the azimuth phi (texture u) is 0
+CYL_BASE = 0  # 0..2
+CYL_AXIS = 3  # 3..5, unit, base -> cap
+CYL_HEIGHT = 6
+CYL_RADIUS = 7
+CYL_REF = 8  # 8..10
+CYL_CAPPED = 11  # 1.0 capped (a closed solid), 0.0 open
+CYL_N = 12
+# cone columns: radius R0 at the base (z = 0) to R1 at the cap (z = height), either may be 0
+CONE_BASE = 0  # 0..2
+CONE_AXIS = 3  # 3..5, unit, base -> cap
+CONE_HEIGHT = 6
+CONE_R0 = 7
+CONE_R1 = 8
+CONE_REF = 9  # 9..11
+CONE_CAPPED = 12
+CONE_N = 13
+# disc columns: the points of the plane through CENTER with HOLE <= distance <= RADIUS
+DISC_CENTER = 0  # 0..2
+DISC_NORMAL = 3  # 3..5, unit
+DISC_RADIUS = 6
+DISC_HOLE = 7
+DISC_REF = 8  # 8..10
+DISC_N = 11
+# which part of a cylinder or cone a hit is on: phase one returns it as u, surface_at reads it
+PART_SIDE = 0
+PART_BASE = 1  # the disc closing the base end (normal -axis)
+PART_CAP = 2  # the disc closing the cap end (normal +axis)
 
 # material columns
 MAT_COLOR = 0  # 0..2
@@ -55,8 +96,23 @@ MAT_KT = 13
 MAT_IOR = 14
 MAT_TEXTURE = 15  # row in S_TEX_INFO, -1 for none
 MAT_TWO_SIDED = 16
-MAT_EMISSION = 17  # 17..19 emitted radiance, linear RGB
-MAT_N = 20
+# POV-Ray's finish and pigment semantics (docs/scene-format.md, "materials"); a material
+# that uses none of them (MAT_EXT = 0) is shaded by the classic Whitted code, unchanged
+MAT_FILTER = 17  # transmitted light tinted by the colour: (filter * C + transmit)
+MAT_TRANSMIT = 18  # transmitted light untinted; local terms scale by 1 - filter - transmit
+MAT_SPECULAR = 19  # POV-Ray's highlight: specular * (N.H)^(1 / roughness)
+MAT_ROUGHNESS = 20
+MAT_BRILLIANCE = 21  # diffuse (N.L)^brilliance
+MAT_METALLIC = 22  # highlights tinted by the surface colour
+MAT_FADE_DIST = 23  # interior attenuation 1 / (1 + (d / fade_distance)^fade_power)
+MAT_FADE_POW = 24
+MAT_PASSES = 25  # 1 when shadow rays pass the surface (kt, filter, transmit or no shadow)
+MAT_CASTS = 26  # 0: casts no shadow at all (POV-Ray's no_shadow)
+MAT_EXT = 27  # 1 when any of MAT_FILTER .. MAT_METALLIC differs from its default
+MAT_PATTERN_XF = 28  # 1: the pattern is read at MAT_PXF (3x4, pattern from world) @ p
+MAT_PXF = 29  # 29..40, row-major 3x4
+MAT_EMISSION = 41  # 41..43 emitted radiance, linear RGB
+MAT_N = 44
 PATTERN_SOLID = 0
 PATTERN_CHECKER = 1
 PATTERN_TEXTURE = 2
@@ -67,6 +123,10 @@ LIGHT_POS = 1  # 1..3
 LIGHT_DIR = 4  # 4..6, unit, the way the light travels
 LIGHT_COLOR = 7  # 7..9
 LIGHT_FALLOFF = 10  # 0 none, 1 inverse square
-LIGHT_N = 11
+LIGHT_SHADOWLESS = 11  # 1: no shadow rays, the light reaches every facing point
+LIGHT_FADE_DIST = 12  # > 0: POV-Ray's 2 / (1 + (d / fade_distance)^fade_power)
+LIGHT_FADE_POW = 13
+LIGHT_NO_HIGHLIGHTS = 14  # 1: diffuse only (POV-Ray's shadowless "fill" lights)
+LIGHT_N = 15
 LIGHT_POINT = 0
 LIGHT_DIRECTIONAL = 1

@@ -21,6 +21,8 @@ class Camera:
     fov: float = 45.0  # vertical field of view, degrees
     width: int = 640
     height: int = 480
+    projection: str = "perspective"  # perspective | orthographic
+    view_height: float = 2.0  # orthographic: height of the view in scene units
 
 
 @dataclass
@@ -42,6 +44,10 @@ class Light:
     direction: Vec3 = (0.0, -1.0, 0.0)  # the way a directional light's light travels
     color: Vec3 = (1.0, 1.0, 1.0)  # Il
     falloff: str = "none"  # none | inverse_square
+    shadows: bool = True  # False: no shadow rays (POV-Ray's shadowless)
+    highlights: bool = True  # False: diffuse light only (POV-Ray's shadowless, too)
+    fade_distance: float = 0.0  # > 0: POV-Ray's fade, 2 / (1 + (d / fade_distance)^power)
+    fade_power: float = 0.0
 
 
 @dataclass
@@ -60,6 +66,17 @@ class Material:
     texture: str | None = None  # image file for pattern = "texture"
     wrap: str = "repeat"  # texture coordinates outside [0, 1]: repeat | clamp
     two_sided: bool = True
+    # POV-Ray's finish and pigment (docs/scene-format.md); the defaults change nothing
+    filter: float = 0.0  # light let through, tinted by the colour
+    transmit: float = 0.0  # light let through untinted
+    specular: float = 0.0  # Blinn highlight specular * (N.H)^(1/roughness)
+    roughness: float = 0.05
+    brilliance: float = 1.0  # diffuse (N.L)^brilliance
+    metallic: float = 0.0  # highlights tinted by the colour
+    fade_distance: float = 0.0  # interior attenuation of light travelling inside
+    fade_power: float = 0.0
+    casts_shadow: bool = True
+    pattern_matrix: tuple | None = None  # 12 numbers: 3x4 pattern space from world
     emission: Vec3 = (0.0, 0.0, 0.0)  # emitted radiance, linear RGB: a light source of area
 
 
@@ -116,6 +133,17 @@ class Sphere(Object):
 
 
 @dataclass
+class Spheres(Object):
+    """Many spheres as arrays (``kind = "spheres"``): one object, one primitive a sphere,
+    packed without a Python step per sphere."""
+
+    centers: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    palette: list[str] = field(default_factory=list)  # material names material_index picks
+    material_index: np.ndarray | None = None  # (n,) int64 into palette; None: all `material`
+
+
+@dataclass
 class Plane(Object):
     point: Vec3 = (0.0, 0.0, 0.0)
     normal: Vec3 = (0.0, 1.0, 0.0)
@@ -130,6 +158,38 @@ class Polygon(Object):
 class Box(Object):
     min: Vec3 = (-0.5, -0.5, -0.5)
     max: Vec3 = (0.5, 0.5, 0.5)
+
+
+@dataclass
+class Cylinder(Object):
+    """A circular cylinder from ``base`` to ``cap``; closed by two discs unless ``open``."""
+
+    base: Vec3 = (0.0, 0.0, 0.0)
+    cap: Vec3 = (0.0, 1.0, 0.0)
+    radius: float = 1.0
+    open: bool = False
+
+
+@dataclass
+class Cone(Object):
+    """A truncated cone, ``base_radius`` at ``base`` to ``cap_radius`` at ``cap`` (either may
+    be 0, an apex); closed by its end discs unless ``open``."""
+
+    base: Vec3 = (0.0, 0.0, 0.0)
+    base_radius: float = 1.0
+    cap: Vec3 = (0.0, 1.0, 0.0)
+    cap_radius: float = 0.0
+    open: bool = False
+
+
+@dataclass
+class Disc(Object):
+    """A flat disc (an annulus when ``hole_radius`` > 0), two-sided like a polygon."""
+
+    center: Vec3 = (0.0, 0.0, 0.0)
+    normal: Vec3 = (0.0, 1.0, 0.0)
+    radius: float = 1.0
+    hole_radius: float = 0.0
 
 
 @dataclass

@@ -7,8 +7,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from scanray.errors import SceneError
+from scanray.geometry.axial import axial_boxes
 from scanray.scene import layout as L
 from scanray.scene import model as m
+from scanray.scene.nogc import gc_paused
+from scanray.tolerances import CIRCLE_REL
 
 
 def newell_normal(verts: np.ndarray) -> np.ndarray:
@@ -46,9 +49,28 @@ class PackedScene:
         return int(sum(a.nbytes for a in self.arrays))
 
 
-def prim_bounds(S: tuple) -> np.ndarray:
-    """Boxes of the bounded primitives (rows in the order of ``S[S_BOUNDED]``)."""
-    bounded = S[L.S_BOUNDED]
+def triangle_corners(S: tuple, rows=None) -> np.ndarray:
+    """(k, 9) float64 v0, v1, v2 of triangle rows ``rows`` of S[S_TRI] (all when None)."""
+    F = S[L.S_TRI] if rows is None else S[L.S_TRI][rows]
+    return S[L.S_VERTS][F].reshape(-1, 9)
+
+
+def corner_attributes(S: tuple, pids: np.ndarray, column: int) -> np.ndarray:
+    """Per-corner shading normals (``column`` 0: (k, 9)) or uvs (1: (k, 6)) of triangle
+    ``pids``, which must all have them (FLAG_SMOOTH / FLAG_UV)."""
+    table = S[L.S_TRI_NORMALS] if column == 0 else S[L.S_TRI_UV]
+    rows = S[L.S_TRI][S[L.S_PRIM_REF][pids]] \
+        + S[L.S_OBJ_ATTR][S[L.S_PRIM_OBJ][pids], column][:, None]
+    return table[rows].reshape(len(pids), -1)
+
+
+def prim_bounds(S: tuple, pids: np.ndarray | None = None) -> np.ndarray:
+    """Boxes of the bounded primitives ``pids`` (default ``S[S_BOUNDED]``, in its order).
+
+    The plain NumPy reading of ``accel.bvh_build.prim_boxes`` (the builds use that one);
+    kept as the reference the tests hold it to.
+    """
+    bounded = S[L.S_BOUNDED] if pids is None else pids
     kind = S[L.S_PRIM_KIND][bounded]
     ref = S[L.S_PRIM_REF][bounded]
     out = np.empty((len(bounded), 6))
@@ -59,12 +81,16 @@ def prim_bounds(S: tuple) -> np.ndarray:
         out[sel, 3:] = s[:, :3] + s[:, 3:4]
     sel = kind == L.TRIANGLE
     if sel.any():
-        t = S[L.S_TRI][ref[sel]].reshape(-1, 3, 3)
+        t = triangle_corners(S, ref[sel]).reshape(-1, 3, 3)
         out[sel, :3] = t.min(axis=1)
         out[sel, 3:] = t.max(axis=1)
     sel = kind == L.BOX
     if sel.any():
         out[sel] = S[L.S_BOX][ref[sel]]
+    for k in (L.CYLINDER, L.CONE, L.DISC):
+        sel = kind == k
+        if sel.any():
+            out[sel] = axial_boxes(*axial_params(S, k, ref[sel]))
     sel = np.flatnonzero(kind == L.POLYGON)
     if len(sel):
         info = S[L.S_POLY_INFO]
@@ -74,6 +100,121 @@ def prim_bounds(S: tuple) -> np.ndarray:
             out[k, :3] = verts[a:a + n].min(axis=0)
             out[k, 3:] = verts[a:a + n].max(axis=0)
     return out
+
+
+def scene_bounds(S: tuple) -> np.ndarray:
+    """(2, 3) min and max over the bounded primitives (zeros if none), without a box per
+    triangle: a mesh contributes the vertices its faces use."""
+    bounded = S[L.S_BOUNDED]
+    if not len(bounded):
+        return np.zeros((2, 3))
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    V = S[L.S_VERTS]
+    if len(S[L.S_TRI]):
+        used = np.zeros(len(V), np.bool_)
+        used[S[L.S_TRI].ravel()] = True
+        pts = V if used.all() else V[used]
+        lo = np.minimum(lo, pts.min(axis=0))
+        hi = np.maximum(hi, pts.max(axis=0))
+    others = bounded[S[L.S_PRIM_KIND][bounded] != L.TRIANGLE]
+    if len(others):
+        pb = prim_bounds(S, others)
+        lo = np.minimum(lo, pb[:, :3].min(axis=0))
+        hi = np.maximum(hi, pb[:, 3:].max(axis=0))
+    return np.array([lo, hi])
+
+
+def axial_params(S: tuple, kind: int, ref: np.ndarray) -> tuple:
+    """The end circles of rows ``ref`` of the cylinder, cone or disc table, the form every
+    bound is built from (:mod:`scanray.geometry.axial`): base (n, 3), unit axis (n, 3),
+    height (n,), base radius (n,), cap radius (n,), float64, contiguous. A disc is one
+    circle: height 0, both radii its radius (its hole does not shrink its bounds)."""
+    c = np.ascontiguousarray
+    if kind == L.CYLINDER:
+        t = S[L.S_CYL][ref]
+        return (c(t[:, L.CYL_BASE:L.CYL_BASE + 3]), c(t[:, L.CYL_AXIS:L.CYL_AXIS + 3]),
+                c(t[:, L.CYL_HEIGHT]), c(t[:, L.CYL_RADIUS]), c(t[:, L.CYL_RADIUS]))
+    if kind == L.CONE:
+        t = S[L.S_CONE][ref]
+        return (c(t[:, L.CONE_BASE:L.CONE_BASE + 3]), c(t[:, L.CONE_AXIS:L.CONE_AXIS + 3]),
+                c(t[:, L.CONE_HEIGHT]), c(t[:, L.CONE_R0]), c(t[:, L.CONE_R1]))
+    t = S[L.S_DISC][ref]
+    return (c(t[:, L.DISC_CENTER:L.DISC_CENTER + 3]), c(t[:, L.DISC_NORMAL:L.DISC_NORMAL + 3]),
+            np.zeros(len(t)), c(t[:, L.DISC_RADIUS]), c(t[:, L.DISC_RADIUS]))
+
+
+def perpendicular(a: np.ndarray) -> np.ndarray:
+    """A unit vector perpendicular to the unit vector ``a`` (a cylinder's phi = 0)."""
+    t = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+    return t / np.linalg.norm(t)
+
+
+def circle_scale(lin: np.ndarray, axis: np.ndarray, right: bool) -> float | None:
+    """The factor by which the 3x3 linear map ``lin`` scales circles about the unit ``axis``,
+    or None where it makes them ellipses -- a non-uniform scale across the axis, a shear --
+    or, with ``right``, tilts the axis off their plane's normal (an oblique cylinder).
+
+    Two perpendicular radii must map to perpendicular vectors of equal length (and, right,
+    perpendicular to the axis's image), within CIRCLE_REL.
+    """
+    e1 = perpendicular(axis)
+    e2 = np.cross(axis, e1)
+    u1, u2, w = lin @ e1, lin @ e2, lin @ axis
+    l1, l2 = float(np.linalg.norm(u1)), float(np.linalg.norm(u2))
+    tol = CIRCLE_REL * max(l1, l2)
+    if abs(l1 - l2) > tol or abs(float(u1 @ u2)) > tol * max(l1, l2):
+        return None
+    if right:
+        lw = float(np.linalg.norm(w))
+        if max(abs(float(u1 @ w)), abs(float(u2 @ w))) > tol * lw:
+            return None
+    return l1
+
+
+def _axial_row(o: m.Object, xf: np.ndarray | None, where: str, source: str) -> list[float]:
+    """The packed row of a Cylinder, Cone or Disc under the world_from_object matrix xf.
+
+    A transform that keeps the shape circular moves its end points and scales its radii
+    (:func:`circle_scale`); any other is refused: the quadric routines know only circular
+    shapes, and a silent tessellation would change what the ray tracer draws."""
+    if isinstance(o, m.Disc):
+        p0 = np.asarray(o.center, dtype=float)
+        axis = np.asarray(o.normal, dtype=float)
+        p1 = p0
+    else:
+        p0, p1 = np.asarray(o.base, dtype=float), np.asarray(o.cap, dtype=float)
+        axis = p1 - p0
+    axis = axis / np.linalg.norm(axis)
+    ref = perpendicular(axis)
+    s = 1.0
+    if xf is not None:
+        s = circle_scale(xf[:3, :3], axis, not isinstance(o, m.Disc))
+        if s is None:
+            raise SceneError(f"a {o.kind} must stay circular: scale it uniformly or along its "
+                             f"axis only, with no shear (got scale {list(o.transform.scale)})",
+                             source, where)
+        ref = xf[:3, :3] @ ref
+        p0, p1 = _xform_points(xf, np.array([p0, p1]))
+        axis = _xform_normals(xf, axis[None])[0] if isinstance(o, m.Disc) else p1 - p0
+        axis = axis / np.linalg.norm(axis)
+        ref = ref - (ref @ axis) * axis
+        ref = ref / np.linalg.norm(ref)
+    if isinstance(o, m.Disc):
+        if not (o.radius > 0.0 and 0.0 <= o.hole_radius < o.radius):
+            raise SceneError(f"a disc needs 0 <= hole_radius < radius, got {o.hole_radius:g} "
+                             f"and {o.radius:g}", source, where)
+        return [*p0, *axis, o.radius * s, o.hole_radius * s, *ref]
+    h = float(np.linalg.norm(p1 - p0))
+    if isinstance(o, m.Cylinder):
+        radii = [o.radius * s]
+        ok = o.radius > 0.0
+    else:
+        radii = [o.base_radius * s, o.cap_radius * s]
+        ok = min(o.base_radius, o.cap_radius) >= 0.0 and max(o.base_radius, o.cap_radius) > 0.0
+    if not (h > 0.0 and ok):
+        raise SceneError(f"a degenerate {o.kind} (zero height or radius)", source, where)
+    return [*p0, *axis, h, *radii, *ref, 0.0 if o.open else 1.0]
 
 
 def _material_row(mt: m.Material, tex_index: int) -> np.ndarray:
@@ -88,6 +229,18 @@ def _material_row(mt: m.Material, tex_index: int) -> np.ndarray:
     row[L.MAT_KR], row[L.MAT_KT], row[L.MAT_IOR] = mt.kr, mt.kt, mt.ior
     row[L.MAT_TEXTURE] = tex_index
     row[L.MAT_TWO_SIDED] = 1.0 if mt.two_sided else 0.0
+    row[L.MAT_FILTER], row[L.MAT_TRANSMIT] = mt.filter, mt.transmit
+    row[L.MAT_SPECULAR], row[L.MAT_ROUGHNESS] = mt.specular, mt.roughness
+    row[L.MAT_BRILLIANCE], row[L.MAT_METALLIC] = mt.brilliance, mt.metallic
+    row[L.MAT_FADE_DIST], row[L.MAT_FADE_POW] = mt.fade_distance, mt.fade_power
+    row[L.MAT_CASTS] = 1.0 if mt.casts_shadow else 0.0
+    row[L.MAT_PASSES] = 1.0 if (mt.kt > 0 or mt.filter > 0 or mt.transmit > 0
+                                or not mt.casts_shadow) else 0.0
+    row[L.MAT_EXT] = 1.0 if (mt.filter > 0 or mt.transmit > 0 or mt.specular > 0
+                             or mt.brilliance != 1.0 or mt.metallic > 0) else 0.0
+    if mt.pattern_matrix is not None:
+        row[L.MAT_PATTERN_XF] = 1.0
+        row[L.MAT_PXF:L.MAT_PXF + 12] = mt.pattern_matrix
     row[L.MAT_EMISSION:L.MAT_EMISSION + 3] = mt.emission
     return row
 
@@ -129,6 +282,11 @@ def load_texture(path: str) -> np.ndarray:
 
 def pack(scene: m.Scene) -> PackedScene:
     """Flatten ``scene``: one row per primitive, meshes split into their triangles."""
+    with gc_paused():  # a scene of 100,000 objects: see scene/nogc.py
+        return _pack(scene)
+
+
+def _pack(scene: m.Scene) -> PackedScene:
     mat_names = list(scene.materials)
     mat_index = {n: i for i, n in enumerate(mat_names)}
     textures: list[np.ndarray] = []
@@ -151,7 +309,15 @@ def pack(scene: m.Scene) -> PackedScene:
             ti = tex_of[key]
         mat_rows.append(_material_row(mt, ti))
 
-    sph, pln, tri, tri_n, tri_uv, boxes = [], [], [], [], [], []
+    sph, pln, boxes = [], [], []
+    cyls, cones, discs = [], [], []
+    sph_blocks: list[tuple[int, np.ndarray]] = []  # (rows of sph before it, (k, 4) block)
+    n_sph = 0  # rows so far: len(sph) plus the blocks' rows
+    # meshes: vertices once each, faces as rows of vertex indices; normals and uvs only for
+    # the meshes that have them (S_OBJ_ATTR maps a vertex row to their rows)
+    verts, tri, tri_n, tri_uv = [], [], [], []
+    obj_attr = np.zeros((len(scene.objects), 2), np.int64)
+    n_verts = n_normals = n_uvs = 0
     poly_verts, poly_info, poly_plane = [], [], []
     # one run of primitives per object: (kind, first row, count, material, object, flags);
     # expanded to per-primitive arrays once at the end (a scene of 100,000 spheres must not
@@ -175,7 +341,26 @@ def pack(scene: m.Scene) -> PackedScene:
             else:
                 c = _xform_points(xf, np.array([o.center]))[0]
                 sph.append([*c, o.radius * abs(o.transform.scale[0])])
-            add(L.SPHERE, len(sph) - 1, mi, oi, L.FLAG_CLOSED)
+            add(L.SPHERE, n_sph, mi, oi, L.FLAG_CLOSED)
+            n_sph += 1
+        elif isinstance(o, m.Spheres):
+            k = len(o.radii)
+            block = np.empty((k, 4))
+            block[:, :3] = _xform_points(xf, o.centers)
+            block[:, 3] = o.radii * (abs(o.transform.scale[0]) if xf is not None else 1.0)
+            sph_blocks.append((len(sph), block))
+            # one run per stretch of spheres sharing a material
+            if o.material_index is None:
+                add(L.SPHERE, n_sph, mi, oi, L.FLAG_CLOSED, count=k)
+            else:
+                mats = np.array([mat_index[p] for p in o.palette], np.int64)[o.material_index]
+                cut = np.flatnonzero(np.diff(mats)) + 1
+                first = np.concatenate([[0], cut])
+                size = np.diff(np.concatenate([first, [k]]))
+                runs.extend(zip(np.full(len(first), L.SPHERE).tolist(), (first + n_sph).tolist(),
+                                size.tolist(), mats[first].tolist(),
+                                [oi] * len(first), [L.FLAG_CLOSED] * len(first), strict=True))
+            n_sph += k
         elif isinstance(o, m.Plane):
             p = _xform_points(xf, np.array([o.point]))[0]
             n = _xform_normals(xf, np.array([o.normal], dtype=float))[0]
@@ -191,46 +376,53 @@ def pack(scene: m.Scene) -> PackedScene:
             poly_plane.append([*n, float(n @ v[0])])
             poly_verts.append(v)
             n_poly_verts += len(v)
+        elif isinstance(o, (m.Cylinder, m.Cone, m.Disc)):
+            row = _axial_row(o, xf, f"objects[{oi}]", scene.source)
+            if isinstance(o, m.Disc):
+                add(L.DISC, len(discs), mi, oi)
+                discs.append(row)
+            else:
+                table, kind = (cyls, L.CYLINDER) if isinstance(o, m.Cylinder) else \
+                    (cones, L.CONE)
+                add(kind, len(table), mi, oi, 0 if o.open else L.FLAG_CLOSED)
+                table.append(row)
         elif isinstance(o, m.Box) and xf is None:
             add(L.BOX, len(boxes), mi, oi, L.FLAG_CLOSED)
             boxes.append([*o.min, *o.max])
         else:
             # meshes, and boxes under a transform (no longer axis-aligned): triangles
             if isinstance(o, m.Box):
-                t = _xform_points(xf, _box_triangles(o.min, o.max).reshape(-1, 3))
-                t = t.reshape(-1, 9)
-                nrm = np.zeros_like(t)
-                uv = np.zeros((len(t), 6))
+                v = _xform_points(xf, _box_triangles(o.min, o.max).reshape(-1, 3))
+                f = np.arange(len(v)).reshape(-1, 3)
                 fl = L.FLAG_CLOSED
             else:
                 v = _xform_points(xf, o.vertices)
-                t = v[o.faces].reshape(-1, 9)
+                f = o.faces
                 fl = L.FLAG_CLOSED if o.closed else 0
                 vn = o.normals
                 if vn is None and o.smooth:
                     vn = vertex_normals(o.vertices, o.faces)
                 if vn is not None:
-                    vn = _xform_normals(xf, vn)
-                    nrm = vn[o.faces].reshape(-1, 9)
+                    tri_n.append(_xform_normals(xf, vn))
+                    obj_attr[oi, 0] = n_normals - n_verts
+                    n_normals += len(vn)
                     fl |= L.FLAG_SMOOTH
-                else:
-                    nrm = np.zeros_like(t)
                 if o.uvs is not None:
-                    uv = o.uvs[o.faces].reshape(-1, 6)
+                    tri_uv.append(o.uvs)
+                    obj_attr[oi, 1] = n_uvs - n_verts
+                    n_uvs += len(o.uvs)
                     fl |= L.FLAG_UV
-                else:
-                    uv = np.zeros((len(t), 6))
-            add(L.TRIANGLE, n_tris, mi, oi, fl, count=len(t))
-            n_tris += len(t)
-            tri.append(t)
-            tri_n.append(nrm)
-            tri_uv.append(uv)
+            add(L.TRIANGLE, n_tris, mi, oi, fl, count=len(f))
+            n_tris += len(f)
+            tri.append(np.asarray(f, dtype=np.int64) + n_verts)
+            verts.append(v)
+            n_verts += len(v)
 
     def cat(rows, cols, dtype=np.float64):
         if not rows:
             return np.zeros((0, cols), dtype=dtype)
         if isinstance(rows[0], np.ndarray) and rows[0].ndim == 2:
-            return np.ascontiguousarray(np.concatenate(rows), dtype=dtype)
+            return np.concatenate(rows, dtype=dtype)  # one copy, converted on the way
         return np.ascontiguousarray(np.asarray(rows, dtype=dtype).reshape(-1, cols))
 
     r = np.asarray(runs, dtype=np.int64).reshape(-1, 6)
@@ -239,6 +431,9 @@ def pack(scene: m.Scene) -> PackedScene:
     # row within the kind's table: the run's first row plus the offset inside the run
     starts = np.cumsum(counts) - counts
     prim_ref = np.repeat(r[:, 1] - starts, counts) + np.arange(counts.sum(), dtype=np.int64)
+    if n_verts >= 2**31 or len(prim_ref) >= 2**31:
+        raise SceneError(f"{len(prim_ref):,} primitives, {n_verts:,} vertices: at most "
+                         f"{2**31 - 1:,} of each", scene.source)
     tex_info = np.zeros((len(textures), 4), np.int64)
     off = 0
     for i, t in enumerate(textures):
@@ -254,37 +449,52 @@ def pack(scene: m.Scene) -> PackedScene:
         light_rows[i, L.LIGHT_DIR:L.LIGHT_DIR + 3] = dvec / np.linalg.norm(dvec)
         light_rows[i, L.LIGHT_COLOR:L.LIGHT_COLOR + 3] = lt.color
         light_rows[i, L.LIGHT_FALLOFF] = 1.0 if lt.falloff == "inverse_square" else 0.0
+        light_rows[i, L.LIGHT_SHADOWLESS] = 0.0 if lt.shadows else 1.0
+        light_rows[i, L.LIGHT_NO_HIGHLIGHTS] = 0.0 if lt.highlights else 1.0
+        if lt.fade_distance > 0 and lt.fade_power > 0:
+            light_rows[i, L.LIGHT_FADE_DIST] = lt.fade_distance
+            light_rows[i, L.LIGHT_FADE_POW] = lt.fade_power
 
     S = [None] * L.S_N
     S[L.S_SPH] = cat(sph, 4)
+    if sph_blocks:  # the array-form spheres, in place among the single ones
+        parts, at = [], 0
+        for before, block in sph_blocks:
+            parts += [S[L.S_SPH][at:before], block]
+            at = before
+        S[L.S_SPH] = np.ascontiguousarray(np.concatenate(parts + [S[L.S_SPH][at:]]))
     S[L.S_PLN] = cat(pln, 6)
-    S[L.S_TRI] = cat(tri, 9)
+    S[L.S_TRI] = cat(tri, 3, np.int32)
     S[L.S_POLY_VERTS] = cat(poly_verts, 3)
     S[L.S_POLY_INFO] = cat(poly_info, 2, np.int64)
     S[L.S_POLY_PLANE] = cat(poly_plane, 4)
     S[L.S_BOX] = cat(boxes, 6)
-    S[L.S_PRIM_KIND] = prim_kind
-    S[L.S_PRIM_REF] = prim_ref
-    S[L.S_PRIM_MAT] = np.repeat(r[:, 3], counts)
-    S[L.S_PRIM_OBJ] = np.repeat(r[:, 4], counts)
-    S[L.S_PRIM_FLAGS] = np.repeat(r[:, 5], counts)
-    S[L.S_UNBOUNDED] = np.flatnonzero(prim_kind == L.PLANE).astype(np.int64)
-    S[L.S_BOUNDED] = np.flatnonzero(prim_kind != L.PLANE).astype(np.int64)
+    # per-primitive columns in the narrowest type that holds them (they are most of the
+    # memory of a mesh after its vertices): kinds and flags in a byte, rows in 32 bits
+    S[L.S_PRIM_KIND] = prim_kind.astype(np.int8)
+    S[L.S_PRIM_REF] = prim_ref.astype(np.int32)
+    S[L.S_PRIM_MAT] = np.repeat(r[:, 3], counts).astype(np.int32)
+    S[L.S_PRIM_OBJ] = np.repeat(r[:, 4], counts).astype(np.int32)
+    S[L.S_PRIM_FLAGS] = np.repeat(r[:, 5], counts).astype(np.int8)
+    S[L.S_UNBOUNDED] = np.flatnonzero(prim_kind == L.PLANE).astype(np.int32)
+    S[L.S_BOUNDED] = np.flatnonzero(prim_kind != L.PLANE).astype(np.int32)
     S[L.S_MAT] = cat(mat_rows, L.MAT_N)
     S[L.S_LIGHTS] = np.ascontiguousarray(light_rows)
-    S[L.S_TRI_NORMALS] = cat(tri_n, 9)
-    S[L.S_TRI_UV] = cat(tri_uv, 6)
+    S[L.S_TRI_NORMALS] = cat(tri_n, 3)
+    S[L.S_TRI_UV] = cat(tri_uv, 2)
     S[L.S_TEX_INFO] = tex_info
     S[L.S_TEX_TEXELS] = np.ascontiguousarray(texels, dtype=np.float64)
+    S[L.S_CYL] = cat(cyls, L.CYL_N)
+    S[L.S_CONE] = cat(cones, L.CONE_N)
+    S[L.S_DISC] = cat(discs, L.DISC_N)
+    S[L.S_VERTS] = cat(verts, 3)
+    S[L.S_OBJ_ATTR] = obj_attr
     S = tuple(S)
     check_degenerate(S, scene.source)
-    pb = prim_bounds(S)
-    bounds = np.array([pb[:, :3].min(axis=0), pb[:, 3:].max(axis=0)]) if len(pb) else \
-        np.zeros((2, 3))
     return PackedScene(arrays=S, material_names=mat_names, object_names=names,
                        background=np.asarray(scene.render.background, dtype=np.float64),
                        ambient=np.asarray(scene.render.ambient, dtype=np.float64),
-                       bounds=bounds)
+                       bounds=scene_bounds(S))
 
 
 def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -298,10 +508,15 @@ def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 
 def check_degenerate(S: tuple, source: str) -> None:
-    """Refuse NaN/inf anywhere in the geometry (zero-area triangles are allowed: never hit)."""
-    for k, name in ((L.S_SPH, "spheres"), (L.S_PLN, "planes"), (L.S_TRI, "triangles"),
-                    (L.S_POLY_VERTS, "polygons"), (L.S_BOX, "boxes")):
-        if not np.isfinite(S[k]).all():
+    """Refuse NaN/inf anywhere in the geometry (zero-area triangles are allowed: never hit);
+    a mesh vertex no face uses may be anything."""
+    for k, name in ((L.S_SPH, "spheres"), (L.S_PLN, "planes"), (L.S_VERTS, "triangles"),
+                    (L.S_POLY_VERTS, "polygons"), (L.S_BOX, "boxes"), (L.S_CYL, "cylinders"),
+                    (L.S_CONE, "cones"), (L.S_DISC, "discs")):
+        ok = np.isfinite(S[k]).all()
+        if not ok and k == L.S_VERTS:
+            ok = np.isfinite(S[k][np.unique(S[L.S_TRI])]).all()
+        if not ok:
             raise SceneError(f"non-finite coordinates in {name} after transforms", source)
 
 
