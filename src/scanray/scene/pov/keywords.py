@@ -1,9 +1,9 @@
 """POV-Ray 3.7's reserved words, by the role they play in expressions (interp.py).
 
 Keywords are case-sensitive and reserved: an identifier may not be spelt like one. Words
-outside these lists are identifiers. The lists follow the keyword index of the POV-Ray 3.7
-reference ("Reserved Words", source/parser/reservedwords.cpp); words this reader does not interpret are still
-reserved so that a scene using them parses and gets one "unsupported" warning.
+outside these lists are identifiers. The lists follow POV-Ray 3.7's reserved words
+(source/parser/reservedwords.cpp); words this reader does not interpret are still reserved
+so that a scene using them parses and gets one "unsupported" warning.
 """
 
 #: Built-in functions, only ever followed by ``(``.
