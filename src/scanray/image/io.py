@@ -147,7 +147,7 @@ def write_image(path: str | Path, img: np.ndarray, bits: int = 8, exposure: floa
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".png":
-        data = png_bytes(img, bits, exposure, tonemap)
+        data = png_bytes(img, bits, exposure=exposure, tonemap=tonemap)
     elif suffix == ".pfm":
         data = pfm_bytes(img)
     elif suffix == ".exr":
