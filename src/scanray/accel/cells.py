@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from scanray._jit import jit
+from scanray.accel.prims import closer, intersect_prim, is_opaque
 from scanray.scene import layout as L
 from scanray.scene.pack import prim_bounds
 from scanray.tolerances import CELL_PAD_REL
@@ -91,3 +92,45 @@ def skip_tested(prims, pa, pb, pid):
     while pa < pb and prims[pa] < pid:
         pa += 1
     return pa, pa < pb and prims[pa] == pid
+
+
+@jit(inline="always")
+def enter_root(n_prims, lo0, lo1, lo2, hi0, hi1, hi2, o, d, tmin, tmax):
+    """The walk's prologue: (entered, inv, t0, t1) for ray (o, d) and the root box.
+
+    ``entered`` is False when there is nothing to walk -- no primitives in the structure,
+    a zero direction, or a ray that misses the root box within [tmin, tmax]; else inv is
+    1 / d per axis and (t0, t1) the ray's interval inside the box (:func:`clip_to_box`)."""
+    if n_prims == 0 or (d[0] == 0.0 and d[1] == 0.0 and d[2] == 0.0):
+        return False, (0.0, 0.0, 0.0), math.inf, -math.inf
+    inv = (1.0 / d[0], 1.0 / d[1], 1.0 / d[2])
+    t0, t1 = clip_to_box(lo0, lo1, lo2, hi0, hi1, hi2, o, d, inv, tmin, tmax)
+    return t0 <= t1, inv, t0, t1
+
+
+@jit(inline="always")
+def test_cell(S, prims, a, b, pa, pb, o, d, tmin, tmax, cull, any_mode, opaque_only, cnt,
+              best_t, best_pid, best_u, best_v):
+    """Test the primitives ``prims[a:b]`` of one cell (or leaf) that the previous one,
+    ``prims[pa:pb]``, did not hold (:func:`skip_tested`).
+
+    Closest mode keeps the best (t, pid, u, v) by the tie rule (accel/prims.py ``closer``);
+    with ``any_mode`` the first primitive hit (opaque ones only if ``opaque_only``) ends
+    the search. Returns (found, t, pid, u, v): found is True only for an any-mode blocker,
+    whose (t, pid, 0, 0) the walk returns as it is; else the running best."""
+    for m in range(a, b):
+        pid = prims[m]
+        pa, seen = skip_tested(prims, pa, pb, pid)
+        if seen:
+            continue
+        if any_mode:
+            if opaque_only and not is_opaque(S, pid):
+                continue
+            t, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
+            if t < math.inf:
+                return True, t, pid, 0.0, 0.0
+        else:
+            t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
+            if t < math.inf and closer(t, pid, best_t, best_pid):
+                best_t, best_pid, best_u, best_v = t, pid, u, v
+    return False, best_t, best_pid, best_u, best_v

@@ -31,13 +31,10 @@ import numpy as np
 
 from scanray._jit import jit
 from scanray.accel import GRID
-from scanray.accel.cells import clip_to_box, padded_boxes, skip_tested
+from scanray.accel.cells import enter_root, padded_boxes, test_cell
 from scanray.accel.prims import (
     any_unbounded,
-    closer,
     finish_closest,
-    intersect_prim,
-    is_opaque,
 )
 from scanray.errors import SceneError
 from scanray.stats import NODES
@@ -251,12 +248,9 @@ def _walk(A, S, o, d, tmin, tmax, cull, any_mode, opaque_only, cnt):
     best_pid = -1
     best_u = 0.0
     best_v = 0.0
-    if prims.shape[0] == 0 or (d[0] == 0.0 and d[1] == 0.0 and d[2] == 0.0):
-        return best_t, best_pid, best_u, best_v
-    inv = (1.0 / d[0], 1.0 / d[1], 1.0 / d[2])
-    t0, t1 = clip_to_box(fa[0, 0], fa[0, 1], fa[0, 2], fa[1, 0], fa[1, 1], fa[1, 2],
-                         o, d, inv, tmin, tmax)
-    if t0 > t1:
+    entered, inv, t0, t1 = enter_root(prims.shape[0], fa[0, 0], fa[0, 1], fa[0, 2], fa[1, 0],
+                                      fa[1, 1], fa[1, 2], o, d, tmin, tmax)
+    if not entered:
         return best_t, best_pid, best_u, best_v
     nx = res[0, 0]
     ny = res[0, 1]
@@ -273,21 +267,11 @@ def _walk(A, S, o, d, tmin, tmax, cull, any_mode, opaque_only, cnt):
         if prev >= 0:
             pa = offs[prev]
             pb = offs[prev + 1]
-        for m in range(offs[cell], offs[cell + 1]):
-            pid = prims[m]
-            pa, seen = skip_tested(prims, pa, pb, pid)
-            if seen:
-                continue
-            if any_mode:
-                if opaque_only and not is_opaque(S, pid):
-                    continue
-                t, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
-                if t < math.inf:
-                    return t, pid, 0.0, 0.0
-            else:
-                t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
-                if t < math.inf and closer(t, pid, best_t, best_pid):
-                    best_t, best_pid, best_u, best_v = t, pid, u, v
+        found, best_t, best_pid, best_u, best_v = test_cell(
+            S, prims, offs[cell], offs[cell + 1], pa, pb, o, d, tmin, tmax, cull, any_mode,
+            opaque_only, cnt, best_t, best_pid, best_u, best_v)
+        if found:
+            return best_t, best_pid, best_u, best_v
         # leave through the nearest face; stop once the best hit lies before it
         if tx <= ty and tx <= tz:
             texit = tx

@@ -36,13 +36,10 @@ import numpy as np
 
 from scanray._jit import jit
 from scanray.accel import OCTREE
-from scanray.accel.cells import clip_to_box, padded_boxes, skip_tested
+from scanray.accel.cells import enter_root, padded_boxes, test_cell
 from scanray.accel.prims import (
     any_unbounded,
-    closer,
     finish_closest,
-    intersect_prim,
-    is_opaque,
 )
 from scanray.errors import SceneError
 from scanray.stats import NODES
@@ -206,12 +203,9 @@ def _walk(A, S, o, d, tmin, tmax, cull, any_mode, opaque_only, cnt):
     best_pid = -1
     best_u = 0.0
     best_v = 0.0
-    if prims.shape[0] == 0 or (d[0] == 0.0 and d[1] == 0.0 and d[2] == 0.0):
-        return best_t, best_pid, best_u, best_v
-    inv = (1.0 / d[0], 1.0 / d[1], 1.0 / d[2])
-    t0, t1 = clip_to_box(fa[0, 0], fa[0, 1], fa[0, 2], fa[0, 3], fa[0, 4], fa[0, 5],
-                         o, d, inv, tmin, tmax)
-    if t0 > t1:
+    entered, inv, t0, t1 = enter_root(prims.shape[0], fa[0, 0], fa[0, 1], fa[0, 2], fa[0, 3],
+                                      fa[0, 4], fa[0, 5], o, d, tmin, tmax)
+    if not entered:
         return best_t, best_pid, best_u, best_v
     t = t0
     prev = -1
@@ -237,21 +231,11 @@ def _walk(A, S, o, d, tmin, tmax, cull, any_mode, opaque_only, cnt):
             pa = ia[prev, 1]
             pb = pa + ia[prev, 2]
         a = ia[node, 1]
-        for m in range(a, a + ia[node, 2]):
-            pid = prims[m]
-            pa, seen = skip_tested(prims, pa, pb, pid)
-            if seen:
-                continue
-            if any_mode:
-                if opaque_only and not is_opaque(S, pid):
-                    continue
-                th, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
-                if th < math.inf:
-                    return th, pid, 0.0, 0.0
-            else:
-                th, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
-                if th < math.inf and closer(th, pid, best_t, best_pid):
-                    best_t, best_pid, best_u, best_v = th, pid, u, v
+        found, best_t, best_pid, best_u, best_v = test_cell(
+            S, prims, a, a + ia[node, 2], pa, pb, o, d, tmin, tmax, cull, any_mode,
+            opaque_only, cnt, best_t, best_pid, best_u, best_v)
+        if found:
+            return best_t, best_pid, best_u, best_v
         # the leaf's exit: its far face on every axis the ray moves along
         texit = math.inf
         for ax in range(3):
