@@ -9,9 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from scanray import stats as st
 from scanray.raytrace import kernel as K
 from scanray.schedule import spread_order
+from scanray.stats import new as new_counters
+from scanray.stats import to_dict as counters_dict
 
 
 @dataclass
@@ -77,7 +78,7 @@ def aovs_from_buffer(buf: np.ndarray, names: tuple[str, ...]) -> dict[str, np.nd
 
 
 def summarize(counters: np.ndarray, seconds: float, job) -> dict[str, Any]:
-    d = st.to_dict(counters)
+    d = counters_dict(counters)
     d.update(width=job.width, height=job.height, seconds=seconds,
              build_seconds=job.build_seconds,
              kernel_seconds=job.info.get("kernel_seconds", 0.0), accel=job.options["accel"],
@@ -143,4 +144,4 @@ def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray |
     finally:
         if bar is not None:
             bar.close()
-    return np.concatenate(counters) if counters else st.new(0)
+    return np.concatenate(counters) if counters else new_counters(0)

@@ -33,31 +33,37 @@ from scanray.scene.pack import single_mesh
 BLOCK = 256
 
 
+@jit(inline="always")
+def _ray(O, D, tmin, tmax, i):
+    """Ray i of a batch, (origin, direction, tmin, tmax): an input of one row is shared by
+    every ray."""
+    io = i if O.shape[0] > 1 else 0
+    jd = i if D.shape[0] > 1 else 0
+    return ((O[io, 0], O[io, 1], O[io, 2]), (D[jd, 0], D[jd, 1], D[jd, 2]),
+            tmin[i if tmin.shape[0] > 1 else 0], tmax[i if tmax.shape[0] > 1 else 0])
+
+
 @jit(parallel=True)
-def closest_batch(A, S, O, D, tmin, tmax, cull, T, P, U, V, C):
+def closest_batch(A, S, O, D, tmin, tmax, cull, t_out, pid_out, u_out, v_out, C):
     """Closest hits of rays ``O[i] + t D[i]`` with t in (tmin[i], tmax[i]).
 
     O, D       : (n, 3) or (1, 3) float64 origins, directions (one row: shared by all)
     tmin, tmax : (n,) or (1,) float64
-    T, P, U, V : (n,) outputs: t (inf where missed), pid (-1), barycentrics u, v
+    t_out, pid_out, u_out, v_out : (n,) outputs: t (inf where missed), pid (-1),
+                                   barycentrics u, v
     C          : (ceil(n / BLOCK), N_COUNTERS) int64 counter rows, one per block
     """
-    n = T.shape[0]
+    n = t_out.shape[0]
     for blk in prange(C.shape[0]):
         c = C[blk]
         for i in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
-            io = i if O.shape[0] > 1 else 0
-            jd = i if D.shape[0] > 1 else 0
-            o = (O[io, 0], O[io, 1], O[io, 2])
-            d = (D[jd, 0], D[jd, 1], D[jd, 2])
-            lo = tmin[i if tmin.shape[0] > 1 else 0]
-            hi = tmax[i if tmax.shape[0] > 1 else 0]
+            o, d, lo, hi = _ray(O, D, tmin, tmax, i)
             # the dispatch and the accelerator's walk are inlined: no call passes the scene tuple
             t, pid, u, v = closest_hit(A, S, o, d, lo, hi, cull, c)
-            T[i] = t
-            P[i] = pid
-            U[i] = u
-            V[i] = v
+            t_out[i] = t
+            pid_out[i] = pid
+            u_out[i] = u
+            v_out[i] = v
 
 
 @jit(parallel=True)
@@ -68,12 +74,7 @@ def occluded_batch(A, S, O, D, tmin, tmax, opaque_only, B, C):
     for blk in prange(C.shape[0]):
         c = C[blk]
         for i in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
-            io = i if O.shape[0] > 1 else 0
-            jd = i if D.shape[0] > 1 else 0
-            o = (O[io, 0], O[io, 1], O[io, 2])
-            d = (D[jd, 0], D[jd, 1], D[jd, 2])
-            lo = tmin[i if tmin.shape[0] > 1 else 0]
-            hi = tmax[i if tmax.shape[0] > 1 else 0]
+            o, d, lo, hi = _ray(O, D, tmin, tmax, i)
             pid = any_hit(A, S, o, d, lo, hi, opaque_only, c)
             B[i] = pid >= 0
 

@@ -20,7 +20,7 @@ from scanray.cli import main
 from scanray.errors import SceneError
 from scanray.job import prepare
 from scanray.scene.load import default_scene
-from scanray.tiles.distributed import connect, parse_scheduler, render_tiles, tasks_for
+from scanray.tiles.distributed import connect, distribute_tiles, parse_scheduler, tasks_for
 from scanray.tiles.tiled import render_job
 
 TIMEOUT_S = 300  # no test waits longer than this for a task (a cold worker compiles)
@@ -129,7 +129,7 @@ def test_worker_killed_mid_render(cluster, reference):
 
     img, aov = slow.new_buffers()
     index = np.arange(len(slow.tiles))
-    render_tiles(cluster, slow, index, img, aov, key="kill-test", on_done=kill_a_busy_worker,
+    distribute_tiles(cluster, slow, index, img, aov, key="kill-test", on_done=kill_a_busy_worker,
                  tiles_per_task=4, timeout=TIMEOUT_S)
     assert killed, "no worker was busy to kill"
     assert np.array_equal(img, slow_img)

@@ -50,11 +50,11 @@ def scratch(ws: dict | None, name: str, shape: tuple, dtype=np.float64) -> np.nd
     return a
 
 
-def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
+def draw(soup, clip_m: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
          cull: bool = True, tile: int = 64, hidden_surface: str = "zbuffer",
          depth_only: bool = False, ws: dict | None = None,
          zbuf: np.ndarray | None = None) -> Pass:
-    """Rasterise ``soup`` through ``M`` (clip_from_world) into a W x H buffer.
+    """Rasterise ``soup`` through ``clip_m`` (clip_from_world) into a W x H buffer.
 
     ws   : scratch arrays kept between calls (see :func:`scratch`); the returned Pass then
            holds views of them, valid until the next call with the same ``ws``
@@ -65,7 +65,7 @@ def draw(soup, M: np.ndarray, W: int, H: int, persp: bool, active: np.ndarray,
     planes = clip_planes()
     C = scratch(ws, "C", (nt, 3, 4))
     cls = scratch(ws, "cls", (nt,), np.int8)
-    to_clip(soup.P, M, planes, active, C, cls)
+    to_clip(soup.P, clip_m, planes, active, C, cls)
     t1 = time.perf_counter()
     is_clip = cls == CLIP
     n_clip = int(np.count_nonzero(is_clip))

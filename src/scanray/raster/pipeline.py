@@ -160,8 +160,9 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     near, far = prep.near, prep.far
     if not np.array_equal(eye, prep.eye) and prep.lo_hi is not None:
         near, far = depth_range(prep.packed, soup, eye, corners(prep.lo_hi))
-    M = clip_from_world(cm.camera_from_world(camera), cm.clip_from_camera(camera, near, far))
-    view = draw(soup, M, W, H, True, np.ones(soup.n, np.int8), cull=opts["cull"],
+    clip_m = clip_from_world(cm.camera_from_world(camera),
+                             cm.clip_from_camera(camera, near, far))
+    view = draw(soup, clip_m, W, H, True, np.ones(soup.n, np.int8), cull=opts["cull"],
                 tile=opts["raster_tile"], hidden_surface=opts["hidden_surface"],
                 ws=prep.ws.setdefault("view", {}))
     t2 = time.perf_counter()

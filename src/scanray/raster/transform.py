@@ -20,11 +20,11 @@ CLIP = 2  # straddles a plane: Sutherland-Hodgman
 
 
 @jit(parallel=True)
-def to_clip(P, M, planes, active, C, cls):
+def to_clip(P, clip_m, planes, active, C, cls):
     """Transform and classify.
 
     P      : (nt, 9) float64 world vertices
-    M      : (4, 4) float64 clip_from_world
+    clip_m : (4, 4) float64 clip_from_world
     planes : (np, 4) float64 clip planes, inside where plane . (x, y, z, w) >= 0
     active : (nt,) int8, 0 = skip the triangle in this pass (e.g. not a shadow caster)
     C      : (nt, 3, 4) float64 out, clip coordinates
@@ -39,7 +39,7 @@ def to_clip(P, M, planes, active, C, cls):
             y = P[t, 3 * k + 1]
             z = P[t, 3 * k + 2]
             for r in range(4):
-                C[t, k, r] = M[r, 0] * x + M[r, 1] * y + M[r, 2] * z + M[r, 3]
+                C[t, k, r] = clip_m[r, 0] * x + clip_m[r, 1] * y + clip_m[r, 2] * z + clip_m[r, 3]
         all_out = 0  # bit j: every vertex outside plane j
         any_out = 0  # bit j: some vertex outside plane j
         for j in range(planes.shape[0]):

@@ -26,7 +26,7 @@ import numpy as np
 from scanray import stats
 from scanray.errors import SceneError
 from scanray.raytrace import record as R
-from scanray.raytrace import settings as T
+from scanray.raytrace.settings import AA_MODES, SET_AA, SET_JITTER, SET_SEED, SET_SPP
 from scanray.scene import layout as L
 
 #: First size of the record buffer; it grows (x8) while the tree fills it.
@@ -334,7 +334,7 @@ def _check_pixel(job, x: int, y: int, sample: int) -> int:
         raise SceneError(f"pixel ({x}, {y}) is outside the {w}x{h} image "
                          f"(x in 0..{w - 1} from the left, y in 0..{h - 1} from the top)",
                          "explain", "pixel")
-    spp = int(job.settings[T.SET_SPP])
+    spp = int(job.settings[SET_SPP])
     if not 0 <= sample < spp:
         raise SceneError(f"sample {sample} does not exist: the pixel has {spp} sample(s) "
                          f"(0..{spp - 1})", "explain", "sample")
@@ -372,7 +372,7 @@ def pixel_mean(job, x: int, y: int) -> Vec:
     """The rendered value of pixel (x, y) for stratified sampling: the mean of its samples,
     added in the render kernel's order."""
     trace_sample = _trace_sample(job)
-    spp = int(job.settings[T.SET_SPP])
+    spp = int(job.settings[SET_SPP])
     empty = np.zeros((0, R.REC_N))
     r = g = b = 0.0
     for si in range(spp):
@@ -399,7 +399,7 @@ def explain(job, x: int, y: int, sample: int = 0, image: np.ndarray | None = Non
     root, nodes = build_tree(rows, job.packed.arrays, list(job.packed.object_names),
                              list(job.packed.material_names))
     total = row_sum(nodes)
-    aa = {v: k for k, v in T.AA_MODES.items()}[int(job.settings[T.SET_AA])]
+    aa = {v: k for k, v in AA_MODES.items()}[int(job.settings[SET_AA])]
     if image is not None:
         pixel = tuple(float(c) for c in image[y, x])
     elif aa == "adaptive":
@@ -408,8 +408,8 @@ def explain(job, x: int, y: int, sample: int = 0, image: np.ndarray | None = Non
         pixel = rgb
     else:
         pixel = pixel_mean(job, x, y)
-    ox, oy = stratified_offset(x, y, sample, spp, job.settings[T.SET_JITTER] > 0.0,
-                               int(job.settings[T.SET_SEED]))
+    ox, oy = stratified_offset(x, y, sample, spp, job.settings[SET_JITTER] > 0.0,
+                               int(job.settings[SET_SEED]))
     return RayTree(x=int(x), y=int(y), sample=int(sample), spp=spp, position=(x + ox, y + oy),
                    root=root, nodes=nodes, total=total, pixel=pixel,
                    counters=stats.to_dict(cnt[None, :]), aa=aa,

@@ -7,10 +7,19 @@ from numba import prange
 from scanray import stats
 from scanray._jit import jit
 from scanray.camera import primary_ray
-from scanray.raytrace import settings as T
 from scanray.raytrace.integrator import STACK_PER_DEPTH, trace
 from scanray.raytrace.record import REC_N
 from scanray.raytrace.samples import stratified_offset
+from scanray.raytrace.settings import (
+    AA_ADAPTIVE,
+    SET_AA,
+    SET_AA_LEVELS,
+    SET_AA_THRESHOLD,
+    SET_JITTER,
+    SET_MAX_DEPTH,
+    SET_SEED,
+    SET_SPP,
+)
 from scanray.scene.layout import S_PRIM_OBJ
 
 # AOV channels (written when the aov array has rows)
@@ -55,8 +64,8 @@ def _adaptive_pixel(A, S, cam, st, px, py, c00, c10, c01, c11, stk_f, stk_i, rec
     into four, tracing the five new points (edge midpoints and centre); the others are the
     average of their corners. reg_f / reg_i: scratch region stack.
     """
-    thr = st[T.SET_AA_THRESHOLD]
-    levels = int(st[T.SET_AA_LEVELS])
+    thr = st[SET_AA_THRESHOLD]
+    levels = int(st[SET_AA_LEVELS])
     r = 0.0
     g = 0.0
     b = 0.0
@@ -138,12 +147,12 @@ def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corne
     """Render ``tiles`` ((n, 4) int64: x0, y0, x1, y1, exclusive ends) into ``image``
     ((H, W, 3) float32 linear RGB) and, when it has rows, ``aov`` ((H, W, AOV_N) float32).
     ``counters`` ((n, N_COUNTERS) int64) gets one row per tile. The rest is per-tile
-    scratch from :func:`scratch` (kernels cannot allocate, see _jit.py); ``norec`` is an
+    buffers from :func:`tile_buffers` (kernels cannot allocate, see _jit.py); ``norec`` is an
     empty (0, REC_N) record buffer: the render records no ray trees."""
-    spp = int(st[T.SET_SPP])
-    aa = int(st[T.SET_AA])
-    jitter = st[T.SET_JITTER] > 0.0
-    seed = int(st[T.SET_SEED])
+    spp = int(st[SET_SPP])
+    aa = int(st[SET_AA])
+    jitter = st[SET_JITTER] > 0.0
+    seed = int(st[SET_SEED])
     want_aov = aov.shape[0] > 0
     for ti in prange(tiles.shape[0]):
         x0 = tiles[ti, 0]
@@ -154,7 +163,7 @@ def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corne
         stk_f = scr_f[ti]
         stk_i = scr_i[ti]
         rec = norec
-        if aa == T.AA_ADAPTIVE:
+        if aa == AA_ADAPTIVE:
             # corner colours shared between neighbouring pixels of the tile
             tw = x1 - x0
             th = y1 - y0
@@ -208,7 +217,7 @@ def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corne
                                cnt[stats.NODES] - n0)
 
 
-def scratch(n_tiles: int, tile_size: int, max_depth: int, adaptive: bool) -> tuple:
+def tile_buffers(n_tiles: int, tile_size: int, max_depth: int, adaptive: bool) -> tuple:
     """Per-tile scratch for :func:`render_tiles`: ray stacks, adaptive corner grids and
     region stacks (empty when not adaptive)."""
     m = STACK_PER_DEPTH * max_depth + 4
@@ -227,11 +236,11 @@ def trace_sample(A, S, cam, st, px, py, si, rec):
     """One camera sample of pixel (px, py) through the same code as the render, recording
     its ray tree into ``rec``. Returns (rgb, n_records, counters)."""
     cnt = np.zeros(stats.N_COUNTERS, np.int64)
-    m = STACK_PER_DEPTH * int(st[T.SET_MAX_DEPTH]) + 4
+    m = STACK_PER_DEPTH * int(st[SET_MAX_DEPTH]) + 4
     stk_f = np.empty((m, 9))
     stk_i = np.empty((m, 3), np.int64)
-    ox, oy = stratified_offset(px, py, si, int(st[T.SET_SPP]), st[T.SET_JITTER] > 0.0,
-                               int(st[T.SET_SEED]))
+    ox, oy = stratified_offset(px, py, si, int(st[SET_SPP]), st[SET_JITTER] > 0.0,
+                               int(st[SET_SEED]))
     res = _trace_at(A, S, cam, st, px + ox, py + oy, stk_f, stk_i, rec, cnt)
     return res[0], res[6], cnt
 

@@ -170,7 +170,7 @@ def tasks_for(n_tiles: int, worker_threads: list[int], tiles_per_task: int | Non
     return max(max(worker_threads), math.ceil(n_tiles / (TASKS_PER_THREAD * total)), 1)
 
 
-def render_tiles(cluster: Cluster, job, index: np.ndarray, image: np.ndarray, aov: np.ndarray,
+def distribute_tiles(cluster: Cluster, job, index: np.ndarray, image: np.ndarray, aov: np.ndarray,
                  *, key: str, on_done: Callable[[np.ndarray, np.ndarray], None] | None = None,
                  progress: bool = False, tiles_per_task: int | None = None,
                  timeout: float | None = None) -> np.ndarray:

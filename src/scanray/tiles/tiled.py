@@ -61,14 +61,14 @@ def render_job(job, *, checkpoint: str | Path | None = None, cluster=None,
     t0 = time.perf_counter()
     try:
         if cluster is not None:
-            from scanray.tiles.distributed import render_tiles
+            from scanray.tiles.distributed import distribute_tiles
 
             def on_done(idx: np.ndarray, c: np.ndarray) -> None:
                 if ck is not None:
                     ck.save(idx, img, aov, c)
 
             show = job.options["progress"]
-            counters[todo] = render_tiles(
+            counters[todo] = distribute_tiles(
                 cluster, job, todo, img, aov, key=fingerprint_key(fp), on_done=on_done,
                 progress=(not job.options["quiet"]) if show is None else show,
                 tiles_per_task=tiles_per_task, timeout=timeout)
