@@ -169,6 +169,7 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
     t_d = np.empty(MAX_DEPTH + 2, np.int64)
     t_cb = np.empty((MAX_DEPTH + 2, 6))
 
+    # the root node and its task
     _range_bounds(bx, 0, n, tmp_box, root_cb)
     node_box[0, :] = tmp_box
     n_nodes = 1
@@ -184,6 +185,7 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
     lcb = np.empty(6)
     rcb = np.empty(6)
     while sp > 0:
+        # --- pop a task; a single primitive is a leaf
         sp -= 1
         node = t_node[sp]
         s = t_s[sp]
@@ -277,6 +279,7 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
                         best_axis = a
                         best_split = b + 1
 
+        # --- a leaf when the SAH prices it below the best split, or no split exists
         if best_axis >= 0 and count <= leaf_size and count <= best_cost:
             node_ia[node, 0] = s
             node_ia[node, 1] = count
@@ -286,6 +289,7 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
             node_ia[node, 1] = count
             continue
 
+        # --- an inner node: two children, made from the split below
         left = n_nodes
         n_nodes += 2
         node_ia[node, 0] = left

@@ -16,7 +16,14 @@ from scanray._jit import jit
 from scanray.accel.traverse import any_hit, closest_hit
 from scanray.geometry.vec import dot, madd
 from scanray.raytrace import record as R
-from scanray.raytrace import settings as T
+from scanray.raytrace.settings import (
+    SET_AMBIENT,
+    SET_BACKGROUND,
+    SET_CULL,
+    SET_CUTOFF,
+    SET_MAX_DEPTH,
+    SET_TRANSMISSIVE,
+)
 from scanray.raytrace.surface import surface_at
 from scanray.scene import layout as L
 from scanray.shading.lights import light_at
@@ -47,7 +54,7 @@ def shadow_transmittance(A, S, st, o, l, tmax, cnt):
     shadows), found by successive closest hits along the same ray.
     """
     cnt[stats.RAYS_SHADOW] += 1
-    transmissive = st[T.SET_TRANSMISSIVE] > 0.0
+    transmissive = st[SET_TRANSMISSIVE] > 0.0
     blk = any_hit(A, S, o, l, 0.0, tmax, transmissive, cnt)
     if blk >= 0:
         return (0.0, 0.0, 0.0), blk
@@ -122,11 +129,11 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
     rec   : (k, REC_N) float64, rows written per ray when k > 0 (``explain``)
     Returns (rgb, t, pid, normal, albedo, tree_depth, n_records).
     """
-    max_depth = int(st[T.SET_MAX_DEPTH])
-    cutoff = st[T.SET_CUTOFF]
-    cull = st[T.SET_CULL] > 0.0
-    bg = (st[T.SET_BACKGROUND], st[T.SET_BACKGROUND + 1], st[T.SET_BACKGROUND + 2])
-    amb = (st[T.SET_AMBIENT], st[T.SET_AMBIENT + 1], st[T.SET_AMBIENT + 2])
+    max_depth = int(st[SET_MAX_DEPTH])
+    cutoff = st[SET_CUTOFF]
+    cull = st[SET_CULL] > 0.0
+    bg = (st[SET_BACKGROUND], st[SET_BACKGROUND + 1], st[SET_BACKGROUND + 2])
+    amb = (st[SET_AMBIENT], st[SET_AMBIENT + 1], st[SET_AMBIENT + 2])
     M = S[L.S_MAT]
     lights = S[L.S_LIGHTS]
     r = 0.0
@@ -140,6 +147,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
     nrec = 0
     sp = _push(stk_f, stk_i, 0, o0, d0, (1.0, 1.0, 1.0), R.RAY_PRIMARY, 0, -1)
     while sp > 0:
+        # pop the next ray of the tree; count it and start its record row
         sp -= 1
         o = (stk_f[sp, 0], stk_f[sp, 1], stk_f[sp, 2])
         d = (stk_f[sp, 3], stk_f[sp, 4], stk_f[sp, 5])
@@ -160,6 +168,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             row = _record(rec, nrec, kind, parent, depth, o, d, w)
             if row >= 0:
                 nrec += 1
+        # its closest hit; a miss sees the background
         t, pid, u, v = closest_hit(A, S, o, d, 0.0, math.inf, cull and kind == R.RAY_PRIMARY,
                                    cnt)
         if pid < 0:
@@ -170,6 +179,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                 _put3(rec, row, R.REC_BACKGROUND, bg)
                 rec[row, R.REC_STOP] = R.STOP_MISS
             continue
+        # the surface there (two-phase hit): point, normals, material
         p, ng, ns, uv = surface_at(S, pid, o, d, t, u, v)
         # face both normals toward the incoming ray (two-sided shading)
         entering = dot(d, ng) < 0.0
@@ -189,6 +199,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
         eps = offset_scale(p)
         p_out = madd(p, ng, eps)  # the side the ray came from
         view = (-d[0], -d[1], -d[2])
+        # Whitted's local model: ambient, then each light that a shadow ray reaches
         amb_t = (ka * c[0] * amb[0], ka * c[1] * amb[1], ka * c[2] * amb[2])
         dr = 0.0
         dg = 0.0
@@ -223,6 +234,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             sr += spe[0]
             sg += spe[1]
             sb += spe[2]
+        # the ray's share of the pixel, its primary AOVs and its record
         r += w[0] * (amb_t[0] + dr + sr)
         g += w[1] * (amb_t[1] + dg + sg)
         b += w[2] * (amb_t[2] + db + sb)
@@ -242,6 +254,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             _put3(rec, row, R.REC_AMBIENT, amb_t)
             _put3(rec, row, R.REC_DIFFUSE, (dr, dg, db))
             _put3(rec, row, R.REC_SPECULAR, (sr, sg, sb))
+        # children: the refracted ray (or total internal reflection), the reflected ray
         if kr <= 0.0 and kt <= 0.0:
             continue
         if depth >= max_depth:

@@ -226,6 +226,7 @@ def load_texture(path: str) -> np.ndarray:
 
 def pack(scene: m.Scene) -> PackedScene:
     """Flatten ``scene``: one row per primitive, meshes split into their triangles."""
+    # materials, and the textures they name (each image once)
     mat_names = list(scene.materials)
     mat_index = {n: i for i, n in enumerate(mat_names)}
     textures: list[np.ndarray] = []
@@ -263,6 +264,7 @@ def pack(scene: m.Scene) -> PackedScene:
     def add(kind, ref, mat, obj, flag=0, count=1):
         runs.append((kind, ref, count, mat, obj, flag))
 
+    # every object into its kind's rows, and one run of primitive ids
     names = []
     for oi, o in enumerate(scene.objects):
         names.append(o.name or f"{o.kind}[{oi}]")
@@ -362,12 +364,14 @@ def pack(scene: m.Scene) -> PackedScene:
             return np.ascontiguousarray(np.concatenate(rows), dtype=dtype)
         return np.ascontiguousarray(np.asarray(rows, dtype=dtype).reshape(-1, cols))
 
+    # the runs expanded to per-primitive kind and row
     r = np.asarray(runs, dtype=np.int64).reshape(-1, 6)
     counts = r[:, 2]
     prim_kind = np.repeat(r[:, 0], counts)
     # row within the kind's table: the run's first row plus the offset inside the run
     starts = np.cumsum(counts) - counts
     prim_ref = np.repeat(r[:, 1] - starts, counts) + np.arange(counts.sum(), dtype=np.int64)
+    # textures as one texel table, lights as rows
     tex_info = np.zeros((len(textures), 4), np.int64)
     off = 0
     for i, t in enumerate(textures):
@@ -384,6 +388,7 @@ def pack(scene: m.Scene) -> PackedScene:
         light_rows[i, L.LIGHT_COLOR:L.LIGHT_COLOR + 3] = lt.color
         light_rows[i, L.LIGHT_FALLOFF] = 1.0 if lt.falloff == "inverse_square" else 0.0
 
+    # the scene tuple S (scene/layout.py)
     S = [None] * L.S_N
     S[L.S_SPH] = cat(sph, 4)
     if sph_blocks:  # the array-form spheres, in place among the single ones

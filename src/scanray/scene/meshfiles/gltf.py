@@ -359,6 +359,7 @@ def load_gltf(path: Path, where: str) -> MeshFile:
 def _load(path: Path, where: str) -> MeshFile:
     r = _Reader(path, where)
     doc = r.doc
+    # the root nodes: the default scene's, or every node that is nobody's child
     scenes = r._list("scenes")
     if scenes:
         si = doc.get("scene", 0)
@@ -392,14 +393,14 @@ def _load(path: Path, where: str) -> MeshFile:
         if "mesh" in node:
             add_mesh(node["mesh"], world, str(node.get("name") or f"node{ni}"))
         if "camera" in node:
-            cam = camera(node["camera"], world)
+            cam = _camera(r, where, node["camera"], world)
             if cam is not None:
                 cameras.append(cam)
         lref = ((node.get("extensions", {}) or {}).get("KHR_lights_punctual") or {})
         if "light" in lref:
             li = lref["light"]
             if isinstance(li, int) and 0 <= li < len(light_defs):
-                lt = light(li, light_defs[li], world)
+                lt = _light(r, where, li, light_defs[li], world)
                 if lt is not None:
                     lights.append(lt)
             else:
@@ -446,68 +447,76 @@ def _load(path: Path, where: str) -> MeshFile:
             meshes.append(checked_mesh(name, v, tris, nrm, uv, where=f"{where}: {w}",
                                        material=mat))
 
-    def camera(ci, world: np.ndarray) -> m.Camera | None:
-        c = r.item("cameras", ci)
-        if c.get("type") != "perspective" or not isinstance(c.get("perspective"), dict):
-            warn(f"{where}: cameras[{ci}]: only perspective cameras are read; "
-                 f"{c.get('type')!r} skipped")
-            return None
-        p = c["perspective"]
-        yfov = p.get("yfov")
-        if isinstance(yfov, bool) or not isinstance(yfov, (int, float)) or \
-                not 0.0 < yfov < math.pi:
-            raise r.fail(f"cameras[{ci}].perspective.yfov", f"expected radians in (0, pi), "
-                         f"got {yfov!r}")
-        aspect = p.get("aspectRatio", 4.0 / 3.0)
-        if isinstance(aspect, bool) or not isinstance(aspect, (int, float)) or \
-                not 0.01 < aspect < 100.0:
-            raise r.fail(f"cameras[{ci}].perspective.aspectRatio", f"got {aspect!r}")
-        eye = world[:3, 3]
-        fwd = -world[:3, 2] / (np.linalg.norm(world[:3, 2]) or 1.0)  # a camera looks down -z
-        up = world[:3, 1] / (np.linalg.norm(world[:3, 1]) or 1.0)
-        return m.Camera(position=_t(eye), look_at=_t(eye + fwd), up=_t(up),
-                        fov=min(math.degrees(yfov), 179.0),
-                        width=max(1, round(CAMERA_HEIGHT * aspect)), height=CAMERA_HEIGHT)
-
-    def light(li: int, d, world: np.ndarray) -> m.Light | None:
-        w = f"extensions.KHR_lights_punctual.lights[{li}]"
-        if not isinstance(d, dict):
-            raise r.fail(w, "expected an object")
-        color = _floats(r, f"{w}.color", d.get("color"), 3, [1, 1, 1])
-        inten = d.get("intensity", 1.0)
-        if isinstance(inten, bool) or not isinstance(inten, (int, float)) or \
-                not math.isfinite(inten) or inten < 0:
-            raise r.fail(f"{w}.intensity", f"expected a number >= 0, got {inten!r}")
-        col = _t(np.clip(color, 0.0, None) * inten)
-        kind = d.get("type")
-        if kind == "directional":
-            dirn = -world[:3, 2]
-            return m.Light(kind="directional", direction=_t(dirn / np.linalg.norm(dirn)),
-                           color=col)
-        if kind in ("point", "spot"):
-            if kind == "spot":
-                warn(f"{where}: {w}: spot light read as a point light (no cone)")
-            return m.Light(kind="point", position=_t(world[:3, 3]), color=col,
-                           falloff="inverse_square")
-        raise r.fail(f"{w}.type", f"expected point, spot or directional, got {kind!r}")
-
+    # walk the node hierarchy, accumulating each node's world matrix
     for root in roots:
         visit(root, np.eye(4), 0)
     if not meshes:
         raise SceneError("no triangles (no mesh in the default scene)", where)
-    # point each camera at the model: look_at one unit ahead, moved to the depth of the
-    # bounds' centre so that tools orbiting the look-at point start from the model
     mf = MeshFile(path=path, meshes=meshes, materials=materials, cameras=cameras,
                   lights=lights)
-    centre = mf.bounds().mean(axis=0)
+    _aim_cameras(cameras, mf.bounds().mean(axis=0))
+    used = {x.material for x in meshes}
+    mf.materials = {k: v for k, v in materials.items() if k in used}
+    return mf
+
+
+def _camera(r: _Reader, where: str, ci, world: np.ndarray) -> m.Camera | None:
+    """The perspective camera ``cameras[ci]`` placed by ``world`` (None, with a warning,
+    for another type)."""
+    c = r.item("cameras", ci)
+    if c.get("type") != "perspective" or not isinstance(c.get("perspective"), dict):
+        warn(f"{where}: cameras[{ci}]: only perspective cameras are read; "
+             f"{c.get('type')!r} skipped")
+        return None
+    p = c["perspective"]
+    yfov = p.get("yfov")
+    if isinstance(yfov, bool) or not isinstance(yfov, (int, float)) or \
+            not 0.0 < yfov < math.pi:
+        raise r.fail(f"cameras[{ci}].perspective.yfov", f"expected radians in (0, pi), "
+                     f"got {yfov!r}")
+    aspect = p.get("aspectRatio", 4.0 / 3.0)
+    if isinstance(aspect, bool) or not isinstance(aspect, (int, float)) or \
+            not 0.01 < aspect < 100.0:
+        raise r.fail(f"cameras[{ci}].perspective.aspectRatio", f"got {aspect!r}")
+    eye = world[:3, 3]
+    fwd = -world[:3, 2] / (np.linalg.norm(world[:3, 2]) or 1.0)  # a camera looks down -z
+    up = world[:3, 1] / (np.linalg.norm(world[:3, 1]) or 1.0)
+    return m.Camera(position=_t(eye), look_at=_t(eye + fwd), up=_t(up),
+                    fov=min(math.degrees(yfov), 179.0),
+                    width=max(1, round(CAMERA_HEIGHT * aspect)), height=CAMERA_HEIGHT)
+
+def _light(r: _Reader, where: str, li: int, d, world: np.ndarray) -> m.Light | None:
+    """The KHR_lights_punctual light ``d`` (number li) placed by ``world``."""
+    w = f"extensions.KHR_lights_punctual.lights[{li}]"
+    if not isinstance(d, dict):
+        raise r.fail(w, "expected an object")
+    color = _floats(r, f"{w}.color", d.get("color"), 3, [1, 1, 1])
+    inten = d.get("intensity", 1.0)
+    if isinstance(inten, bool) or not isinstance(inten, (int, float)) or \
+            not math.isfinite(inten) or inten < 0:
+        raise r.fail(f"{w}.intensity", f"expected a number >= 0, got {inten!r}")
+    col = _t(np.clip(color, 0.0, None) * inten)
+    kind = d.get("type")
+    if kind == "directional":
+        dirn = -world[:3, 2]
+        return m.Light(kind="directional", direction=_t(dirn / np.linalg.norm(dirn)),
+                       color=col)
+    if kind in ("point", "spot"):
+        if kind == "spot":
+            warn(f"{where}: {w}: spot light read as a point light (no cone)")
+        return m.Light(kind="point", position=_t(world[:3, 3]), color=col,
+                       falloff="inverse_square")
+    raise r.fail(f"{w}.type", f"expected point, spot or directional, got {kind!r}")
+
+
+def _aim_cameras(cameras: list[m.Camera], centre: np.ndarray) -> None:
+    """Point each camera at the model: its look_at (one unit ahead) moves to the depth of
+    the bounds' centre, so that tools orbiting the look-at point start from the model."""
     for cam in cameras:
         eye, fwd = np.array(cam.position), np.subtract(cam.look_at, cam.position)
         depth = float((centre - eye) @ fwd)
         if depth > 0:
             cam.look_at = _t(eye + fwd * depth)
-    used = {x.material for x in meshes}
-    mf.materials = {k: v for k, v in materials.items() if k in used}
-    return mf
 
 
 def _t(a) -> tuple[float, float, float]:
