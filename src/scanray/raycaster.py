@@ -33,10 +33,11 @@ from scanray.scene.pack import single_mesh
 BLOCK = 256
 
 
-@jit(inline="always")
+@jit
 def _ray(O, D, tmin, tmax, i):
     """Ray i of a batch, (origin, direction, tmin, tmax): an input of one row is shared by
-    every ray."""
+    every ray. Left to LLVM to inline: Numba's IR inlining of it into the prange bodies
+    trips the parfor array analysis (Numba 0.68: "Dimension mismatch")."""
     io = i if O.shape[0] > 1 else 0
     jd = i if D.shape[0] > 1 else 0
     return ((O[io, 0], O[io, 1], O[io, 2]), (D[jd, 0], D[jd, 1], D[jd, 2]),
