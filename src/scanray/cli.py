@@ -14,7 +14,7 @@ import warnings
 from scanray import __version__
 from scanray.errors import SceneError, SceneWarning
 
-COMMANDS = ("render", "compare", "explain", "info", "bench", "view")
+COMMANDS = ("render", "compare", "explain", "info", "bench", "view", "convert")
 
 
 class _Parser(argparse.ArgumentParser):

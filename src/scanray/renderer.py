@@ -71,6 +71,7 @@ class Renderer:
         self._accels: dict[tuple, tuple[tuple, float]] = {}
         self._raster: dict[tuple, Any] = {}
         self._kernels: dict[str, float] = {}
+        self._radiosity: dict[tuple, Any] = {}  # radiosity solutions by their settings
 
     @staticmethod
     def _validated(given: dict) -> dict:
@@ -109,8 +110,9 @@ class Renderer:
         return self._raster[key]
 
     def kernels(self, name: str, load: Callable[[], float]) -> float:
-        """Seconds ``load`` took to compile or load kind ``name``'s kernels: run the first
-        time only (0.0 afterwards)."""
+        """Seconds ``load`` took to compile or load the kernels named ``name`` (a kind, and
+        for the ray tracer its accelerator: each has its own specialised kernel): run the
+        first time only (0.0 afterwards)."""
         if name in self._kernels:
             return 0.0
         self._kernels[name] = load()
@@ -156,7 +158,7 @@ class Renderer:
         sc = self.frame_scene(camera, o, overrides)
         A, build_s = self.accelerator(o)
         job = job_for(sc, self.packed, o, A, build_s)
-        job.info["kernel_seconds"] = self.kernels("raytrace", job.load_kernel)
+        job.info["kernel_seconds"] = self.kernels(f"raytrace/{o['accel']}", job.load_kernel)
         return job
 
     def render(self, camera: dict | Camera | None = None, *, image_only: bool = False,
@@ -184,7 +186,7 @@ def _raytrace(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResult
     t_start = time.perf_counter()
     A, build_s = r.accelerator(o)
     job = job_for(sc, r.packed, o, A, build_s)
-    job.info["kernel_seconds"] = r.kernels("raytrace", job.load_kernel)
+    job.info["kernel_seconds"] = r.kernels(f"raytrace/{o['accel']}", job.load_kernel)
     img, aov = job.new_buffers()
     t0 = time.perf_counter()
     counters = run_with_progress(job, img, aov)
@@ -211,6 +213,28 @@ def _raster(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResult:
          "renderer_setup_seconds": r.setup_seconds}
     job = job_for(sc, r.packed, o, None, 0.0)
     return RenderResult(image=img, stats=s, aovs=aovs, job=job)
+
+
+@kind("radiosity")
+def _radiosity(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResult:
+    """The solution is view-independent: solved once per radiosity setting and kept, so a
+    later camera costs one rasteriser pass (docs/radiosity.md)."""
+    from scanray.job import job_for
+    from scanray.radiosity.options import RADIOSITY_OPTIONS
+    from scanray.radiosity.render import draw_view, solve_scene
+
+    t0 = time.perf_counter()
+    key = tuple(o[k] for k in RADIOSITY_OPTIONS)
+    if key not in r._radiosity:
+        r._radiosity[key] = solve_scene(sc, r.packed, o)
+    solved = r._radiosity[key]
+    img, elem, st = draw_view(solved, sc.camera, o.get("raster_tile", 128),
+                              o.get("spp") or sc.render.spp)
+    s = {**solved.stats, **st, "width": int(sc.camera.width),
+         "height": int(sc.camera.height), "seconds": time.perf_counter() - t0}
+    job = job_for(sc, r.packed, o, None, 0.0)
+    job.info["radiosity"] = solved
+    return RenderResult(image=img, stats=s, aovs={"element": elem}, job=job)
 
 
 def as_camera_dict(cam: Camera) -> dict:

@@ -14,8 +14,8 @@ from scanray.errors import SceneError
 def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     """SCENE and the options that override it, shared by render, compare and explain."""
     p.add_argument("scene", nargs="?", default=None,
-                   help="scene file (.toml/.json) or mesh file (.obj/.ply/.stl/.gltf/.glb); "
-                        "the built-in Whitted scene when left out")
+                   help="scene file (.toml/.json/.pov) or mesh file (.obj/.ply/.stl/.gltf/"
+                        ".glb); the built-in Whitted scene when left out")
     c = p.add_argument_group("camera and sampling")
     c.add_argument("--width", type=int, help="image width in pixels (overrides the scene)")
     c.add_argument("--height", type=int, help="image height in pixels")
@@ -31,7 +31,9 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
                    help="stratified samples at stratum centres (regular grid)")
     c.add_argument("--seed", type=int, help="jitter seed")
     r = p.add_argument_group("pipeline and threads")
-    r.add_argument("--renderer", choices=("raytrace", "raster"), help="pipeline (default raytrace)")
+    from scanray.options import RENDERERS
+
+    r.add_argument("--renderer", choices=RENDERERS, help="pipeline (default raytrace)")
     r.add_argument("--threads", type=int, help="worker threads (default: all cores)")
     r.add_argument("--tile-size", dest="tile_size", type=int, help="tile side in pixels")
     g = p.add_argument_group("accelerators (ray tracer)")
@@ -51,9 +53,24 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
                    help="add a key light (default: only when the file has no lights)")
     m.add_argument("--smooth", action="store_true",
                    help="interpolate vertex normals on every mesh")
+    add_pov_arguments(p)
     from scanray.raster.options import add_arguments
 
     add_arguments(p)
+    from scanray.radiosity.options import add_arguments as add_radiosity_arguments
+
+    add_radiosity_arguments(p)
+
+
+def add_pov_arguments(p: argparse.ArgumentParser) -> None:
+    """--include-path and --strict: how a POV-Ray scene (.pov) is read (docs/povray.md)."""
+    g = p.add_argument_group("POV-Ray scenes (.pov)")
+    g.add_argument("--include-path", dest="include_path", action="append", default=[],
+                   metavar="DIR", help="folder searched for #include files, after the "
+                   "scene's folder and before POV-Ray's standard includes (repeatable)")
+    g.add_argument("--strict", action="store_true",
+                   help="stop (exit code 2) at the first POV-Ray feature scanray does not "
+                        "support, instead of warning and rendering the rest")
 
 
 OPTION_NAMES = ("width", "height", "max_depth", "spp", "aa", "aa_threshold", "aa_levels",
@@ -69,6 +86,9 @@ def options_from_args(args: argparse.Namespace) -> dict:
     if opts.get("grid_resolution") is not None:
         opts["grid_resolution"] = tuple(opts["grid_resolution"])
     opts.update(from_namespace(args))
+    from scanray.radiosity.options import from_namespace as radiosity_from_namespace
+
+    opts.update(radiosity_from_namespace(args))
     return opts
 
 
@@ -82,6 +102,14 @@ def scene_from_args(args: argparse.Namespace):
         from scanray.scene.meshfiles import scene_for_mesh_file
 
         scene = scene_for_mesh_file(Path(path), floor=args.floor, auto_light=args.auto_light)
+    elif path is not None and Path(path).suffix.lower() == ".pov":
+        from scanray.scene.pov import load_pov
+
+        if args.floor:
+            raise SceneError("--floor applies to mesh files only", path)
+        scene = load_pov(path, include_path=getattr(args, "include_path", []),
+                         strict=getattr(args, "strict", False),
+                         width=getattr(args, "width", None), height=getattr(args, "height", None))
     else:
         if args.floor:
             raise SceneError("--floor applies to mesh files only", path or "<default scene>")
@@ -100,6 +128,11 @@ def add_parser(sub) -> None:
     o.add_argument("-o", "--output", default="render.png",
                    help="output image: .png (sRGB), .pfm / .exr (linear) (default render.png)")
     o.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bits per channel")
+    o.add_argument("--exposure", type=float, default=0.0, metavar="EV",
+                   help="PNG: scale by 2^EV before the tone map (stops, default 0)")
+    o.add_argument("--tonemap", choices=("clamp", "reinhard"), default="clamp",
+                   help="PNG: radiances past 1 clipped, or rolled off by Reinhard's operator "
+                        "on the luminance (default clamp); PFM/EXR stay linear")
     o.add_argument("--aov", default="", help="extra outputs beside the image, comma separated: "
                    "depth,normal,albedo,id,cost (layers of OUT when it is .exr, "
                    "else OUT.<name>.pfm)")
@@ -123,6 +156,10 @@ def summary_line(out: str, s: dict) -> str:
     if s.get("kernel_seconds", 0.0) > FIRST_RUN_NOTE_SECONDS:
         first = (f"; first run: compiled the kernels in {s['kernel_seconds']:.0f} s (later runs "
                  f"load them from the cache)")
+    if s.get("renderer") == "radiosity":
+        return (f"{out}: {s['width']}x{s['height']} radiosity, {s['seconds']:.3f} s, "
+                f"{s['shots']:,} shots, {s['patches']:,} patches, {s['elements']:,} elements, "
+                f"unshot {s['unshot_energy']:.2e}")
     if s.get("renderer") == "raster":
         return (f"{out}: {s['width']}x{s['height']} raster, {s['seconds']:.3f} s, "
                 f"{s.get('triangles_drawn', 0):,} triangles drawn{first}")
@@ -155,7 +192,7 @@ def save_outputs(args: argparse.Namespace, heat, out: Path, result) -> list[Path
     """The image, its AOVs and heat maps; returns the extra files written."""
     from scanray.inspect.heatmap import user_aovs, write_heatmaps
 
-    result.save(out, bits=args.bits)
+    result.save(out, bits=args.bits, exposure=args.exposure, tonemap=args.tonemap)
     aovs = user_aovs(result.aovs, args.aov)
     extra = write_aovs(out, aovs, result.image) if aovs else []
     if heat and result.stats.get("renderer") != "raster":
@@ -164,6 +201,11 @@ def save_outputs(args: argparse.Namespace, heat, out: Path, result) -> list[Path
 
 
 def run(args: argparse.Namespace) -> int:
+    import math
+
+    if not math.isfinite(args.exposure) or abs(args.exposure) > 64:
+        raise SceneError(f"expected a finite number of stops in -64..64, got {args.exposure}",
+                         "options", "exposure")
     opts = options_from_args(args)
     from scanray.commands import render_tiled as tiled
     from scanray.inspect.heatmap import requested

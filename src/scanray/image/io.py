@@ -71,14 +71,20 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         raise
 
 
-#: zlib level of written PNGs. Level 1 with the Up filter encodes a 1920x1080 render in
-#: ~25 ms against Pillow's ~100 ms (level 6, adaptive filters), for files ~10% larger
-#: (benchmarks/startup.py measures both); the pixels are the same.
+#: zlib level of written PNGs. Level 1 with the Up filter encodes the 1920x1080 Whitted
+#: render in 18.5 ms of CPU against Pillow's 87 ms (level 6, adaptive filters), for a file
+#: of 247 KB instead of 141 KB (benchmarks/startup.py measures both; level 4 would give
+#: ~1.3x Pillow's size at ~1.6x level 1's time). The pixels are the same.
 PNG_LEVEL = 1
 
 
-def png_bytes(img: np.ndarray, bits: int = 8, level: int = PNG_LEVEL) -> bytes:
-    """Linear float (H, W, 3) to sRGB PNG bytes, 8 or 16 bits a channel."""
+def png_bytes(img: np.ndarray, bits: int = 8, level: int = PNG_LEVEL, exposure: float = 0.0,
+              tonemap: str = "clamp") -> bytes:
+    """Linear float (H, W, 3) to sRGB PNG bytes, 8 or 16 bits a channel, after the exposure
+    and tone map of image/tonemap.py."""
+    from scanray.image.tonemap import tonemap as tone
+
+    img = tone(img, exposure, tonemap)
     return encode_png(to_16bit(img) if bits == 16 else to_8bit(img), level)
 
 
@@ -134,12 +140,14 @@ def read_pfm(path: str | Path) -> np.ndarray:
     return a[::-1].copy()
 
 
-def write_image(path: str | Path, img: np.ndarray, bits: int = 8) -> None:
-    """Write linear float RGB by the file's suffix: .png (sRGB, 8/16 bit), .pfm, .exr, .npy."""
+def write_image(path: str | Path, img: np.ndarray, bits: int = 8, exposure: float = 0.0,
+                tonemap: str = "clamp") -> None:
+    """Write linear float RGB by the file's suffix: .png (sRGB, 8/16 bit, after ``exposure``
+    stops and ``tonemap``), .pfm, .exr, .npy (linear, untouched)."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".png":
-        data = png_bytes(img, bits)
+        data = png_bytes(img, bits, exposure=exposure, tonemap=tonemap)
     elif suffix == ".pfm":
         data = pfm_bytes(img)
     elif suffix == ".exr":

@@ -13,6 +13,7 @@ import math
 import numbers
 import os
 import warnings
+from itertools import repeat
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +24,7 @@ from scanray.scene import arrays as A
 from scanray.scene import builtin
 from scanray.scene import model as m
 from scanray.scene.meshfiles.base import MESH_SUFFIXES
+from scanray.scene.nogc import gc_paused
 from scanray.tolerances import CAMERA_PARALLEL_REL, DEGENERATE_REL, PLANARITY_REL
 
 #: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
@@ -107,25 +109,34 @@ def _array(ctx, where, v, cols):
     return A.floats(ctx.fail, where, v, cols)
 
 
-CAMERA_KEYS = {"position", "look_at", "up", "fov", "width", "height"}
+CAMERA_KEYS = {"position", "look_at", "up", "fov", "width", "height", "projection",
+               "view_height"}
 RENDER_KEYS = {"max_depth", "background", "ambient", "spp", "aa", "aa_threshold",
                "weight_cutoff", "cull"}
-LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name"}
+LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name", "shadows",
+              "highlights", "fade_distance", "fade_power"}
+#: POV-Ray's finish and pigment terms (docs/scene-format.md, "POV-Ray's terms")
+POV_MATERIAL_KEYS = {"filter", "transmit", "specular", "roughness", "brilliance", "metallic",
+                     "fade_distance", "fade_power"}
 MATERIAL_KEYS = {"color", "color2", "pattern", "scale", "ka", "kd", "ks", "shininess", "kr",
-                 "kt", "ior", "texture", "wrap", "two_sided"}
+                 "kt", "ior", "texture", "wrap", "two_sided", "casts_shadow",
+                 "pattern_matrix", "emission"} | POV_MATERIAL_KEYS
 COMMON_KEYS = {"kind", "material", "name", "transform"}
 OBJECT_KEYS = {
     "sphere": {"center", "radius"},
     "plane": {"point", "normal"},
     "polygon": {"vertices"},
     "box": {"min", "max"},
-    "mesh": {"vertices", "faces", "normals", "uvs", "file", "smooth"},
+    "mesh": {"vertices", "faces", "normals", "uvs", "file", "smooth", "closed"},
     "cylinder": {"base", "cap", "radius", "open"},
     "cone": {"base", "base_radius", "cap", "cap_radius", "open"},
     "disc": {"center", "normal", "radius", "hole_radius"},
     "spheres": {"centers", "radii", "materials", "file"},
 }
-TOP_KEYS = {"camera", "render", "lights", "materials", "objects", "animation"}
+TOP_KEYS = {"camera", "render", "lights", "materials", "objects", "animation", "radiosity"}
+RADIOSITY_KEYS = {"patch_size", "hemicube", "threshold", "max_shots", "elements_per_patch",
+                  "ambient"}
+MAX_HEMICUBE = 2048
 
 
 def _camera(ctx, d) -> m.Camera:
@@ -143,6 +154,11 @@ def _camera(ctx, d) -> m.Camera:
         c.width = _num(ctx, "camera.width", d["width"], 1, MAX_SIDE, integer=True)
     if "height" in d:
         c.height = _num(ctx, "camera.height", d["height"], 1, MAX_SIDE, integer=True)
+    if "projection" in d:
+        c.projection = _str(ctx, "camera.projection", d["projection"],
+                            ("perspective", "orthographic"))
+    if "view_height" in d:
+        c.view_height = _num(ctx, "camera.view_height", d["view_height"], 0.0, lo_open=True)
     check_camera(c, ctx)
     return c
 
@@ -201,6 +217,28 @@ def _render(ctx, d) -> m.RenderSettings:
     return r
 
 
+def _radiosity(ctx, d) -> m.RadiositySettings:
+    _table(ctx, "radiosity", d, RADIOSITY_KEYS)
+    r = m.RadiositySettings()
+    if "patch_size" in d:
+        r.patch_size = _num(ctx, "radiosity.patch_size", d["patch_size"], 0.0, lo_open=True)
+    if "hemicube" in d:
+        r.hemicube = _num(ctx, "radiosity.hemicube", d["hemicube"], 8, MAX_HEMICUBE,
+                          integer=True)
+        if r.hemicube % 2:
+            raise ctx.fail("radiosity.hemicube", f"must be even, got {r.hemicube}")
+    if "threshold" in d:
+        r.threshold = _num(ctx, "radiosity.threshold", d["threshold"], 0.0, 1.0)
+    if "max_shots" in d:
+        r.max_shots = _num(ctx, "radiosity.max_shots", d["max_shots"], 0, 10**9, integer=True)
+    if "elements_per_patch" in d:
+        r.elements_per_patch = _num(ctx, "radiosity.elements_per_patch",
+                                    d["elements_per_patch"], 1, 16, integer=True)
+    if "ambient" in d:
+        r.ambient = _bool(ctx, "radiosity.ambient", d["ambient"])
+    return r
+
+
 def _light(ctx, i, d) -> m.Light:
     w = f"lights[{i}]"
     _table(ctx, w, d, LIGHT_KEYS)
@@ -222,6 +260,14 @@ def _light(ctx, i, d) -> m.Light:
         lt.color = _vec(ctx, f"{w}.color", d["color"], lo=0.0)
     if "falloff" in d:
         lt.falloff = _str(ctx, f"{w}.falloff", d["falloff"], ("none", "inverse_square"))
+    if "shadows" in d:
+        lt.shadows = _bool(ctx, f"{w}.shadows", d["shadows"])
+    if "highlights" in d:
+        lt.highlights = _bool(ctx, f"{w}.highlights", d["highlights"])
+    if "fade_distance" in d:
+        lt.fade_distance = _num(ctx, f"{w}.fade_distance", d["fade_distance"], 0.0)
+    if "fade_power" in d:
+        lt.fade_power = _num(ctx, f"{w}.fade_power", d["fade_power"], 0.0)
     return lt
 
 
@@ -229,7 +275,7 @@ def _material(ctx, name, d) -> m.Material:
     w = f"materials.{name}"
     _table(ctx, w, d, MATERIAL_KEYS)
     mt = m.Material()
-    for k in ("color", "color2"):
+    for k in ("color", "color2", "emission"):
         if k in d:
             setattr(mt, k, _vec(ctx, f"{w}.{k}", d[k], lo=0.0))
     if "pattern" in d:
@@ -250,6 +296,26 @@ def _material(ctx, name, d) -> m.Material:
         mt.wrap = _str(ctx, f"{w}.wrap", d["wrap"], ("repeat", "clamp"))
     if "two_sided" in d:
         mt.two_sided = _bool(ctx, f"{w}.two_sided", d["two_sided"])
+    for k in ("filter", "transmit"):
+        if k in d:
+            setattr(mt, k, _num(ctx, f"{w}.{k}", d[k], 0.0, 1.0))
+    if mt.filter + mt.transmit > 1.0:
+        raise ctx.fail(f"{w}.transmit", f"filter + transmit must be <= 1, got "
+                       f"{mt.filter + mt.transmit:g}")
+    for k in ("specular", "brilliance", "fade_distance", "fade_power"):
+        if k in d:
+            setattr(mt, k, _num(ctx, f"{w}.{k}", d[k], 0.0))
+    if "roughness" in d:
+        mt.roughness = _num(ctx, f"{w}.roughness", d["roughness"], 0.0, 1.0, lo_open=True)
+    if "metallic" in d:
+        mt.metallic = _num(ctx, f"{w}.metallic", d["metallic"], 0.0, 1.0)
+    if "casts_shadow" in d:
+        mt.casts_shadow = _bool(ctx, f"{w}.casts_shadow", d["casts_shadow"])
+    if "pattern_matrix" in d:
+        pm = _vec(ctx, f"{w}.pattern_matrix", d["pattern_matrix"], n=12)
+        if abs(np.linalg.det(np.reshape(pm, (3, 4))[:, :3])) < 1e-300:
+            raise ctx.fail(f"{w}.pattern_matrix", "must be invertible")
+        mt.pattern_matrix = pm
     if mt.pattern == "texture" and mt.texture is None:
         raise ctx.fail(f"{w}.texture", "missing (pattern = \"texture\" needs a texture file)")
     return mt
@@ -352,10 +418,9 @@ def _axial(ctx, w, kind, d, common) -> m.Cylinder | m.Cone | m.Disc:
 
     if kind == "disc":
         o = m.Disc("disc", **common)
-        if "center" in d:
-            o.center = _vec(ctx, f"{w}.center", d["center"])
-        if "normal" in d:
-            o.normal = _vec(ctx, f"{w}.normal", d["normal"], nonzero=True)
+        for k in ("center", "normal"):
+            if k in d:
+                setattr(o, k, _vec(ctx, f"{w}.{k}", d[k], nonzero=k == "normal"))
         if "radius" in d:
             o.radius = _num(ctx, f"{w}.radius", d["radius"], 0.0, lo_open=True)
         if "hole_radius" in d:
@@ -459,8 +524,9 @@ def _material_names(ctx, where, names, n, materials) -> tuple[list[str], np.ndar
 def _faces(ctx, where, faces, n_vertices) -> np.ndarray:
     """(n, 3) int64 triangles: an (n, 3) array or sequence checked in bulk, or index lists
     of any length >= 3 (polygons, fan-triangulated) as TOML and JSON write them."""
-    if isinstance(faces, list) and faces and all(isinstance(f, list) for f in faces) \
-            and any(len(f) != 3 for f in faces):
+    # C-level passes (map, set): a million faces take ~0.1 s here, generators ~1 s
+    if isinstance(faces, list) and faces and all(map(isinstance, faces, repeat(list))) \
+            and set(map(len, faces)) != {3}:
         from scanray.scene.meshfiles.base import triangulate_faces
 
         try:
@@ -509,6 +575,8 @@ def _mesh(ctx, w, d, common, materials) -> m.Mesh | list[m.Mesh]:
             if len(o.uvs) != len(o.vertices):
                 raise ctx.fail(f"{w}.uvs", "needs one uv per vertex")
     o.smooth = smooth or o.smooth
+    if "closed" in d:
+        o.closed = _bool(ctx, f"{w}.closed", d["closed"])
     return o
 
 
@@ -578,6 +646,8 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None
         if o is None:  # everything else, and plain spheres the bulk check did not pass
             o = _object(ctx, i, x, sc.materials)
         sc.objects.extend(o if isinstance(o, list) else [o])
+    if "radiosity" in d:
+        sc.radiosity = _radiosity(ctx, d["radiosity"])
     if not sc.objects:
         warnings.warn(f"{source}: the scene has no objects ({len(sc.lights)} lights): the "
                       "image will show only the background", SceneWarning, stacklevel=2)
@@ -639,20 +709,27 @@ def read_scene_file(path: str | Path) -> dict[str, Any]:
 
 
 def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
-    """A scene from a TOML/JSON file, a mesh file, a dict, or (None) the built-in default."""
+    """A scene from a TOML/JSON file, a POV-Ray scene (.pov, docs/povray.md), a mesh file,
+    a dict, or (None) the built-in default."""
     if source is None:
         return default_scene()
     if isinstance(source, m.Scene):
         return source
     if isinstance(source, dict):
-        return scene_from_dict(source)
+        with gc_paused():
+            return scene_from_dict(source)
     path = Path(source)
+    if path.suffix.lower() == ".pov":
+        from scanray.scene.pov import load_pov
+
+        return load_pov(path)
     if path.suffix.lower() in MESH_SUFFIXES:
         from scanray.scene.meshfiles import scene_for_mesh_file
 
         return scene_for_mesh_file(path)
-    d = read_scene_file(path)
-    return scene_from_dict(d, source=str(source), base=path.parent)
+    with gc_paused():  # a file of 100,000 tables: see scene/nogc.py
+        d = read_scene_file(path)
+        return scene_from_dict(d, source=str(source), base=path.parent)
 
 
 def default_scene() -> m.Scene:

@@ -21,6 +21,8 @@ class Camera:
     fov: float = 45.0  # vertical field of view, degrees
     width: int = 640
     height: int = 480
+    projection: str = "perspective"  # perspective | orthographic
+    view_height: float = 2.0  # orthographic: height of the view in scene units
 
 
 @dataclass
@@ -42,6 +44,10 @@ class Light:
     direction: Vec3 = (0.0, -1.0, 0.0)  # the way a directional light's light travels
     color: Vec3 = (1.0, 1.0, 1.0)  # Il
     falloff: str = "none"  # none | inverse_square
+    shadows: bool = True  # False: no shadow rays (POV-Ray's shadowless)
+    highlights: bool = True  # False: diffuse light only (POV-Ray's shadowless, too)
+    fade_distance: float = 0.0  # > 0: POV-Ray's fade, 2 / (1 + (d / fade_distance)^power)
+    fade_power: float = 0.0
 
 
 @dataclass
@@ -60,6 +66,30 @@ class Material:
     texture: str | None = None  # image file for pattern = "texture"
     wrap: str = "repeat"  # texture coordinates outside [0, 1]: repeat | clamp
     two_sided: bool = True
+    # POV-Ray's finish and pigment (docs/scene-format.md); the defaults change nothing
+    filter: float = 0.0  # light let through, tinted by the colour
+    transmit: float = 0.0  # light let through untinted
+    specular: float = 0.0  # Blinn highlight specular * (N.H)^(1/roughness)
+    roughness: float = 0.05
+    brilliance: float = 1.0  # diffuse (N.L)^brilliance
+    metallic: float = 0.0  # highlights tinted by the colour
+    fade_distance: float = 0.0  # interior attenuation of light travelling inside
+    fade_power: float = 0.0
+    casts_shadow: bool = True
+    pattern_matrix: tuple | None = None  # 12 numbers: 3x4 pattern space from world
+    emission: Vec3 = (0.0, 0.0, 0.0)  # emitted radiance, linear RGB: a light source of area
+
+
+@dataclass
+class RadiositySettings:
+    """The ``[radiosity]`` table (docs/radiosity.md); None: chosen from the scene's size."""
+
+    patch_size: float | None = None  # largest element edge, scene units
+    hemicube: int = 128  # pixels on a side of the hemicube's top face
+    threshold: float = 0.001  # stop when unshot / emitted energy falls below it
+    max_shots: int = 100000
+    elements_per_patch: int = 2  # a patch is split k x k into elements (Cohen et al. 1986)
+    ambient: bool = True  # show the unshot energy as the ambient term (Cohen et al. 1988)
 
 
 @dataclass
@@ -182,3 +212,4 @@ class Scene:
     objects: list[Object] = field(default_factory=list)
     source: str = "<scene>"  # file name for messages
     animation: dict | None = None  # raw [animation] table, read by the animation module
+    radiosity: RadiositySettings = field(default_factory=RadiositySettings)

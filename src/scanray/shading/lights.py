@@ -3,7 +3,8 @@
 A light row is ``S[S_LIGHTS][li]`` (columns ``LIGHT_*`` in scene/layout.py):
 
     point        L = (pos - p) / |pos - p|,  dist = |pos - p|,
-                 atten = 1 / dist^2 with inverse-square falloff, else 1
+                 atten = 1 / dist^2 with inverse-square falloff, POV-Ray's fade
+                 2 / (1 + (dist / fade_distance)^fade_power) with a fade distance, else 1
     directional  L = -dir (dir is the unit way the light travels), dist = inf, atten = 1
 
 (Foley et al. 16.1.5 for the inverse-square term.) A point exactly at a point light
@@ -34,7 +35,12 @@ def light_at(light, p):
     dist = math.sqrt(lx * lx + ly * ly + lz * lz)
     if dist == 0.0:
         return (0.0, 0.0, 0.0), 0.0, 0.0
-    atten = 1.0 / (dist * dist) if light[L.LIGHT_FALLOFF] > 0.0 else 1.0
+    if light[L.LIGHT_FALLOFF] > 0.0:
+        atten = 1.0 / (dist * dist)
+    elif light[L.LIGHT_FADE_DIST] > 0.0:  # POV-Ray's fade (reference 3.4.6.4.1)
+        atten = 2.0 / (1.0 + (dist / light[L.LIGHT_FADE_DIST]) ** light[L.LIGHT_FADE_POW])
+    else:
+        atten = 1.0
     return (lx / dist, ly / dist, lz / dist), dist, atten
 
 
