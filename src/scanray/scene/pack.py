@@ -287,6 +287,7 @@ def pack(scene: m.Scene) -> PackedScene:
 
 
 def _pack(scene: m.Scene) -> PackedScene:
+    # materials, and the textures they name (each image once)
     mat_names = list(scene.materials)
     mat_index = {n: i for i, n in enumerate(mat_names)}
     textures: list[np.ndarray] = []
@@ -329,6 +330,7 @@ def _pack(scene: m.Scene) -> PackedScene:
     def add(kind, ref, mat, obj, flag=0, count=1):
         runs.append((kind, ref, count, mat, obj, flag))
 
+    # every object into its kind's rows, and one run of primitive ids
     names = []
     for oi, o in enumerate(scene.objects):
         names.append(o.name or f"{o.kind}[{oi}]")
@@ -425,6 +427,7 @@ def _pack(scene: m.Scene) -> PackedScene:
             return np.concatenate(rows, dtype=dtype)  # one copy, converted on the way
         return np.ascontiguousarray(np.asarray(rows, dtype=dtype).reshape(-1, cols))
 
+    # the runs expanded to per-primitive kind and row
     r = np.asarray(runs, dtype=np.int64).reshape(-1, 6)
     counts = r[:, 2]
     prim_kind = np.repeat(r[:, 0], counts)
@@ -434,6 +437,7 @@ def _pack(scene: m.Scene) -> PackedScene:
     if n_verts >= 2**31 or len(prim_ref) >= 2**31:
         raise SceneError(f"{len(prim_ref):,} primitives, {n_verts:,} vertices: at most "
                          f"{2**31 - 1:,} of each", scene.source)
+    # textures as one texel table, lights as rows
     tex_info = np.zeros((len(textures), 4), np.int64)
     off = 0
     for i, t in enumerate(textures):
@@ -455,6 +459,7 @@ def _pack(scene: m.Scene) -> PackedScene:
             light_rows[i, L.LIGHT_FADE_DIST] = lt.fade_distance
             light_rows[i, L.LIGHT_FADE_POW] = lt.fade_power
 
+    # the scene tuple S (scene/layout.py)
     S = [None] * L.S_N
     S[L.S_SPH] = cat(sph, 4)
     if sph_blocks:  # the array-form spheres, in place among the single ones
