@@ -37,7 +37,7 @@ def test_dot_access(value):
     assert value("V.y + V.z", "#declare V = <1, 2, 3>;") == 5.0
     assert value("C.red + C.transmit", "#declare C = rgbt <0.25, 0.5, 0.75, 0.125>;") == 0.375
     with pytest.raises(SceneError, match="needs a vector"):
-        value("F.x", "#declare F = 1;")
+        value("F.x", '#declare F = "text";')
 
 
 def test_colours(value):
