@@ -13,7 +13,7 @@ from scanray.raster.draw import draw
 from scanray.raster.tessellate import TriSoup
 from scanray.raster.transform import clip_from_world
 from scanray.scene import model as m
-from scanray.scene.pack import pack
+from scanray.scene.pack import pack, triangle_corners
 
 W, H = 48, 32
 CAM = m.Camera(position=(0.0, 0.0, 0.0), look_at=(0.0, 0.0, 1.0), fov=60.0, width=W, height=H)
@@ -160,7 +160,7 @@ def test_triangle_through_the_near_plane_matches_ray_tracing():
                      faces=np.array([[0, 2, 1]]))])
     pk = pack(sc)
     tdepth, tid, _ = ray_traced(sc, pk)
-    p = run(soup_from_world(pk.arrays[2]))
+    p = run(soup_from_world(triangle_corners(pk.arrays)))
     assert p.stats["triangles_clipped"] == 1
     ok = interior(tid)
     assert np.array_equal((p.tri >= 0)[ok], (tid >= 0)[ok])
