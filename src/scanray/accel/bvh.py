@@ -215,6 +215,21 @@ def _ray_setup(d):
 
 
 @jit(inline="always")
+def _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax):
+    """The slabs' near and far plane distances to (entry, exit), clipped to [tmin, tmax];
+    the exit is widened by SLAB_ROBUST (Ize 2013) so a hit on a box face is never lost."""
+    t0 = tx0 if tx0 > tmin else tmin
+    t0 = ty0 if ty0 > t0 else t0
+    t0 = tz0 if tz0 > t0 else t0
+    tf = tx1 if tx1 < math.inf else math.inf
+    tf = ty1 if ty1 < tf else tf
+    tf = tz1 if tz1 < tf else tf
+    tf += abs(tf) * SLAB_ROBUST
+    tf = tmax if tmax < tf else tf
+    return t0, tf
+
+
+@jit(inline="always")
 def _slab(bx, i, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy, fz, tmin, tmax):
     """(entry, exit) of the ray in child box ``c`` of node ``i`` clipped to [tmin, tmax];
     entry > exit: miss. ``nx`` is the first column of the x near planes (0: the min planes,
@@ -230,15 +245,7 @@ def _slab(bx, i, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy, fz, tmin, tmax):
     tx1 = (bx[i, fx + c] - ox) * ix
     ty1 = (bx[i, fy + c] - oy) * iy
     tz1 = (bx[i, fz + c] - oz) * iz
-    t0 = tx0 if tx0 > tmin else tmin
-    t0 = ty0 if ty0 > t0 else t0
-    t0 = tz0 if tz0 > t0 else t0
-    tf = tx1 if tx1 < math.inf else math.inf
-    tf = ty1 if ty1 < tf else tf
-    tf = tz1 if tz1 < tf else tf
-    tf += abs(tf) * SLAB_ROBUST
-    tf = tmax if tmax < tf else tf
-    return t0, tf
+    return _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax)
 
 
 @jit(inline="always")
@@ -251,15 +258,7 @@ def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
     tx1 = ((fp[5] if ix >= 0.0 else fp[2]) - ox) * ix
     ty1 = ((fp[6] if iy >= 0.0 else fp[3]) - oy) * iy
     tz1 = ((fp[7] if iz >= 0.0 else fp[4]) - oz) * iz
-    t0 = tx0 if tx0 > tmin else tmin
-    t0 = ty0 if ty0 > t0 else t0
-    t0 = tz0 if tz0 > t0 else t0
-    tf = tx1 if tx1 < math.inf else math.inf
-    tf = ty1 if ty1 < tf else tf
-    tf = tz1 if tz1 < tf else tf
-    tf += abs(tf) * SLAB_ROBUST
-    tf = tmax if tmax < tf else tf
-    return t0, tf
+    return _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax)
 
 
 @jit(inline="always")
