@@ -26,7 +26,9 @@ def test_the_examples_are_there():
 def test_example_loads_and_packs(path):
     sc = load_scene(path)
     pk = pack(sc)
-    assert pk.n_prims > 0 and sc.lights
+    # lit by a light source, or by a surface that emits (the radiosity examples)
+    emitters = [n for n, mt in sc.materials.items() if any(c > 0 for c in mt.emission)]
+    assert pk.n_prims > 0 and (sc.lights or emitters)
     assert np.isfinite(pk.bounds).all()
     for name in pk.material_names:  # every texture a material names was read
         mt = sc.materials[name]
