@@ -100,7 +100,7 @@ def apply_overrides(scene: Scene, o: dict) -> Scene:
         cam.width = o["width"]
     if o["height"] is not None:
         cam.height = o["height"]
-    for k in ("max_depth", "spp", "aa", "aa_threshold"):
+    for k in ("max_depth", "spp", "aa", "aa_threshold", "light_samples", "indirect"):
         if o[k] is not None:
             setattr(rs, k, o[k])
     if o.get("_cull_given"):

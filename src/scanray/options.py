@@ -6,7 +6,7 @@ from typing import Any
 
 from scanray.accel import NAMES as ACCELS
 from scanray.errors import SceneError
-from scanray.scene.load import MAX_DEPTH, MAX_SIDE, MAX_SPP
+from scanray.scene.load import INDIRECT, MAX_DEPTH, MAX_LIGHT_SAMPLES, MAX_SIDE, MAX_SPP
 
 RENDERERS = ("raytrace", "raster", "radiosity")
 AOVS = ("depth", "normal", "albedo", "id", "cost", "tests", "nodes", "tree_depth")
@@ -16,7 +16,7 @@ CORE_OPTIONS: dict[str, Any] = {
     "width": None, "height": None, "max_depth": None, "spp": None, "aa": None,
     "accel": "bvh", "renderer": "raytrace", "aov": (), "tile_size": 16, "threads": None,
     "jitter": True, "seed": 0, "aa_levels": 2, "aa_threshold": None,
-    "quiet": True, "progress": None,
+    "quiet": True, "progress": None, "light_samples": None, "indirect": None,
 }
 #: accelerator build options, passed to every build (each takes its own)
 ACCEL_OPTIONS: dict[str, Any] = {
@@ -48,11 +48,15 @@ def validate(opts: dict[str, Any]) -> dict[str, Any]:
     o = {**defaults, **{k: v for k, v in opts.items() if v is not None}}
     for k, lo, hi in (("width", 1, MAX_SIDE), ("height", 1, MAX_SIDE), ("max_depth", 0, MAX_DEPTH),
                       ("spp", 1, MAX_SPP), ("tile_size", 1, 4096), ("threads", 1, 1024),
-                      ("aa_levels", 0, 6), ("seed", 0, 2**31 - 1)):
+                      ("aa_levels", 0, 6), ("seed", 0, 2**31 - 1),
+                      ("light_samples", 1, MAX_LIGHT_SAMPLES)):
         if o[k] is not None:
             _int(k, o[k], lo, hi)
     if o["aa"] is not None and o["aa"] not in ("none", "stratified", "adaptive"):
         raise SceneError(f"expected none, stratified or adaptive, got {o['aa']!r}", "options", "aa")
+    if o["indirect"] is not None and o["indirect"] not in INDIRECT:
+        raise SceneError(f"expected one of {', '.join(INDIRECT)}, got {o['indirect']!r}",
+                         "options", "indirect")
     if o["accel"] not in ACCELS:
         raise SceneError(f"expected one of {', '.join(ACCELS)}, got {o['accel']!r}", "options",
                          "accel")

@@ -30,6 +30,11 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     c.add_argument("--no-jitter", dest="jitter", action="store_false", default=None,
                    help="stratified samples at stratum centres (regular grid)")
     c.add_argument("--seed", type=int, help="jitter seed")
+    c.add_argument("--light-samples", dest="light_samples", type=int, metavar="N",
+                   help="ray tracer: shadow rays per emitter per shading point (default 16)")
+    c.add_argument("--indirect", choices=("none", "radiosity"),
+                   help="ray tracer: 'radiosity' takes the diffuse light from a radiosity "
+                        "solution, tracing mirrors, glass and highlights on top")
     r = p.add_argument_group("pipeline and threads")
     from scanray.options import RENDERERS
 
@@ -74,8 +79,9 @@ def add_pov_arguments(p: argparse.ArgumentParser) -> None:
 
 
 OPTION_NAMES = ("width", "height", "max_depth", "spp", "aa", "aa_threshold", "aa_levels",
-                "jitter", "seed", "accel", "renderer", "threads", "tile_size", "leaf_size",
-                "bins", "grid_lambda", "grid_resolution", "max_prims", "octree_depth")
+                "jitter", "seed", "light_samples", "indirect", "accel", "renderer", "threads",
+                "tile_size", "leaf_size", "bins", "grid_lambda", "grid_resolution", "max_prims",
+                "octree_depth")
 
 
 def options_from_args(args: argparse.Namespace) -> dict:

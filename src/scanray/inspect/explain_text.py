@@ -26,6 +26,10 @@ def _node_lines(n: RayNode) -> list[str]:
             f"d {fmt_vec(n.direction, 3)}")
     if n.kind == "shadow":
         light = f"light {n.light} ({n.light_kind})"
+        if n.light_kind == "area":  # one line for all of an emitter's samples
+            seen = n.light_through[0]
+            return [f"shadow rays to light {n.light} (area, an emitter), {n.t:.4g} to its "
+                    f"centre: {seen:.0%} of them reach it"]
         if n.prim < 0:
             what = "unblocked"
         elif n.blocked:
@@ -48,6 +52,9 @@ def _node_lines(n: RayNode) -> list[str]:
     lines.append(f"  ambient     {w} x {fmt_vec(a)} = {fmt_vec(_mul(n.weight, a))}")
     lines.append(f"  diffuse     {w} x {fmt_vec(d)} = {fmt_vec(_mul(n.weight, d))}")
     lines.append(f"  specular    {w} x {fmt_vec(s)} = {fmt_vec(_mul(n.weight, s))}")
+    if any(n.emission):
+        e = n.emission
+        lines.append(f"  emission    {w} x {fmt_vec(e)} = {fmt_vec(_mul(n.weight, e))}")
     if n.kr > 0.0 or n.kt > 0.0:
         kr = f"kr {n.kr:.4g}" + (" (kr + kt: total internal reflection)" if n.tir else "")
         lines.append(f"  reflected   {kr}: {fmt_vec(n.reflected)}")

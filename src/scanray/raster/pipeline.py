@@ -41,6 +41,7 @@ from scanray.raster.tessellate import TriSoup, tessellate
 from scanray.raster.transform import clip_from_world
 from scanray.scene import layout as L
 from scanray.schedule import spread_order
+from scanray.shading.emitters import with_centroid_lights
 from scanray.tolerances import RASTER_NEAR_REL
 
 #: shade.shade's run_min (tests set it huge to compare with the per-pixel path)
@@ -93,11 +94,18 @@ def prepare(scene, packed, options: dict | None = None) -> Prepared:
                          "camera.projection")
     opts = resolve(options)
     t0 = time.perf_counter()
+    # emitters light the rasteriser as point lights at their centroids (shading/emitters.py)
+    packed = with_centroid_lights(packed)
     eye = np.asarray(scene.camera.position, dtype=np.float64)
     # sphere level of detail from the angle a pixel subtends (camera.py's pinhole model)
     pixel = (2 * float(np.tan(np.radians(scene.camera.fov) / 2)) / scene.camera.height
              if opts["sphere_lod"] else None)
     soup = tessellate(packed, eye, opts["sphere_subdiv"], opts["cull"], pixel)
+    if len(packed.arrays[L.S_EMITTERS]):
+        # an emitter's surface would hide its own stand-in light: emitters cast no shadow
+        M = packed.arrays[L.S_MAT]
+        mi = packed.arrays[L.S_PRIM_MAT][soup.PID]
+        soup.CAST[(M[mi, L.MAT_EMISSION:L.MAT_EMISSION + 3] > 0).any(axis=1)] = 0
     near, far = depth_range(packed, soup, eye)
     NG = np.empty((soup.n, 3))
     if soup.n:

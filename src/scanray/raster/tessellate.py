@@ -376,15 +376,18 @@ def _axial_soup(S, kind, pids, eye, pixel_angle, max_level):
 
 
 def tessellate(packed, eye, sphere_subdiv: int = 5, cull: bool = True,
-               pixel_angle: float | None = None) -> TriSoup:
+               pixel_angle: float | None = None, only: np.ndarray | None = None) -> TriSoup:
     """The packed scene's primitives as a :class:`TriSoup` (see the module docstring).
 
     sphere_subdiv : icosphere level of every sphere, or with ``pixel_angle`` the finest
     pixel_angle   : radians a pixel subtends (2 tan(fov/2) / height); given, each sphere's
-                    level comes from :func:`sphere_levels`; None: all at ``sphere_subdiv``"""
+                    level comes from :func:`sphere_levels`; None: all at ``sphere_subdiv``
+    only          : (n,) bool over pids, the primitives to tessellate; None: all"""
     S = packed.arrays
     eye = np.asarray(eye, dtype=np.float64)
     kinds, refs = S[L.S_PRIM_KIND], S[L.S_PRIM_REF]
+    if only is not None:
+        kinds = np.where(only, kinds, -1)  # -1: no kind, so left out
     mats = S[L.S_MAT]
     flags = S[L.S_PRIM_FLAGS]
     P, N, UV, PID = [], [], [], []

@@ -76,6 +76,7 @@ class RayNode:
     ambient: Vec = ZERO
     diffuse: Vec = ZERO
     specular: Vec = ZERO
+    emission: Vec = ZERO  # an emitter's own radiance
     background: Vec | None = None  # missed: the background it saw
     kr: float = 0.0  # factor of the reflected child (kr + kt after total internal reflection)
     kt: float = 0.0  # factor of the transmitted child
@@ -99,12 +100,13 @@ class RayNode:
 
     @property
     def local(self) -> Vec:
-        """Weighted local contribution: w (ambient + diffuse + specular), or w bg on a miss."""
+        """Weighted local contribution: w (ambient + diffuse + specular + emission), or w bg
+        on a miss."""
         if self.kind == "shadow":
             return ZERO
         if self.background is not None:
             return _mul(self.weight, self.background)
-        s = _add(_add(self.ambient, self.diffuse), self.specular)
+        s = _add(_add(self.ambient, self.diffuse), _add(self.specular, self.emission))
         return _mul(self.weight, s)
 
     @property
@@ -138,11 +140,12 @@ class RayNode:
             d["background"] = list(self.background or ZERO)
         d["factors"] = {"weight": list(self.weight), "kr": self.kr, "kt": self.kt}
         d["local_terms"] = {"ambient": list(self.ambient), "diffuse": list(self.diffuse),
-                            "specular": list(self.specular)}
+                            "specular": list(self.specular), "emission": list(self.emission)}
         w = self.weight
         d["contribution"] = {
             "ambient": list(_mul(w, self.ambient)), "diffuse": list(_mul(w, self.diffuse)),
             "specular": list(_mul(w, self.specular)),
+            "emission": list(_mul(w, self.emission)),
             "background": list(_mul(w, self.background)) if self.background else [0.0] * 3,
             "reflected": list(self.reflected), "transmitted": list(self.transmitted),
             "total": list(self.total)}
@@ -232,8 +235,11 @@ def _nodes_from_rows(rows: np.ndarray, S: tuple, object_names: list[str],
                 n.object_name = object_names[n.object]
         if kind == "shadow":
             n.light = int(r[R.REC_LIGHT])
-            lk = int(lights[n.light, L.LIGHT_KIND]) if n.light < len(lights) else -1
-            n.light_kind = "point" if lk == L.LIGHT_POINT else "directional"
+            if n.light >= len(lights):  # an emitter: light_samples rays, one record
+                n.light_kind = "area"
+            else:
+                lk = int(lights[n.light, L.LIGHT_KIND])
+                n.light_kind = "point" if lk == L.LIGHT_POINT else "directional"
             n.light_through = _v(r, R.REC_TRANSMIT)
         elif pid >= 0:
             mi = int(r[R.REC_MAT])
@@ -243,6 +249,7 @@ def _nodes_from_rows(rows: np.ndarray, S: tuple, object_names: list[str],
             n.ambient = _v(r, R.REC_AMBIENT)
             n.diffuse = _v(r, R.REC_DIFFUSE)
             n.specular = _v(r, R.REC_SPECULAR)
+            n.emission = _v(r, R.REC_EMISSION)
             n.tir = bool(r[R.REC_TIR] > 0)
             n.kr = float(r[R.REC_KR]) + (float(r[R.REC_KT]) if n.tir else 0.0)
             n.kt = float(r[R.REC_KT])
@@ -306,10 +313,10 @@ def row_sum(nodes: list[RayNode]) -> Vec:
             g += w[1] * n.background[1]
             b += w[2] * n.background[2]
         else:
-            a, d, s = n.ambient, n.diffuse, n.specular
-            r += w[0] * (a[0] + d[0] + s[0])
-            g += w[1] * (a[1] + d[1] + s[1])
-            b += w[2] * (a[2] + d[2] + s[2])
+            a, d, s, e = n.ambient, n.diffuse, n.specular, n.emission
+            r += w[0] * (a[0] + d[0] + s[0] + e[0])
+            g += w[1] * (a[1] + d[1] + s[1] + e[1])
+            b += w[2] * (a[2] + d[2] + s[2] + e[2])
     return (r, g, b)
 
 

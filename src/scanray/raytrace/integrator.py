@@ -21,11 +21,13 @@ from scanray.raytrace.settings import (
     SET_BACKGROUND,
     SET_CULL,
     SET_CUTOFF,
+    SET_LIGHT_SAMPLES,
     SET_MAX_DEPTH,
     SET_TRANSMISSIVE,
 )
 from scanray.raytrace.surface import surface_at
 from scanray.scene import layout as L
+from scanray.shading.emitters import sample_emitter, scramble_keys
 from scanray.shading.lights import light_at
 from scanray.shading.optics import reflect, refract
 from scanray.shading.pattern import surface_color
@@ -151,6 +153,8 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
     amb = (st[SET_AMBIENT], st[SET_AMBIENT + 1], st[SET_AMBIENT + 2])
     M = S[L.S_MAT]
     lights = S[L.S_LIGHTS]
+    emitters = S[L.S_EMITTERS]
+    n_ls = int(st[SET_LIGHT_SAMPLES])
     r = 0.0
     g = 0.0
     b = 0.0
@@ -258,6 +262,47 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             sr += spe[0]
             sg += spe[1]
             sb += spe[2]
+        # each emitter as an area light: n_ls shadow rays to points on it
+        for e in range(emitters.shape[0]):
+            s1, s2 = scramble_keys(p_out, e)
+            seen = 0.0
+            for k in range(n_ls):
+                ldir, dist, scale = sample_emitter(S, e, k, n_ls, s1, s2, p_out)
+                if scale <= 0.0 or dot(ng, ldir) <= 0.0:
+                    continue
+                # stop short of the emitter's own surface at the sample
+                tmax = dist - offset_scale(madd(p_out, ldir, dist))
+                if tmax <= 0.0:
+                    continue
+                tr, blk = shadow_transmittance(A, S, st, p_out, ldir, tmax, cnt)
+                if tr[0] + tr[1] + tr[2] <= 0.0:
+                    continue
+                seen += (tr[0] + tr[1] + tr[2]) / 3.0
+                il = (emitters[e, L.EMITTER_RADIANCE] * tr[0] * scale,
+                      emitters[e, L.EMITTER_RADIANCE + 1] * tr[1] * scale,
+                      emitters[e, L.EMITTER_RADIANCE + 2] * tr[2] * scale)
+                dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
+                dr += dif[0]
+                dg += dif[1]
+                db += dif[2]
+                sr += spe[0]
+                sg += spe[1]
+                sb += spe[2]
+            if rec.shape[0] > 0:
+                # one record for the emitter's samples: toward its centre, the share seen
+                cx = emitters[e, L.EMITTER_CENTROID] - p_out[0]
+                cy = emitters[e, L.EMITTER_CENTROID + 1] - p_out[1]
+                cz = emitters[e, L.EMITTER_CENTROID + 2] - p_out[2]
+                cd = math.sqrt(cx * cx + cy * cy + cz * cz)
+                if cd > 0.0:
+                    srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p_out,
+                                   (cx / cd, cy / cd, cz / cd), w)
+                    if srow >= 0:
+                        nrec += 1
+                        rec[srow, R.REC_LIGHT] = lights.shape[0] + e
+                        rec[srow, R.REC_T] = cd
+                        f = seen / n_ls
+                        _put3(rec, srow, R.REC_TRANSMIT, (f, f, f))
         # the ray's share of the pixel, its primary AOVs and its record
         # an emitter shows at its emitted radiance (a ray "strikes a light source")
         r += w[0] * (amb_t[0] + dr + sr + M[mi, L.MAT_EMISSION])
@@ -279,6 +324,8 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             _put3(rec, row, R.REC_AMBIENT, amb_t)
             _put3(rec, row, R.REC_DIFFUSE, (dr, dg, db))
             _put3(rec, row, R.REC_SPECULAR, (sr, sg, sb))
+            _put3(rec, row, R.REC_EMISSION, (M[mi, L.MAT_EMISSION], M[mi, L.MAT_EMISSION + 1],
+                                             M[mi, L.MAT_EMISSION + 2]))
         # children: the refracted ray (or total internal reflection), the reflected ray
         # light passing through: kt untinted (Whitted), and POV-Ray's filter * C + transmit
         tw = (kt, kt, kt)

@@ -19,7 +19,8 @@ SET_AA_THRESHOLD = 12
 SET_JITTER = 13
 SET_AA_LEVELS = 14  # adaptive: maximum subdivision levels per pixel
 SET_SEED = 15
-SET_N = 16
+SET_LIGHT_SAMPLES = 16  # shadow rays per emitter per shading point (shading/emitters.py)
+SET_N = 17
 
 AA_NONE = 0
 AA_STRATIFIED = 1
@@ -46,4 +47,5 @@ def pack_settings(render, packed, *, max_depth: int, spp: int, aa: str, cull: bo
     st[SET_JITTER] = 1.0 if jitter else 0.0
     st[SET_AA_LEVELS] = aa_levels
     st[SET_SEED] = seed
+    st[SET_LIGHT_SAMPLES] = render.light_samples
     return st

@@ -44,7 +44,9 @@ S_CONE = 21  # (ncone, CONE_N) float64, columns CONE_*
 S_DISC = 22  # (ndisc, DISC_N) float64, columns DISC_*
 S_VERTS = 23  # (nv, 3) float64: mesh vertex positions (each vertex once, shared by faces)
 S_OBJ_ATTR = 24  # (nobj, 2) int64: offset from a vertex row to its normal row, to its uv row
-S_N = 25
+S_EMIT = 25  # (nt, EMIT_N) float64: the emitters' triangles (shading/emitters.py)
+S_EMITTERS = 26  # (ne, EMITTERS_N) float64: one row an emitter (shading/emitters.py)
+S_N = 27
 
 # primitive flags
 FLAG_CLOSED = 1  # part of a closed surface: back faces may be culled for primary rays
@@ -77,6 +79,27 @@ DISC_RADIUS = 6
 DISC_HOLE = 7
 DISC_REF = 8  # 8..10
 DISC_N = 11
+# emitter triangle columns (S_EMIT): a triangle v0 + a e1 + b e2, its unit normal and the
+# emitter's cumulative area up to and including it, as a fraction of the emitter's area
+EMIT_V0 = 0  # 0..2
+EMIT_E1 = 3  # 3..5
+EMIT_E2 = 6  # 6..8
+EMIT_NORMAL = 9  # 9..11
+EMIT_CDF = 12
+EMIT_N = 13
+# emitter columns (S_EMITTERS)
+EMITTER_FIRST = 0  # first row in S_EMIT
+EMITTER_COUNT = 1  # rows in S_EMIT (0 for a sphere)
+EMITTER_AREA = 2
+EMITTER_RADIANCE = 3  # 3..5 Le, linear RGB
+EMITTER_TWO_SIDED = 6  # 1: emits from both sides
+EMITTER_SPHERE = 7  # 1: an analytic sphere, centre and radius below
+EMITTER_CENTER = 8  # 8..10
+EMITTER_RADIUS = 11
+EMITTER_OBJ = 12  # the scene object it is
+EMITTER_CENTROID = 13  # 13..15 area-weighted centre (the rasteriser's point light)
+EMITTER_MEAN_NORMAL = 16  # 16..18 area-weighted normal (zero for closed or two-sided)
+EMITTERS_N = 19
 # which part of a cylinder or cone a hit is on: phase one returns it as u, surface_at reads it
 PART_SIDE = 0
 PART_BASE = 1  # the disc closing the base end (normal -axis)
@@ -127,6 +150,7 @@ LIGHT_SHADOWLESS = 11  # 1: no shadow rays, the light reaches every facing point
 LIGHT_FADE_DIST = 12  # > 0: POV-Ray's 2 / (1 + (d / fade_distance)^fade_power)
 LIGHT_FADE_POW = 13
 LIGHT_NO_HIGHLIGHTS = 14  # 1: diffuse only (POV-Ray's shadowless "fill" lights)
-LIGHT_N = 15
+LIGHT_LOBE = 15  # 1: a point light shining as cos(angle to LIGHT_DIR) (an emitter's stand-in)
+LIGHT_N = 16
 LIGHT_POINT = 0
 LIGHT_DIRECTIONAL = 1

@@ -35,6 +35,8 @@ IMAGE_BYTES_PER_PIXEL = 12
 MAX_SIDE = 65536
 MAX_DEPTH = 64
 MAX_SPP = 4096
+MAX_LIGHT_SAMPLES = 4096
+INDIRECT = ("none", "radiosity")
 
 
 class _Ctx:
@@ -112,7 +114,7 @@ def _array(ctx, where, v, cols):
 CAMERA_KEYS = {"position", "look_at", "up", "fov", "width", "height", "projection",
                "view_height"}
 RENDER_KEYS = {"max_depth", "background", "ambient", "spp", "aa", "aa_threshold",
-               "weight_cutoff", "cull"}
+               "weight_cutoff", "cull", "light_samples", "indirect"}
 LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name", "shadows",
               "highlights", "fade_distance", "fade_power"}
 #: POV-Ray's finish and pigment terms (docs/scene-format.md, "POV-Ray's terms")
@@ -214,6 +216,11 @@ def _render(ctx, d) -> m.RenderSettings:
         r.weight_cutoff = _num(ctx, "render.weight_cutoff", d["weight_cutoff"], 0.0, 1.0)
     if "cull" in d:
         r.cull = _bool(ctx, "render.cull", d["cull"])
+    if "light_samples" in d:
+        r.light_samples = _num(ctx, "render.light_samples", d["light_samples"], 1,
+                               MAX_LIGHT_SAMPLES, integer=True)
+    if "indirect" in d:
+        r.indirect = _str(ctx, "render.indirect", d["indirect"], INDIRECT)
     return r
 
 

@@ -35,6 +35,8 @@ class RenderSettings:
     aa_threshold: float = 0.1  # adaptive: corner difference that subdivides a pixel
     weight_cutoff: float | None = None  # None: tolerances.WEIGHT_CUTOFF
     cull: bool = False  # back-face culling of primary rays on closed objects
+    light_samples: int = 16  # shadow rays per emitter per shading point (area lights)
+    indirect: str = "none"  # none | radiosity: the two-pass hybrid (radiosity/hybrid.py)
 
 
 @dataclass

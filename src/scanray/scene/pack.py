@@ -494,12 +494,22 @@ def _pack(scene: m.Scene) -> PackedScene:
     S[L.S_DISC] = cat(discs, L.DISC_N)
     S[L.S_VERTS] = cat(verts, 3)
     S[L.S_OBJ_ATTR] = obj_attr
+    S[L.S_EMIT] = np.zeros((0, L.EMIT_N))
+    S[L.S_EMITTERS] = np.zeros((0, L.EMITTERS_N))
     S = tuple(S)
     check_degenerate(S, scene.source)
-    return PackedScene(arrays=S, material_names=mat_names, object_names=names,
-                       background=np.asarray(scene.render.background, dtype=np.float64),
-                       ambient=np.asarray(scene.render.ambient, dtype=np.float64),
-                       bounds=scene_bounds(S))
+    packed = PackedScene(arrays=S, material_names=mat_names, object_names=names,
+                         background=np.asarray(scene.render.background, dtype=np.float64),
+                         ambient=np.asarray(scene.render.ambient, dtype=np.float64),
+                         bounds=scene_bounds(S))
+    if (S[L.S_MAT][:, L.MAT_EMISSION:L.MAT_EMISSION + 3] > 0).any():
+        # emitters as area lights (shading/emitters.py); imported here only when used
+        from scanray.shading.emitters import emitter_tables
+
+        S = list(S)
+        S[L.S_EMIT], S[L.S_EMITTERS] = emitter_tables(packed)
+        packed.arrays = tuple(S)
+    return packed
 
 
 def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:

@@ -4,7 +4,9 @@ A light row is ``S[S_LIGHTS][li]`` (columns ``LIGHT_*`` in scene/layout.py):
 
     point        L = (pos - p) / |pos - p|,  dist = |pos - p|,
                  atten = 1 / dist^2 with inverse-square falloff, POV-Ray's fade
-                 2 / (1 + (dist / fade_distance)^fade_power) with a fade distance, else 1
+                 2 / (1 + (dist / fade_distance)^fade_power) with a fade distance, else 1,
+                 times max(0, -L.dir) for a lobed light (an emitter's stand-in in the
+                 rasteriser, shading/emitters.py)
     directional  L = -dir (dir is the unit way the light travels), dist = inf, atten = 1
 
 (Foley et al. 16.1.5 for the inverse-square term.) A point exactly at a point light
@@ -41,6 +43,10 @@ def light_at(light, p):
         atten = 2.0 / (1.0 + (dist / light[L.LIGHT_FADE_DIST]) ** light[L.LIGHT_FADE_POW])
     else:
         atten = 1.0
+    if light[L.LIGHT_LOBE] > 0.0:  # an emitter's stand-in lights its front only
+        cos = -(lx * light[L.LIGHT_DIR] + ly * light[L.LIGHT_DIR + 1]
+                + lz * light[L.LIGHT_DIR + 2]) / dist
+        atten *= max(cos, 0.0)
     return (lx / dist, ly / dist, lz / dist), dist, atten
 
 
