@@ -121,6 +121,11 @@ def prepare(scene, **options) -> Job:
 
         numba.set_num_threads(min(o["threads"], numba.config.NUMBA_NUM_THREADS))
     packed = pack(scene)
+    if o["renderer"] == "raytrace" and scene.render.indirect == "radiosity":
+        from scanray.radiosity.hybrid import with_radiosity
+        from scanray.radiosity.render import solve_scene
+
+        packed = with_radiosity(packed, solve_scene(scene, packed, o))
     t0 = time.perf_counter()
     A = None  # the rasteriser and radiosity need no ray-tracing accelerator
     if o["renderer"] not in ("raster", "radiosity"):

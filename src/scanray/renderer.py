@@ -72,6 +72,7 @@ class Renderer:
         self._raster: dict[tuple, Any] = {}
         self._kernels: dict[str, float] = {}
         self._radiosity: dict[tuple, Any] = {}  # radiosity solutions by their settings
+        self._hybrid: dict[int, Any] = {}  # (solution, packed scene with its lookup tables)
 
     @staticmethod
     def _validated(given: dict) -> dict:
@@ -108,6 +109,30 @@ class Renderer:
             self._raster[key] = prepare(dataclasses.replace(self.scene, camera=cam),
                                         self.packed, o)
         return self._raster[key]
+
+    def radiosity_solution(self, sc: Scene, o: dict):
+        """The radiosity solution for options ``o`` (a radiosity.render.Solved), solved once
+        per radiosity setting: it does not depend on the camera."""
+        from scanray.radiosity.options import RADIOSITY_OPTIONS
+        from scanray.radiosity.render import solve_scene
+
+        key = tuple(o[k] for k in RADIOSITY_OPTIONS)
+        if key not in self._radiosity:
+            self._radiosity[key] = solve_scene(sc, self.packed, o)
+        return self._radiosity[key]
+
+    def traced_scene(self, sc: Scene, o: dict):
+        """The packed scene the ray tracer reads: with ``indirect = "radiosity"``, the kept
+        one with the solution's lookup tables (radiosity/hybrid.py); else the kept one."""
+        if sc.render.indirect != "radiosity":
+            return self.packed
+        from scanray.radiosity.hybrid import with_radiosity
+
+        solved = self.radiosity_solution(sc, o)
+        key = id(solved)
+        if key not in self._hybrid:
+            self._hybrid[key] = (solved, with_radiosity(self.packed, solved))
+        return self._hybrid[key][1]
 
     def kernels(self, name: str, load: Callable[[], float]) -> float:
         """Seconds ``load`` took to compile or load the kernels named ``name`` (a kind, and
@@ -157,7 +182,7 @@ class Renderer:
         o = self.options_for(**overrides)
         sc = self.frame_scene(camera, o, overrides)
         A, build_s = self.accelerator(o)
-        job = job_for(sc, self.packed, o, A, build_s)
+        job = job_for(sc, self.traced_scene(sc, o), o, A, build_s)
         job.info["kernel_seconds"] = self.kernels(f"raytrace/{o['accel']}", job.load_kernel)
         return job
 
@@ -184,14 +209,17 @@ def _raytrace(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResult
     from scanray.job import job_for
 
     t_start = time.perf_counter()
-    A, build_s = r.accelerator(o)
-    job = job_for(sc, r.packed, o, A, build_s)
+    A, build_s = r.accelerator(o)  # the hybrid's tables change no primitive: the same one
+    job = job_for(sc, r.traced_scene(sc, o), o, A, build_s)
     job.info["kernel_seconds"] = r.kernels(f"raytrace/{o['accel']}", job.load_kernel)
     img, aov = job.new_buffers()
     t0 = time.perf_counter()
     counters = run_with_progress(job, img, aov)
     secs = time.perf_counter() - t0
     s = summarize(counters, secs, job)
+    if sc.render.indirect == "radiosity":  # the hybrid's first pass, solved once and kept
+        s["indirect"] = "radiosity"
+        s["radiosity"] = dict(r.radiosity_solution(sc, o).stats)
     s["total_seconds"] = time.perf_counter() - t_start
     aovs = aovs_from_buffer(aov, o["aov"]) if job.want_aov else {}
     return RenderResult(image=img, stats=s, aovs=aovs, job=job)
@@ -220,14 +248,10 @@ def _radiosity(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResul
     """The solution is view-independent: solved once per radiosity setting and kept, so a
     later camera costs one rasteriser pass (docs/radiosity.md)."""
     from scanray.job import job_for
-    from scanray.radiosity.options import RADIOSITY_OPTIONS
-    from scanray.radiosity.render import draw_view, solve_scene
+    from scanray.radiosity.render import draw_view
 
     t0 = time.perf_counter()
-    key = tuple(o[k] for k in RADIOSITY_OPTIONS)
-    if key not in r._radiosity:
-        r._radiosity[key] = solve_scene(sc, r.packed, o)
-    solved = r._radiosity[key]
+    solved = r.radiosity_solution(sc, o)
     img, elem, st = draw_view(solved, sc.camera, o.get("raster_tile", 128),
                               o.get("spp") or sc.render.spp)
     s = {**solved.stats, **st, "width": int(sc.camera.width),

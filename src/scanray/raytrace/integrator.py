@@ -15,6 +15,7 @@ from scanray import stats
 from scanray._jit import jit
 from scanray.accel.traverse import any_hit, closest_hit
 from scanray.geometry.vec import dot, madd
+from scanray.radiosity.hybrid import radiosity_at
 from scanray.raytrace import record as R
 from scanray.raytrace.settings import (
     SET_AMBIENT,
@@ -230,7 +231,19 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
         sr = 0.0
         sg = 0.0
         sb = 0.0
-        for li in range(lights.shape[0]):
+        n_lights = lights.shape[0]
+        n_emitters = emitters.shape[0]
+        # the two-pass hybrid: ambient and diffuse light come from a radiosity solution,
+        # and the lights are left only the highlights to add (radiosity/hybrid.py)
+        hybrid = False
+        if S[L.S_RAD_TRI].shape[0] > 0:
+            hybrid, (dr, dg, db) = radiosity_at(S, p, d)
+        if hybrid:
+            amb_t = (0.0, 0.0, 0.0)
+            if M[mi, L.MAT_KS] <= 0.0 and (not ext or M[mi, L.MAT_SPECULAR] <= 0.0):
+                n_lights = 0  # no highlight to add: no shadow rays
+                n_emitters = 0
+        for li in range(n_lights):
             ldir, dist, atten = light_at(lights[li], p_out)
             if dot(ng, ldir) <= 0.0:
                 continue  # behind the surface (or at the light): no shadow ray needed
@@ -256,14 +269,15 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
             if lights[li, L.LIGHT_NO_HIGHLIGHTS] > 0.0:
                 spe = (0.0, 0.0, 0.0)
-            dr += dif[0]
-            dg += dif[1]
-            db += dif[2]
+            if not hybrid:
+                dr += dif[0]
+                dg += dif[1]
+                db += dif[2]
             sr += spe[0]
             sg += spe[1]
             sb += spe[2]
         # each emitter as an area light: n_ls shadow rays to points on it
-        for e in range(emitters.shape[0]):
+        for e in range(n_emitters):
             s1, s2 = scramble_keys(p_out, e)
             seen = 0.0
             for k in range(n_ls):
@@ -282,9 +296,10 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                       emitters[e, L.EMITTER_RADIANCE + 1] * tr[1] * scale,
                       emitters[e, L.EMITTER_RADIANCE + 2] * tr[2] * scale)
                 dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
-                dr += dif[0]
-                dg += dif[1]
-                db += dif[2]
+                if not hybrid:
+                    dr += dif[0]
+                    dg += dif[1]
+                    db += dif[2]
                 sr += spe[0]
                 sg += spe[1]
                 sb += spe[2]

@@ -46,7 +46,13 @@ S_VERTS = 23  # (nv, 3) float64: mesh vertex positions (each vertex once, shared
 S_OBJ_ATTR = 24  # (nobj, 2) int64: offset from a vertex row to its normal row, to its uv row
 S_EMIT = 25  # (nt, EMIT_N) float64: the emitters' triangles (shading/emitters.py)
 S_EMITTERS = 26  # (ne, EMITTERS_N) float64: one row an emitter (shading/emitters.py)
-S_N = 27
+S_RAD_TRI = 27  # (ne, RAD_N) float64: radiosity elements the ray tracer looks up
+#                (radiosity/hybrid.py; empty unless --indirect radiosity)
+S_RAD_VL = 28  # (ne, 9) float64: their corners' reflected radiance
+S_RAD_GRID = 29  # (8,) float64: the lookup grid's origin, 1 / cell, nx, ny, nz, tolerance
+S_RAD_CELLS = 30  # (ncells + 1,) int64: CSR offsets into S_RAD_ITEMS
+S_RAD_ITEMS = 31  # (m,) int32: element indices by cell
+S_N = 32
 
 # primitive flags
 FLAG_CLOSED = 1  # part of a closed surface: back faces may be culled for primary rays
@@ -100,6 +106,13 @@ EMITTER_OBJ = 12  # the scene object it is
 EMITTER_CENTROID = 13  # 13..15 area-weighted centre (the rasteriser's point light)
 EMITTER_MEAN_NORMAL = 16  # 16..18 area-weighted normal (zero for closed or two-sided)
 EMITTERS_N = 19
+# radiosity element columns (S_RAD_TRI)
+RAD_V0 = 0  # 0..2
+RAD_E1 = 3  # 3..5
+RAD_E2 = 6  # 6..8
+RAD_NORMAL = 9  # 9..11, unit, the lit side
+RAD_EDGE = 12  # longest edge
+RAD_N = 13
 # which part of a cylinder or cone a hit is on: phase one returns it as u, surface_at reads it
 PART_SIDE = 0
 PART_BASE = 1  # the disc closing the base end (normal -axis)

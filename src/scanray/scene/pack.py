@@ -496,6 +496,9 @@ def _pack(scene: m.Scene) -> PackedScene:
     S[L.S_OBJ_ATTR] = obj_attr
     S[L.S_EMIT] = np.zeros((0, L.EMIT_N))
     S[L.S_EMITTERS] = np.zeros((0, L.EMITTERS_N))
+    S[L.S_RAD_TRI], S[L.S_RAD_VL] = np.zeros((0, L.RAD_N)), np.zeros((0, 9))
+    S[L.S_RAD_GRID], S[L.S_RAD_CELLS] = np.zeros(8), np.zeros(1, np.int64)
+    S[L.S_RAD_ITEMS] = np.zeros(0, np.int32)
     S = tuple(S)
     check_degenerate(S, scene.source)
     packed = PackedScene(arrays=S, material_names=mat_names, object_names=names,
