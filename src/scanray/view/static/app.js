@@ -166,6 +166,7 @@ function nodeTerms(n) {
   if (n.kind === "shadow" || !n.contribution) return "";
   const c = n.contribution;
   const parts = [["ambient", c.ambient], ["diffuse", c.diffuse], ["specular", c.specular],
+    ["emission", c.emission],
     ["background", c.background], ["reflected", c.reflected], ["transmitted", c.transmitted]]
     .filter(([, v]) => v && v.some((x) => x !== 0)).map(([k, v]) => `${k} ${fmt3(v)}`);
   return parts.join(" + ") + ` = ${fmt3(c.total)}`;
