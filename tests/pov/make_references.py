@@ -23,8 +23,8 @@ HERE = Path(__file__).parent
 SCENES = HERE / "scenes"
 OUT = HERE / "references"
 INCLUDES = HERE.parents[1] / "src" / "scanray" / "data" / "povray" / "include"
-#: the four scenes of issue #15 (CC BY 3.0, see scenes/README.md)
-NAMES = ("polygon", "fillite", "chesmsh", "atten1")
+#: the four sample scenes (CC BY 3.0, see scenes/README.md), then scanray's own
+NAMES = ("polygon", "fillite", "chesmsh", "atten1", "lights")
 WIDTH, HEIGHT = 320, 240
 POVRAY_ARGS = ["+A0.0", "+AM1", "+R4", "-J"]
 

@@ -21,7 +21,7 @@ def psnr(a: np.ndarray, b: np.ndarray) -> float:
     return 10 * np.log10(255.0 ** 2 / mse) if mse > 0 else float("inf")
 
 
-@pytest.mark.parametrize("name", ["polygon", "fillite", "chesmsh", "atten1"])
+@pytest.mark.parametrize("name", ["polygon", "fillite", "chesmsh", "atten1", "lights"])
 def test_matches_povray(name, tmp_path):
     ref = np.asarray(Image.open(HERE / "references" / f"{name}.png").convert("RGB"))
     h, w = ref.shape[:2]

@@ -137,7 +137,7 @@ SPHERE = {"kind": "sphere", "center": [0, 0, 0], "radius": 1.0}
     ({"camera": {"width": True}}, r"expected an integer"),
     ({"camera": {"fov": 180}}, r"fov: must be <= 179"),
     ({"render": {"max_depth": -1}}, r"max_depth: must be >= 0"),
-    ({"lights": [{"kind": "spot", "position": [0, 1, 0]}]}, r"lights\[0\]\.kind: expected one"),
+    ({"lights": [{"kind": "area", "position": [0, 1, 0]}]}, r"lights\[0\]\.kind: expected one"),
     ({"lights": [{"kind": "directional", "direction": [0, 0, 0]}]}, r"must not be the zero"),
     ({"lights": [{"kind": "point"}]}, r"lights\[0\]\.position: missing"),
     ({"materials": {"x": {"kd": "lots"}}}, r"materials\.x\.kd: expected a number"),

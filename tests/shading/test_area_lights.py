@@ -172,3 +172,58 @@ def test_explain_counts_the_area_light_and_an_emitters_own_radiance():
     assert t2.root.emission == (1.0, 2.0, 3.0)
     np.testing.assert_allclose(t2.total, t2.pixel, rtol=1e-6)
     assert L.S_EMITTERS < L.S_N
+
+
+def _point_lit(light: dict) -> dict:
+    d = floor_scene(square_emitter(1.0, 1.0))
+    d["objects"].pop(1)  # no emitter: the light alone
+    d["lights"] = [light]
+    return d
+
+
+def test_an_area_point_light_casts_soft_shadows():
+    blocker = {"kind": "polygon", "material": "block",
+               "vertices": [[-0.3, 0.4, -0.3], [-0.3, 0.4, 0.3], [0.3, 0.4, 0.3],
+                            [0.3, 0.4, -0.3]]}
+    light = {"kind": "point", "position": [0.0, 1.0, 0.0], "color": [1.0, 1.0, 1.0],
+             "area_axis1": [1.0, 0.0, 0.0], "area_axis2": [0.0, 0.0, 1.0],
+             "area_size": [8, 8]}
+    d = _point_lit(light)
+    d["camera"].update(position=[0.0, 2.0, 4.0], fov=40.0, width=64, height=64)
+    bare = scanray.render(d).image[32, :, 1].astype(np.float64)
+    d["objects"].append(blocker)
+
+    def seen(size):  # the share of the light reaching each pixel of the middle row
+        d["lights"][0]["area_size"] = size
+        return scanray.render(d).image[32, :, 1] / bare
+
+    soft = seen([8, 8])
+    assert soft[30:34].max() < 0.02  # umbra
+    assert ((soft > 0.1) & (soft < 0.9)).sum() >= 6  # penumbra
+    hard = seen([1, 1])  # the same light as one point: a hard edge
+    assert ((hard > 0.1) & (hard < 0.9)).sum() <= 2
+
+
+def test_a_spot_light_lights_only_its_cone():
+    light = {"kind": "spot", "position": [0.0, 2.0, 0.0], "point_at": [0.0, 0.0, 0.0],
+             "color": [1.0, 1.0, 1.0], "spot_radius": 10.0, "spot_falloff": 15.0}
+    d = _point_lit(light)
+    d["camera"].update(position=[0.0, 6.0, 0.001], fov=30.0, width=33, height=33)
+    img = scanray.render(d).image[..., 0]
+    assert img[16, 16] == pytest.approx(RHO, rel=1e-6)  # full light on the axis
+    assert img[0, 0] == 0.0 and img[16, 0] == 0.0  # far outside the cone
+    ra = scanray.render(d, renderer="raster").image[..., 0]
+    assert ra[16, 16] == pytest.approx(RHO, rel=1e-3) and ra[16, 0] == 0.0
+
+
+@pytest.mark.parametrize("bad, field", [
+    ({"kind": "spot", "position": [0, 1, 0]}, "point_at"),
+    ({"kind": "point", "position": [0, 1, 0], "point_at": [0, 0, 0]}, "point_at"),
+    ({"kind": "spot", "position": [0, 1, 0], "point_at": [0, 1, 0]}, "point_at"),
+    ({"kind": "point", "position": [0, 1, 0], "area_size": [0, 4]}, "area_size"),
+    ({"kind": "point", "position": [0, 1, 0], "area_size": [100, 100]}, "area_size"),
+    ({"kind": "directional", "direction": [0, -1, 0], "area_size": [2, 2]}, "area_size"),
+])
+def test_bad_spot_and_area_keys(bad, field):
+    with pytest.raises(SceneError, match=f"lights\\[0\\].{field}"):
+        scene_from_dict(_point_lit(bad))

@@ -26,10 +26,10 @@ def _node_lines(n: RayNode) -> list[str]:
             f"d {fmt_vec(n.direction, 3)}")
     if n.kind == "shadow":
         light = f"light {n.light} ({n.light_kind})"
-        if n.light_kind == "area":  # one line for all of an emitter's samples
+        if n.light_kind == "area":  # one line for all of an area light's rays
             seen = n.light_through[0]
-            return [f"shadow rays to light {n.light} (area, an emitter), {n.t:.4g} to its "
-                    f"centre: {seen:.0%} of them reach it"]
+            return [f"shadow rays to light {n.light} (area), {n.t:.4g} to its centre: "
+                    f"{seen:.0%} of them reach it"]
         if n.prim < 0:
             what = "unblocked"
         elif n.blocked:

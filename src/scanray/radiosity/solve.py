@@ -88,6 +88,7 @@ def direct_light(mesh: RadMesh, packed, accel) -> np.ndarray:
     diffuse term kd C (L.N) Il at each element's centroid, 0 where a shadow ray from there
     is blocked (through ``accel``, the ray tracer's accelerator over ``packed``)."""
     from scanray.raycaster import _blocks, occluded_batch
+    from scanray.shading.lights import light_at_points
     from scanray.tolerances import ORIGIN_OFFSET_ABS, ORIGIN_OFFSET_REL
 
     lights = packed.arrays[L.S_LIGHTS]
@@ -97,17 +98,13 @@ def direct_light(mesh: RadMesh, packed, accel) -> np.ndarray:
     c = mesh.P.reshape(-1, 3, 3).mean(axis=1)
     eps = np.maximum(ORIGIN_OFFSET_ABS, ORIGIN_OFFSET_REL * np.abs(c).max(axis=1))
     o = np.ascontiguousarray(c + eps[:, None] * mesh.normal)
+    d = np.empty((mesh.n, 3))
+    dist = np.empty(mesh.n)
+    atten = np.empty(mesh.n)
     for lt in lights:
-        if lt[L.LIGHT_KIND] == L.LIGHT_POINT:
-            d = lt[L.LIGHT_POS:L.LIGHT_POS + 3] - o
-            dist = np.linalg.norm(d, axis=1)
-            d = d / np.where(dist > 0, dist, 1.0)[:, None]
-            atten = 1.0 / np.maximum(dist, 1e-300) ** 2 if lt[L.LIGHT_FALLOFF] > 0 else \
-                np.ones(mesh.n)
-        else:
-            d = np.broadcast_to(-lt[L.LIGHT_DIR:L.LIGHT_DIR + 3], (mesh.n, 3))
-            dist = np.full(mesh.n, np.inf)
-            atten = np.ones(mesh.n)
+        # the ray tracer's rule for the light's direction and falloff (an area light at
+        # its centre)
+        light_at_points(lt, o, d, dist, atten)
         cos = np.einsum("ij,ij->i", d, mesh.normal)
         lit = cos > 0
         idx = np.flatnonzero(lit)

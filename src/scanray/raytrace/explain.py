@@ -235,7 +235,7 @@ def _nodes_from_rows(rows: np.ndarray, S: tuple, object_names: list[str],
                 n.object_name = object_names[n.object]
         if kind == "shadow":
             n.light = int(r[R.REC_LIGHT])
-            if n.light >= len(lights):  # an emitter: light_samples rays, one record
+            if r[R.REC_AREA] > 0:  # an area light or emitter: one record for its rays
                 n.light_kind = "area"
             else:
                 lk = int(lights[n.light, L.LIGHT_KIND])

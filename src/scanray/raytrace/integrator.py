@@ -29,7 +29,7 @@ from scanray.raytrace.settings import (
 from scanray.raytrace.surface import surface_at
 from scanray.scene import layout as L
 from scanray.shading.emitters import sample_emitter, scramble_keys
-from scanray.shading.lights import light_at
+from scanray.shading.lights import light_at, light_count, light_sample_at
 from scanray.shading.optics import reflect, refract
 from scanray.shading.pattern import surface_color
 from scanray.shading.whitted import finish_terms, interior_fade, opacity
@@ -128,6 +128,27 @@ def _record(rec, n, kind, parent, depth, o, d, w):
     rec[n, R.REC_PID] = -1
     rec[n, R.REC_T] = math.inf
     return n
+
+
+@jit
+def _record_area(rec, nrec, row, depth, p, w, light, centre, seen):
+    """One shadow record for all the rays to an area light or emitter ``light`` (index
+    past the light rows for an emitter): toward its centre, ``seen`` the share that got
+    through. Returns the new record count."""
+    cx = centre[0] - p[0]
+    cy = centre[1] - p[1]
+    cz = centre[2] - p[2]
+    cd = math.sqrt(cx * cx + cy * cy + cz * cz)
+    if cd <= 0.0:
+        return nrec
+    srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p, (cx / cd, cy / cd, cz / cd), w)
+    if srow < 0:
+        return nrec
+    rec[srow, R.REC_LIGHT] = light
+    rec[srow, R.REC_T] = cd
+    rec[srow, R.REC_AREA] = 1.0
+    _put3(rec, srow, R.REC_TRANSMIT, (seen, seen, seen))
+    return nrec + 1
 
 
 @jit
@@ -244,38 +265,57 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                 n_lights = 0  # no highlight to add: no shadow rays
                 n_emitters = 0
         for li in range(n_lights):
-            ldir, dist, atten = light_at(lights[li], p_out)
-            if dot(ng, ldir) <= 0.0:
-                continue  # behind the surface (or at the light): no shadow ray needed
-            srow = -1
-            if rec.shape[0] > 0:
-                srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p_out, ldir, w)
+            # an area light is n_sub point lights sharing its colour; others are one
+            n_sub = light_count(lights[li])
+            share = 1.0 / n_sub
+            seen = 0.0
+            # POV-Ray's default area light shades from its centre; its lights only shadow
+            centre_shaded = n_sub > 1 and lights[li, L.LIGHT_AREA_ILLUM] <= 0.0
+            cdir = (0.0, 0.0, 0.0)
+            catten = 0.0
+            if centre_shaded:
+                cdir, _, catten = light_at(lights[li], p_out)
+            for k in range(n_sub):
+                ldir, dist, atten = light_sample_at(lights[li], p_out, k)
+                if dot(ng, ldir) <= 0.0:
+                    continue  # behind the surface (or at the light): no shadow ray needed
+                srow = -1
+                if rec.shape[0] > 0 and n_sub == 1:
+                    srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p_out, ldir, w)
+                    if srow >= 0:
+                        nrec += 1
+                if lights[li, L.LIGHT_SHADOWLESS] > 0.0:
+                    tr, blk = (1.0, 1.0, 1.0), -1
+                else:
+                    tr, blk = shadow_transmittance(A, S, st, p_out, ldir, dist, cnt)
                 if srow >= 0:
-                    nrec += 1
-            if lights[li, L.LIGHT_SHADOWLESS] > 0.0:
-                tr, blk = (1.0, 1.0, 1.0), -1
-            else:
-                tr, blk = shadow_transmittance(A, S, st, p_out, ldir, dist, cnt)
-            if srow >= 0:
-                rec[srow, R.REC_LIGHT] = li
-                rec[srow, R.REC_PID] = blk
-                rec[srow, R.REC_T] = dist
-                _put3(rec, srow, R.REC_TRANSMIT, tr)
-            if tr[0] + tr[1] + tr[2] <= 0.0:
-                continue
-            il = (lights[li, L.LIGHT_COLOR] * tr[0] * atten,
-                  lights[li, L.LIGHT_COLOR + 1] * tr[1] * atten,
-                  lights[li, L.LIGHT_COLOR + 2] * tr[2] * atten)
-            dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
-            if lights[li, L.LIGHT_NO_HIGHLIGHTS] > 0.0:
-                spe = (0.0, 0.0, 0.0)
-            if not hybrid:
-                dr += dif[0]
-                dg += dif[1]
-                db += dif[2]
-            sr += spe[0]
-            sg += spe[1]
-            sb += spe[2]
+                    rec[srow, R.REC_LIGHT] = li
+                    rec[srow, R.REC_PID] = blk
+                    rec[srow, R.REC_T] = dist
+                    _put3(rec, srow, R.REC_TRANSMIT, tr)
+                if tr[0] + tr[1] + tr[2] <= 0.0:
+                    continue
+                seen += (tr[0] + tr[1] + tr[2]) / 3.0
+                if centre_shaded:
+                    ldir = cdir
+                    atten = catten
+                atten *= share
+                il = (lights[li, L.LIGHT_COLOR] * tr[0] * atten,
+                      lights[li, L.LIGHT_COLOR + 1] * tr[1] * atten,
+                      lights[li, L.LIGHT_COLOR + 2] * tr[2] * atten)
+                dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
+                if lights[li, L.LIGHT_NO_HIGHLIGHTS] > 0.0:
+                    spe = (0.0, 0.0, 0.0)
+                if not hybrid:
+                    dr += dif[0]
+                    dg += dif[1]
+                    db += dif[2]
+                sr += spe[0]
+                sg += spe[1]
+                sb += spe[2]
+            if rec.shape[0] > 0 and n_sub > 1:
+                nrec = _record_area(rec, nrec, row, depth, p_out, w, li,
+                                    lights[li, L.LIGHT_POS:L.LIGHT_POS + 3], seen / n_sub)
         # each emitter as an area light: n_ls shadow rays to points on it
         for e in range(n_emitters):
             s1, s2 = scramble_keys(p_out, e)
@@ -304,20 +344,9 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                 sg += spe[1]
                 sb += spe[2]
             if rec.shape[0] > 0:
-                # one record for the emitter's samples: toward its centre, the share seen
-                cx = emitters[e, L.EMITTER_CENTROID] - p_out[0]
-                cy = emitters[e, L.EMITTER_CENTROID + 1] - p_out[1]
-                cz = emitters[e, L.EMITTER_CENTROID + 2] - p_out[2]
-                cd = math.sqrt(cx * cx + cy * cy + cz * cz)
-                if cd > 0.0:
-                    srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p_out,
-                                   (cx / cd, cy / cd, cz / cd), w)
-                    if srow >= 0:
-                        nrec += 1
-                        rec[srow, R.REC_LIGHT] = lights.shape[0] + e
-                        rec[srow, R.REC_T] = cd
-                        f = seen / n_ls
-                        _put3(rec, srow, R.REC_TRANSMIT, (f, f, f))
+                nrec = _record_area(rec, nrec, row, depth, p_out, w, lights.shape[0] + e,
+                                    emitters[e, L.EMITTER_CENTROID:L.EMITTER_CENTROID + 3],
+                                    seen / n_ls)
         # the ray's share of the pixel, its primary AOVs and its record
         # an emitter shows at its emitted radiance (a ray "strikes a light source")
         r += w[0] * (amb_t[0] + dr + sr + M[mi, L.MAT_EMISSION])

@@ -26,6 +26,7 @@ REC_ENTERING = 35  # 1 if the ray entered the surface from outside
 REC_KR = 36  # the reflection / transmission factors applied to the children
 REC_KT = 37
 REC_TIR = 38  # 1 if total internal reflection sent the transmitted share to the reflection
+REC_AREA = 39  # shadow rays: 1 when the row stands for all the rays to an area light
 REC_EMISSION = 40  # 40..42: the surface's emitted radiance (an emitter seen)
 REC_N = 43
 

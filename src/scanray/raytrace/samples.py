@@ -20,6 +20,14 @@ def hash_uniform(a, b, c, seed):
 
 
 @jit
+def float_key(x):
+    """An integer that changes with every bit of the float x (mantissa and exponent): a
+    point's coordinates as hash input."""
+    m, e = math.frexp(x)
+    return int(m * 4503599627370496.0) ^ (e * 1000003)
+
+
+@jit
 def strata(spp):
     """(columns, rows) of the stratified grid: ceil(sqrt(spp)) columns, enough rows."""
     kx = int(math.ceil(math.sqrt(spp)))

@@ -116,7 +116,11 @@ CAMERA_KEYS = {"position", "look_at", "up", "fov", "width", "height", "projectio
 RENDER_KEYS = {"max_depth", "background", "ambient", "spp", "aa", "aa_threshold",
                "weight_cutoff", "cull", "light_samples", "indirect"}
 LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name", "shadows",
-              "highlights", "fade_distance", "fade_power"}
+              "highlights", "fade_distance", "fade_power", "point_at", "spot_radius",
+              "spot_falloff", "spot_tightness", "area_axis1", "area_axis2", "area_size",
+              "area_jitter", "area_illumination"}
+#: the most lights one area light is made of
+MAX_AREA_LIGHTS = 4096
 #: POV-Ray's finish and pigment terms (docs/scene-format.md, "POV-Ray's terms")
 POV_MATERIAL_KEYS = {"filter", "transmit", "specular", "roughness", "brilliance", "metallic",
                      "fade_distance", "fade_power"}
@@ -250,8 +254,8 @@ def _light(ctx, i, d) -> m.Light:
     w = f"lights[{i}]"
     _table(ctx, w, d, LIGHT_KEYS)
     lt = m.Light()
-    lt.kind = _str(ctx, f"{w}.kind", d.get("kind", "point"), ("point", "directional"))
-    if lt.kind == "point":
+    lt.kind = _str(ctx, f"{w}.kind", d.get("kind", "point"), ("point", "directional", "spot"))
+    if lt.kind in ("point", "spot"):
         if "direction" in d:
             raise ctx.fail(f"{w}.direction", "a point light has no direction (use position)")
         if "position" not in d:
@@ -275,7 +279,50 @@ def _light(ctx, i, d) -> m.Light:
         lt.fade_distance = _num(ctx, f"{w}.fade_distance", d["fade_distance"], 0.0)
     if "fade_power" in d:
         lt.fade_power = _num(ctx, f"{w}.fade_power", d["fade_power"], 0.0)
+    _spot_and_area(ctx, w, d, lt)
     return lt
+
+
+def _spot_and_area(ctx, w: str, d: dict, lt: m.Light) -> None:
+    """A light's spot and area keys (docs/scene-format.md, ``[[lights]]``)."""
+    spot = ("point_at", "spot_radius", "spot_falloff", "spot_tightness")
+    if lt.kind != "spot":
+        for k in spot:
+            if k in d:
+                raise ctx.fail(f"{w}.{k}", 'only a spot light has it (kind = "spot")')
+    else:
+        if "point_at" not in d:
+            raise ctx.fail(f"{w}.point_at", "missing (a spot light needs a point to aim at)")
+        lt.point_at = _vec(ctx, f"{w}.point_at", d["point_at"])
+        if np.allclose(lt.point_at, lt.position):
+            raise ctx.fail(f"{w}.point_at", "must differ from the position")
+        for k in ("spot_radius", "spot_falloff"):
+            if k in d:
+                setattr(lt, k, _num(ctx, f"{w}.{k}", d[k], 0.0, 180.0))
+        if "spot_tightness" in d:
+            lt.spot_tightness = _num(ctx, f"{w}.spot_tightness", d["spot_tightness"], 0.0)
+    area = ("area_axis1", "area_axis2", "area_size", "area_jitter", "area_illumination")
+    if lt.kind == "directional":
+        for k in area:
+            if k in d:
+                raise ctx.fail(f"{w}.{k}", "a directional light cannot be an area light")
+        return
+    for k in ("area_axis1", "area_axis2"):
+        if k in d:
+            setattr(lt, k, _vec(ctx, f"{w}.{k}", d[k]))
+    if "area_size" in d:
+        v = d["area_size"]
+        if not (isinstance(v, (list, tuple)) and len(v) == 2):
+            raise ctx.fail(f"{w}.area_size", f"expected [n1, n2], got {v!r}")
+        n = tuple(_num(ctx, f"{w}.area_size[{i}]", x, 1, MAX_AREA_LIGHTS, integer=True)
+                  for i, x in enumerate(v))
+        if n[0] * n[1] > MAX_AREA_LIGHTS:
+            raise ctx.fail(f"{w}.area_size", f"at most {MAX_AREA_LIGHTS} lights, got "
+                           f"{n[0] * n[1]}")
+        lt.area_size = n
+    for k in ("area_jitter", "area_illumination"):
+        if k in d:
+            setattr(lt, k, _bool(ctx, f"{w}.{k}", d[k]))
 
 
 def _material(ctx, name, d) -> m.Material:

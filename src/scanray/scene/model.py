@@ -41,7 +41,7 @@ class RenderSettings:
 
 @dataclass
 class Light:
-    kind: str = "point"  # point | directional
+    kind: str = "point"  # point | directional | spot (a point light aimed at point_at)
     position: Vec3 = (0.0, 10.0, 0.0)
     direction: Vec3 = (0.0, -1.0, 0.0)  # the way a directional light's light travels
     color: Vec3 = (1.0, 1.0, 1.0)  # Il
@@ -50,6 +50,19 @@ class Light:
     highlights: bool = True  # False: diffuse light only (POV-Ray's shadowless, too)
     fade_distance: float = 0.0  # > 0: POV-Ray's fade, 2 / (1 + (d / fade_distance)^power)
     fade_power: float = 0.0
+    # spot: full light within spot_radius degrees of the axis toward point_at, none past
+    # spot_falloff, a smooth step between, times cos^spot_tightness (POV-Ray's spotlight)
+    point_at: Vec3 = (0.0, 0.0, 0.0)
+    spot_radius: float = 30.0
+    spot_falloff: float = 45.0
+    spot_tightness: float = 0.0
+    # an area light (point and spot): area_size[0] x area_size[1] lights on the
+    # parallelogram of area_axis1, area_axis2 centred on the position, sharing the colour
+    area_axis1: Vec3 = (0.0, 0.0, 0.0)
+    area_axis2: Vec3 = (0.0, 0.0, 0.0)
+    area_size: tuple[int, int] = (1, 1)
+    area_jitter: bool = False  # each light moved at random within its cell
+    area_illumination: bool = True  # False: shaded from the centre, only shadows soften
 
 
 @dataclass

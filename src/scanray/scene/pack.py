@@ -447,7 +447,8 @@ def _pack(scene: m.Scene) -> PackedScene:
         np.zeros((0, 3))
     light_rows = np.zeros((len(scene.lights), L.LIGHT_N))
     for i, lt in enumerate(scene.lights):
-        light_rows[i, L.LIGHT_KIND] = L.LIGHT_POINT if lt.kind == "point" else L.LIGHT_DIRECTIONAL
+        light_rows[i, L.LIGHT_KIND] = L.LIGHT_DIRECTIONAL if lt.kind == "directional" \
+            else L.LIGHT_POINT
         light_rows[i, L.LIGHT_POS:L.LIGHT_POS + 3] = lt.position
         dvec = np.asarray(lt.direction, dtype=float)
         light_rows[i, L.LIGHT_DIR:L.LIGHT_DIR + 3] = dvec / np.linalg.norm(dvec)
@@ -458,6 +459,18 @@ def _pack(scene: m.Scene) -> PackedScene:
         if lt.fade_distance > 0 and lt.fade_power > 0:
             light_rows[i, L.LIGHT_FADE_DIST] = lt.fade_distance
             light_rows[i, L.LIGHT_FADE_POW] = lt.fade_power
+        axis = np.subtract(lt.point_at, lt.position)
+        if lt.kind == "spot" and np.linalg.norm(axis) > 0:
+            light_rows[i, L.LIGHT_DIR:L.LIGHT_DIR + 3] = axis / np.linalg.norm(axis)
+            light_rows[i, L.LIGHT_SPOT] = 1.0
+            light_rows[i, L.LIGHT_SPOT_COS_RADIUS] = np.cos(np.radians(lt.spot_radius))
+            light_rows[i, L.LIGHT_SPOT_COS_FALLOFF] = np.cos(np.radians(lt.spot_falloff))
+            light_rows[i, L.LIGHT_SPOT_TIGHTNESS] = lt.spot_tightness
+        light_rows[i, L.LIGHT_AREA_U:L.LIGHT_AREA_U + 3] = lt.area_axis1
+        light_rows[i, L.LIGHT_AREA_V:L.LIGHT_AREA_V + 3] = lt.area_axis2
+        light_rows[i, L.LIGHT_AREA_NU:L.LIGHT_AREA_NV + 1] = lt.area_size
+        light_rows[i, L.LIGHT_AREA_JITTER] = 1.0 if lt.area_jitter else 0.0
+        light_rows[i, L.LIGHT_AREA_ILLUM] = 1.0 if lt.area_illumination else 0.0
 
     # the scene tuple S (scene/layout.py)
     S = [None] * L.S_N

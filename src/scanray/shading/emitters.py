@@ -38,7 +38,7 @@ import math
 import numpy as np
 
 from scanray._jit import jit
-from scanray.raytrace.samples import hash_uniform
+from scanray.raytrace.samples import float_key, hash_uniform
 from scanray.scene import layout as L
 
 
@@ -181,17 +181,10 @@ def _sobol2(i, scramble):
 
 
 @jit
-def _key(x):
-    """An integer that changes with every bit of the float x (mantissa and exponent)."""
-    m, e = math.frexp(x)
-    return int(m * 4503599627370496.0) ^ (e * 1000003)
-
-
-@jit
 def scramble_keys(p, e):
     """Two 32-bit scrambles for emitter e's samples at the point p."""
-    a = _key(p[0])
-    b = _key(p[1]) ^ (_key(p[2]) * 31)
+    a = float_key(p[0])
+    b = float_key(p[1]) ^ (float_key(p[2]) * 31)
     s1 = int(hash_uniform(a, b, 2 * e, 7) * 4294967296.0)
     s2 = int(hash_uniform(a, b, 2 * e + 1, 7) * 4294967296.0)
     return s1, s2

@@ -67,7 +67,7 @@ def scene_to_dict(sc: m.Scene) -> dict:
         for lt in sc.lights:
             x = _non_default(lt)
             x["kind"] = lt.kind
-            if lt.kind == "point":
+            if lt.kind in ("point", "spot"):
                 x["position"] = _clean(lt.position)
                 x.pop("direction", None)
             else:

@@ -934,26 +934,30 @@ class SceneParser(Core):
                 lt.point_at = self.vec()
             elif w == "shadowless":
                 lt.shadowless = True
-            elif w in ("fade_distance", "fade_power"):
+            elif w in ("fade_distance", "fade_power", "radius", "falloff", "tightness"):
                 setattr(lt, w, self.num())
-            elif w in ("spotlight", "cylinder", "area_light", "looks_like", "projected_through",
-                       "photons", "media_interaction", "media_attenuation", "jitter",
-                       "circular", "orient", "adaptive", "radius", "falloff", "tightness",
-                       "area_illumination"):
+            elif w == "spotlight":
+                lt.spotlight = True
+            elif w == "area_light":
+                a1 = self.vec()
+                self.accept_op(",")
+                a2 = self.vec()
+                self.accept_op(",")
+                n1 = self.num()
+                self.accept_op(",")
+                lt.area = (a1, a2, n1, self.num())
+            elif w == "jitter":
+                lt.jitter = True
+            elif w == "adaptive":
+                self.num()  # every light of the grid is sampled: adaptive's finest level
+            elif w == "area_illumination":
+                lt.area_illumination = self._optional_amount(1.0) > 0
+            elif w in ("cylinder", "looks_like", "projected_through", "photons",
+                       "media_interaction", "media_attenuation", "circular", "orient"):
                 lt.unsupported.append((f"light_source {w}", self.where(t)))
-                if w == "area_light":
-                    self.vec()
-                    self.accept_op(",")
-                    self.vec()
-                    self.accept_op(",")
-                    self.num()
-                    self.accept_op(",")
-                    self.num()
-                elif w in ("looks_like", "projected_through", "photons"):
+                if w in ("looks_like", "projected_through", "photons"):
                     self.skip_balanced("{", "}")
-                elif w in ("radius", "falloff", "tightness", "adaptive"):
-                    self.num()
-                elif w in ("media_interaction", "media_attenuation", "area_illumination"):
+                elif w in ("media_interaction", "media_attenuation"):
                     self._optional_amount(1.0)
             else:
                 m = self.transform_item(w, t) if w else None

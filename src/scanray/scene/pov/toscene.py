@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from scanray.scene import model as m
+from scanray.scene.load import MAX_AREA_LIGHTS
 from scanray.scene.pov.objects import SceneParser, angle_to_fov
 from scanray.scene.pov.values import IDENTITY, Camera, Light, PovObject, Texture
 
@@ -309,8 +310,25 @@ class Builder:
         if lt.parallel:
             d = _dirv(mx, np.subtract(lt.point_at, lt.location))
             out = m.Light(kind="directional", direction=tuple(float(v) for v in d), color=col)
+        elif lt.spotlight:
+            out = m.Light(kind="spot", position=_pt(mx, lt.location),
+                          point_at=_pt(mx, lt.point_at), color=col,
+                          spot_radius=float(min(max(lt.radius, 0.0), 180.0)),
+                          spot_falloff=float(min(max(lt.falloff, 0.0), 180.0)),
+                          spot_tightness=float(max(lt.tightness, 0.0)))
         else:
             out = m.Light(kind="point", position=_pt(mx, lt.location), color=col)
+        if lt.area is not None and not lt.parallel:
+            # POV-Ray's area_light: n1 x n2 lights over the axes (reference 3.4.6.2)
+            a1, a2, n1, n2 = lt.area
+            n1, n2 = max(int(n1), 1), max(int(n2), 1)
+            while n1 * n2 > MAX_AREA_LIGHTS:
+                n1, n2 = max(n1 // 2, 1), max(n2 // 2, 1)
+            out.area_axis1 = tuple(float(v) for v in _dirv(mx, a1))
+            out.area_axis2 = tuple(float(v) for v in _dirv(mx, a2))
+            out.area_size = (n1, n2)
+            out.area_jitter = bool(lt.jitter)
+            out.area_illumination = bool(lt.area_illumination)
         out.shadows = out.highlights = not lt.shadowless  # POV-Ray's fill light
         if lt.fade_distance > 0 and lt.fade_power > 0:
             out.fade_distance = float(lt.fade_distance)

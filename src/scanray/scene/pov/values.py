@@ -126,6 +126,13 @@ class Light:
     shadowless: bool = False
     fade_distance: float = 0.0
     fade_power: float = 0.0
+    spotlight: bool = False
+    radius: float = 30.0  # spotlight half-angles, degrees (POV-Ray's defaults)
+    falloff: float = 45.0
+    tightness: float = 0.0
+    area: tuple | None = None  # (axis1, axis2, n1, n2) of an area_light
+    jitter: bool = False
+    area_illumination: bool = False
     matrix: np.ndarray = field(default_factory=identity)
     unsupported: list = field(default_factory=list)
 
