@@ -1,7 +1,9 @@
-"""Render POV-Ray's own sample scenes with POV-Ray 3.7, deliberately (never to make a
-failing test pass), as the references tests/pov/test_references.py compares scanray with:
+"""Render POV-Ray's own sample scenes, and scanray's test scenes beside them, with POV-Ray
+3.7, deliberately (never to make a failing test pass), as the references
+tests/pov/test_references.py compares scanray with:
 
-    python tests/pov/make_references.py        # needs povray (Debian: apt-get install povray)
+    python tests/pov/make_references.py          # all; needs povray (apt-get install povray)
+    python tests/pov/make_references.py skygrad  # only the scenes named
 
 320x240, ``+A0.0 +AM1 +R4 -J``: every pixel supersampled on a regular 4x4 grid, no jitter
 (16 samples a pixel); scanray's side is ``--spp 16 --no-jitter``. The include files are the
@@ -23,8 +25,8 @@ HERE = Path(__file__).parent
 SCENES = HERE / "scenes"
 OUT = HERE / "references"
 INCLUDES = HERE.parents[1] / "src" / "scanray" / "data" / "povray" / "include"
-#: the four scenes of issue #15 (CC BY 3.0, see scenes/README.md)
-NAMES = ("polygon", "fillite", "chesmsh", "atten1")
+#: the four sample scenes of issue #15 (CC BY 3.0, see scenes/README.md), then scanray's own
+NAMES = ("polygon", "fillite", "chesmsh", "atten1", "skygrad", "elliptic")
 WIDTH, HEIGHT = 320, 240
 POVRAY_ARGS = ["+A0.0", "+AM1", "+R4", "-J"]
 
@@ -53,10 +55,16 @@ if __name__ == "__main__":
     if shutil.which("povray") is None:
         sys.exit("povray is not installed (Debian: apt-get install povray)")
     OUT.mkdir(exist_ok=True)
-    info = {}
-    for n in NAMES:
+    names = sys.argv[1:] or NAMES
+    unknown = sorted(set(names) - set(NAMES))
+    if unknown:
+        sys.exit(f"unknown scene(s) {unknown}; expected some of {NAMES}")
+    info_file = OUT / "povray.json"
+    info = json.loads(info_file.read_text()) if info_file.exists() else {}
+    for n in names:
         info[n] = render(n)
         print("wrote", OUT / f"{n}.png", info[n])
     version = subprocess.run(["povray", "--version"], capture_output=True, text=True).stderr
     info["povray"] = next((ln for ln in version.splitlines() if ln.startswith("POV-Ray")), "?")
-    (OUT / "povray.json").write_text(json.dumps(info, indent=2) + "\n")
+    info = {k: info[k] for k in (*NAMES, "povray") if k in info}
+    info_file.write_text(json.dumps(info, indent=2) + "\n")

@@ -13,7 +13,8 @@ from scanray.scene.pov import load_pov
 SCENES = Path(__file__).parent / "scenes"
 
 
-@pytest.mark.parametrize("name", ["polygon", "fillite", "atten1", "chesmsh"])
+@pytest.mark.parametrize("name", ["polygon", "fillite", "atten1", "chesmsh", "skygrad",
+                                  "elliptic"])
 def test_convert_round_trip(tmp_path, name):
     out = tmp_path / f"{name}.toml"
     assert main(["convert", str(SCENES / f"{name}.pov"), "-o", str(out)]) == 0

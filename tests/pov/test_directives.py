@@ -166,7 +166,7 @@ def test_values_from_arrays_macros_and_old_spellings(run_pov):
     """)
     assert sp.lookup("S") == 3.0
     assert sp.default_texture.finish.ambient == (0.25, 0.25, 0.25)
-    assert sp.sky.color[:3] == (0.0, 0.0, 1.0)
+    assert [p.color[:3] for p in sp.sky.pigments] == [(0.0, 0.0, 1.0)]
     assert sp.objects[0].texture.pigment.color[:3] == (0.5, 0.5, 0.5)
 
 

@@ -166,3 +166,57 @@ def test_cylinder_cone_disc(scene):
     else:
         assert kinds == ["cylinder", "cone", "disc"]
         assert sc.objects[0].open and sc.objects[2].hole_radius == 1.0
+
+
+def test_round_shapes_stay_primitives_while_their_sections_stay_circles(scene):
+    sc = scene("cylinder { 0, y, 0.5 scale <1, 3, 1> rotate x * 90 }"
+               "cone { 0, 1, y, 0.5 scale 2 } disc { 0, z, 1 scale <2, 2, 5> }", strict=True)
+    cyl, cone, disc = sc.objects
+    if not hasattr(m, "Cylinder"):
+        pytest.skip("this build has no round primitives")
+    # stretched along its axis only: a longer cylinder of the same radius
+    assert isinstance(cyl, m.Cylinder) and cyl.radius == pytest.approx(0.5)
+    assert np.subtract(cyl.cap, cyl.base) == pytest.approx((0, 0, -3), abs=1e-12)
+    assert isinstance(cone, m.Cone) and cone.cap_radius == pytest.approx(1.0)
+    assert isinstance(disc, m.Disc) and disc.radius == pytest.approx(2.0) and not sc.log
+
+
+def test_elliptic_cylinders_and_cones_become_capped_smooth_meshes(scene):
+    sc = scene("cylinder { 0, y, 1 scale <2, 1, 1> } cylinder { 0, y, 1 open scale <1, 1, 3> }"
+               "cone { 0, 1, y, 0 matrix <1, 0, 0, 0.5, 1, 0, 0, 0, 1, 0, 0, 0> }", strict=True)
+    capped, open_, cone = sc.objects
+    assert all(isinstance(o, m.Mesh) and o.smooth for o in sc.objects)
+    assert capped.closed and not open_.closed and cone.closed
+    assert capped.vertices[:, 0].max() == pytest.approx(2.0)
+    assert open_.vertices[:, 2].min() == pytest.approx(-3.0)  # POV-Ray's +z is scanray's -z
+    # one line per kind, however many there are, and never an error under --strict
+    notes = [ln for ln in sc.log if "approximated" in ln]
+    assert len(notes) == 2 and "cylinder made elliptic" in notes[0] and "48 segments" in notes[0]
+
+
+@pytest.mark.parametrize("renderer", ["raytrace", "raster"])
+def test_elliptic_cylinder_silhouette_is_the_analytic_ellipse(tmp_path, renderer):
+    import scanray
+
+    # seen along its axis from z = -10, the capped cylinder's outline is its near cap at
+    # z = -1: the ellipse of semi-axes 1.6 and 0.9 turned 30 degrees, 9 units away
+    n, a, b, turn = 96, 1.6, 0.9, math.radians(30)
+    p = tmp_path / "e.pov"
+    p.write_text("camera { location <0, 0, -10> look_at 0 angle 30 right x up y }"
+                 "cylinder { <0, 0, -1>, <0, 0, 1>, 1 scale <1.6, 0.9, 1> rotate z * 30 "
+                 "pigment { rgb 1 } }")
+    sc = load_pov(p, warn=None, width=n, height=n)
+    res = scanray.render(sc, width=n, height=n, renderer=renderer, aov="id")
+    covered = res.aovs["id"] >= 0
+    half = 9 * math.tan(math.radians(15))  # half the view's width at the cap
+    px = 2 * half / n
+    c = (np.arange(n) + 0.5) * px - half
+    x, y = np.meshgrid(c, -c)
+    u = x * math.cos(turn) + y * math.sin(turn)
+    v = -x * math.sin(turn) + y * math.cos(turn)
+    f = np.sqrt((u / a) ** 2 + (v / b) ** 2)
+    # a pixel centre |f - 1| b from the outline (a lower bound of its distance, the
+    # ellipse being convex) more than a pixel away must be on the right side of it
+    sure = np.abs(f - 1) * b > px
+    assert np.array_equal(covered[sure], (f < 1)[sure])
+    assert covered.sum() == pytest.approx(math.pi * a * b / px ** 2, rel=0.02)

@@ -1,7 +1,9 @@
-"""POV-Ray's own sample scenes, rendered by POV-Ray 3.7 (tests/pov/make_references.py) and
-by scanray at 16 samples a pixel on the same regular grid (POV-Ray's ``-J``: no jitter):
-PSNR >= 30 dB each (the benchmarks' measure for twin scenes). A failing comparison writes
-scanray's image and the difference beside the test's tmp folder."""
+"""POV-Ray's own sample scenes and scanray's test scenes (skygrad: sky_sphere gradients;
+elliptic: cylinders, cones and discs made elliptic), rendered by POV-Ray 3.7
+(tests/pov/make_references.py) and by scanray at 16 samples a pixel on the same regular
+grid (POV-Ray's ``-J``: no jitter): PSNR >= 30 dB each (the benchmarks' measure for twin
+scenes). A failing comparison writes scanray's image and the difference beside the test's
+tmp folder."""
 
 from pathlib import Path
 
@@ -21,7 +23,8 @@ def psnr(a: np.ndarray, b: np.ndarray) -> float:
     return 10 * np.log10(255.0 ** 2 / mse) if mse > 0 else float("inf")
 
 
-@pytest.mark.parametrize("name", ["polygon", "fillite", "chesmsh", "atten1"])
+@pytest.mark.parametrize("name", ["polygon", "fillite", "chesmsh", "atten1", "skygrad",
+                                  "elliptic"])
 def test_matches_povray(name, tmp_path):
     ref = np.asarray(Image.open(HERE / "references" / f"{name}.png").convert("RGB"))
     h, w = ref.shape[:2]

@@ -41,6 +41,7 @@ from scanray.raster.tessellate import TriSoup, tessellate
 from scanray.raster.transform import clip_from_world
 from scanray.scene import layout as L
 from scanray.schedule import spread_order
+from scanray.shading.sky import fill_sky
 from scanray.tolerances import RASTER_NEAR_REL
 
 #: shade.shade's run_min (tests set it huge to compare with the per-pixel path)
@@ -198,6 +199,8 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
           ShadowLookup(sm.maps, sm.mats, sm.info, KB, bias, slope, r),
           ShadeSettings(mode, G, spread_order(-(-H // ROW_BLOCK)), SHADE_RUN_MIN),
           ShadeTargets(img, depth, normal, ids, vis, aovs))
+    if len(S[L.S_SKY]):  # a sky: empty pixels see it along their centre's camera ray
+        fill_sky(S[L.S_SKY], camarr, view.tri, background, img)
     add_emission(S, soup.PID, view.tri, view.SRC, img)
     t3 = time.perf_counter()
     c3 = time.process_time()

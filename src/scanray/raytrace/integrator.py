@@ -29,6 +29,7 @@ from scanray.scene import layout as L
 from scanray.shading.lights import light_at
 from scanray.shading.optics import reflect, refract
 from scanray.shading.pattern import surface_color
+from scanray.shading.sky import sky_color
 from scanray.shading.whitted import finish_terms, interior_fade, opacity
 from scanray.tolerances import ORIGIN_OFFSET_ABS, ORIGIN_OFFSET_REL
 
@@ -149,6 +150,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
     cull = st[SET_CULL] > 0.0
     bg = (st[SET_BACKGROUND], st[SET_BACKGROUND + 1], st[SET_BACKGROUND + 2])
     amb = (st[SET_AMBIENT], st[SET_AMBIENT + 1], st[SET_AMBIENT + 2])
+    sky = S[L.S_SKY]
     M = S[L.S_MAT]
     lights = S[L.S_LIGHTS]
     r = 0.0
@@ -183,15 +185,16 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             row = _record(rec, nrec, kind, parent, depth, o, d, w)
             if row >= 0:
                 nrec += 1
-        # its closest hit; a miss sees the background
+        # its closest hit; a miss sees the background, or the sky along d
         t, pid, u, v = closest_hit(A, S, o, d, 0.0, math.inf, cull and kind == R.RAY_PRIMARY,
                                    cnt)
         if pid < 0:
-            r += w[0] * bg[0]
-            g += w[1] * bg[1]
-            b += w[2] * bg[2]
+            seen = bg if sky.shape[0] == 0 else sky_color(sky, d, bg)
+            r += w[0] * seen[0]
+            g += w[1] * seen[1]
+            b += w[2] * seen[2]
             if row >= 0:
-                _put3(rec, row, R.REC_BACKGROUND, bg)
+                _put3(rec, row, R.REC_BACKGROUND, seen)
                 rec[row, R.REC_STOP] = R.STOP_MISS
             continue
         # the surface there (two-phase hit): point, normals, material

@@ -44,7 +44,9 @@ S_CONE = 21  # (ncone, CONE_N) float64, columns CONE_*
 S_DISC = 22  # (ndisc, DISC_N) float64, columns DISC_*
 S_VERTS = 23  # (nv, 3) float64: mesh vertex positions (each vertex once, shared by faces)
 S_OBJ_ATTR = 24  # (nobj, 2) int64: offset from a vertex row to its normal row, to its uv row
-S_N = 25
+S_SKY = 25  # (nsky, SKY_N) float64: the sky's layers, rows SKY_* below; empty: a constant
+#             background
+S_N = 26
 
 # primitive flags
 FLAG_CLOSED = 1  # part of a closed surface: back faces may be culled for primary rays
@@ -81,6 +83,17 @@ DISC_N = 11
 PART_SIDE = 0
 PART_BASE = 1  # the disc closing the base end (normal -axis)
 PART_CAP = 2  # the disc closing the cap end (normal +axis)
+
+# sky rows (shading/sky.py): each layer, top layer first, is one header row followed by
+# its colour map's entries, one a row; the value of direction d is v = G . d + OFFSET
+SKY_G = 0  # header: 0..2, gradient in world space (its length is the frequency)
+SKY_OFFSET = 3  # header
+SKY_COUNT = 4  # header: colour map entries that follow (>= 1)
+SKY_VALUE = 0  # entry: the map's value, ascending
+SKY_COLOR = 1  # entry: 1..3 linear RGB
+SKY_FILTER = 4  # entry: light of the layers below let through, tinted by the colour
+SKY_TRANSMIT = 5  # entry: ... untinted
+SKY_N = 6
 
 # material columns
 MAT_COLOR = 0  # 0..2

@@ -112,7 +112,8 @@ def _array(ctx, where, v, cols):
 CAMERA_KEYS = {"position", "look_at", "up", "fov", "width", "height", "projection",
                "view_height"}
 RENDER_KEYS = {"max_depth", "background", "ambient", "spp", "aa", "aa_threshold",
-               "weight_cutoff", "cull"}
+               "weight_cutoff", "cull", "sky"}
+SKY_KEYS = {"gradient", "offset", "colors"}
 LIGHT_KEYS = {"kind", "position", "direction", "color", "falloff", "name", "shadows",
               "highlights", "fade_distance", "fade_power"}
 #: POV-Ray's finish and pigment terms (docs/scene-format.md, "POV-Ray's terms")
@@ -214,7 +215,47 @@ def _render(ctx, d) -> m.RenderSettings:
         r.weight_cutoff = _num(ctx, "render.weight_cutoff", d["weight_cutoff"], 0.0, 1.0)
     if "cull" in d:
         r.cull = _bool(ctx, "render.cull", d["cull"])
+    if "sky" in d:
+        v = d["sky"]
+        layers = [("render.sky", v)] if isinstance(v, dict) else \
+            [(f"render.sky[{i}]", x) for i, x in enumerate(v)] if A.is_sequence(v) else None
+        if layers is None:
+            raise ctx.fail("render.sky", f"expected a table or a list of tables, got "
+                           f"{A.short(v)}")
+        r.sky = [_sky_layer(ctx, w, x) for w, x in layers]
     return r
+
+
+def _sky_layer(ctx, w, d) -> m.SkyLayer:
+    """One ``render.sky`` layer: ``colors`` rows [value, r, g, b] or [value, r, g, b,
+    filter, transmit], values ascending; ``gradient`` and ``offset`` (docs/scene-format.md)."""
+    _table(ctx, w, d, SKY_KEYS)
+    s = m.SkyLayer()
+    if "gradient" in d:
+        s.gradient = _vec(ctx, f"{w}.gradient", d["gradient"])
+    if "offset" in d:
+        s.offset = _num(ctx, f"{w}.offset", d["offset"])
+    if "colors" not in d:
+        raise ctx.fail(f"{w}.colors", "missing: a layer needs at least one colour "
+                       "([value, r, g, b] rows)")
+    rows = d["colors"]
+    if not A.is_sequence(rows) or len(rows) == 0:
+        raise ctx.fail(f"{w}.colors", f"expected a non-empty list of [value, r, g, b] rows, "
+                       f"got {A.short(rows)}")
+    out = []
+    for i, row in enumerate(rows):
+        wi = f"{w}.colors[{i}]"
+        if not A.is_sequence(row) or len(row) not in (4, 6):
+            raise ctx.fail(wi, f"expected [value, r, g, b] or [value, r, g, b, filter, "
+                           f"transmit], got {A.short(row)}")
+        vals = [_num(ctx, f"{wi}[0]", row[0])]
+        vals += [_num(ctx, f"{wi}[{k}]", row[k], lo=0.0) for k in range(1, len(row))]
+        if out and vals[0] < out[-1][0]:
+            raise ctx.fail(f"{wi}[0]", f"values must be ascending, got {vals[0]:g} after "
+                           f"{out[-1][0]:g}")
+        out.append(tuple(vals + [0.0] * (6 - len(vals))))
+    s.colors = tuple(out)
+    return s
 
 
 def _radiosity(ctx, d) -> m.RadiositySettings:

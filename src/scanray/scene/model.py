@@ -26,9 +26,24 @@ class Camera:
 
 
 @dataclass
+class SkyLayer:
+    """One layer of a direction-dependent sky (docs/scene-format.md, "render.sky"): at the
+    unit direction d the value v = gradient . d + offset, wrapped to [0, 1) as POV-Ray's
+    gradient pattern does, picks a colour from ``colors``."""
+
+    gradient: Vec3 = (0.0, 0.0, 0.0)  # world space; its length is the frequency
+    offset: float = 0.0
+    #: (value, r, g, b, filter, transmit) rows, values ascending: linear between entries,
+    #: the end colours beyond them
+    colors: tuple = ((0.0, 0.0, 0.0, 0.0, 0.0, 0.0),)
+
+
+@dataclass
 class RenderSettings:
     max_depth: int = 5
     background: Vec3 = (0.35, 0.6, 1.0)
+    #: layers over the background, bottom first; empty: the background everywhere
+    sky: list[SkyLayer] = field(default_factory=list)
     ambient: Vec3 = (1.0, 1.0, 1.0)  # Ia
     spp: int = 1
     aa: str = "none"  # none | stratified | adaptive

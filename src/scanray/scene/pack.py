@@ -494,12 +494,27 @@ def _pack(scene: m.Scene) -> PackedScene:
     S[L.S_DISC] = cat(discs, L.DISC_N)
     S[L.S_VERTS] = cat(verts, 3)
     S[L.S_OBJ_ATTR] = obj_attr
+    S[L.S_SKY] = sky_table(scene.render.sky)
     S = tuple(S)
     check_degenerate(S, scene.source)
     return PackedScene(arrays=S, material_names=mat_names, object_names=names,
                        background=np.asarray(scene.render.background, dtype=np.float64),
                        ambient=np.asarray(scene.render.ambient, dtype=np.float64),
                        bounds=scene_bounds(S))
+
+
+def sky_table(layers: list) -> np.ndarray:
+    """(nsky, SKY_N) float64 rows of the sky (scene/layout.py, SKY_*): each layer, top
+    layer first (the order shading/sky.py composites them in), as a header row and its
+    colour map's rows. No layers: an empty table (the constant background)."""
+    rows = []
+    for s in reversed(layers):
+        head = np.zeros(L.SKY_N)
+        head[L.SKY_G:L.SKY_G + 3] = s.gradient
+        head[L.SKY_OFFSET] = s.offset
+        head[L.SKY_COUNT] = len(s.colors)
+        rows += [head, *np.asarray(s.colors, dtype=np.float64).reshape(-1, L.SKY_N)]
+    return np.ascontiguousarray(np.array(rows, dtype=np.float64).reshape(-1, L.SKY_N))
 
 
 def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:

@@ -60,6 +60,8 @@ def scene_to_dict(sc: m.Scene) -> dict:
     if cam:
         d["camera"] = cam
     rs = _non_default(sc.render, skip=("sky",))
+    if sc.render.sky:
+        rs["sky"] = [_sky_layer(lay) for lay in sc.render.sky]
     if rs:
         d["render"] = rs
     if sc.lights:
@@ -96,6 +98,15 @@ def scene_to_dict(sc: m.Scene) -> dict:
     return d
 
 
+def _sky_layer(lay: m.SkyLayer) -> dict:
+    """A sky layer as the ``[[render.sky]]`` table: colour rows [value, r, g, b], with
+    filter and transmit only where some entry has them."""
+    x = _non_default(lay, skip=("colors",))
+    rows = np.asarray(lay.colors, dtype=float).reshape(-1, 6)
+    x["colors"] = _clean(rows if rows[:, 4:].any() else rows[:, :4])
+    return x
+
+
 def _toml_value(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -125,8 +136,12 @@ def to_toml(d: dict, header: str = "") -> str:
     lines = [f"# {line}" for line in header.splitlines()]
     for table in ("camera", "render"):
         if table in d:
+            items = {k: v for k, v in d[table].items() if k != "sky"}
             lines += ["", f"[{table}]"] + [f"{_key(k)} = {_toml_value(v)}"
-                                          for k, v in d[table].items()]
+                                          for k, v in items.items()]
+    for layer in d.get("render", {}).get("sky", []):  # bottom layer first
+        lines += ["", "[[render.sky]]"] + [f"{_key(k)} = {_toml_value(v)}"
+                                           for k, v in layer.items()]
     for name, mt in d.get("materials", {}).items():
         lines += ["", f"[materials.{_key(name)}]"] + [f"{_key(k)} = {_toml_value(v)}"
                                                       for k, v in mt.items()]

@@ -108,6 +108,14 @@ class Core:
             self.warned.add(key)
             self.warn_fn(f"{where}: unsupported POV-Ray feature {feature!r} ignored")
 
+    def approximated(self, feature: str, how: str, where: str) -> None:
+        """One warning line per approximated feature, where it is first met; never an
+        error (--strict included): the feature renders, only not exactly."""
+        key = ("approximated", feature)
+        if key not in self.warned:
+            self.warned.add(key)
+            self.warn_fn(f"{where}: POV-Ray {feature} approximated by {how}")
+
     # ---- token sources -------------------------------------------------------
     def push_file(self, path: str) -> None:
         real = os.path.realpath(path)

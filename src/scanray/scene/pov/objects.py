@@ -657,7 +657,23 @@ class SceneParser(Core):
                 self.f.pos += 1
                 p.matrix = self.transform_item(w, t) @ p.matrix
                 continue
-            if w in _PIGMENT_PATTERNS or w in ("color_map", "colour_map", "pigment_map",
+            if w == "gradient":  # read for sky_sphere; on objects toscene warns
+                self.f.pos += 1
+                p.pattern, p.where = "gradient", self.where(t)
+                p.gradient = to_vec3(self.expr(), self, t)
+                continue
+            if w in ("color_map", "colour_map"):
+                self.f.pos += 1
+                p.color_map = self.parse_color_map()
+                continue
+            if w is not None and isinstance(self.lookup(w), list):  # a declared colour map
+                self.f.pos += 1
+                p.color_map = self.lookup(w)
+                continue
+            if w in _PIGMENT_PATTERNS or w == "pigment_map":
+                # not read: the pigment keeps its colour (a sky_sphere leaves it out)
+                p.pattern, p.where = w, self.where(t)
+            if w in _PIGMENT_PATTERNS or w in ("pigment_map",
                                                 "turbulence", "octaves", "omega", "lambda",
                                                 "frequency", "phase", "warp", "ramp_wave",
                                                 "sine_wave", "triangle_wave", "scallop_wave",
@@ -813,6 +829,11 @@ class SceneParser(Core):
 
     def parse_color_map(self) -> list:
         self.expect_op("{")
+        t = self.cur()
+        if t[0] is T_NAME and isinstance(self.lookup(t[1]), list):  # color_map { Declared }
+            self.f.pos += 1
+            self.expect_op("}")
+            return self.lookup(t[1])
         out = []
         while True:
             t = self.next()
@@ -970,41 +991,23 @@ class SceneParser(Core):
             self.f.pos += 1
             s = clone(self.lookup(nt[1]))
         while True:
-            t = self.next()
-            if self.is_op(t, "}"):
-                return s
-            w = t[1] if t[0] is T_NAME else None
-            if w == "pigment":
-                self._sky_pigment(s)
-            elif w in ("translate", "rotate", "scale", "matrix", "transform", "emission"):
-                s.unsupported.append((f"sky_sphere {w}", self.where(t)))
-                self.expr() if w != "transform" else self.parse_transform_body()
-            else:
-                raise self.expected("pigment or '}' in sky_sphere", t)
-
-    def _sky_pigment(self, s: Sky) -> None:
-        self.expect_op("{")
-        while True:
             t = self.cur()
             if self.is_op(t, "}"):
                 self.f.pos += 1
-                return
+                return s
             w = t[1] if t[0] is T_NAME else None
-            if w == "gradient":
-                self.f.pos += 1
-                s.gradient = to_vec3(self.expr(), self, t)
-            elif w in ("color_map", "colour_map"):
-                self.f.pos += 1
-                s.color_map = self.parse_color_map()
-            elif w in _PIGMENT_PATTERNS or (w in K.WORDS and w not in ("color", "colour")):
-                self.f.pos += 1
-                s.unsupported.append((f"sky_sphere pigment {w}", self.where(t)))
-                self._skip_pattern_args()
-            elif isinstance(self.lookup(w), list) if w else False:
-                self.f.pos += 1
-                s.color_map = self.lookup(w)
+            if w == "pigment":  # each pigment a layer over the ones before
+                s.pigments.append(self.parse_pigment_block(Pigment()))
+                continue
+            self.f.pos += 1
+            m = self.transform_item(w, t) if w else None
+            if m is not None:
+                s.matrix = m @ s.matrix
+            elif w == "emission":
+                s.unsupported.append(("sky_sphere emission", self.where(t)))
+                self.color_spec()
             else:
-                s.color = to_color(self.color_spec(), self, t)
+                raise self.expected("pigment, a transform or '}' in sky_sphere", t)
 
     def parse_global_settings(self) -> None:
         self.next()

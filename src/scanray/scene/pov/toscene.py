@@ -15,12 +15,16 @@ import numpy as np
 
 from scanray.scene import model as m
 from scanray.scene.pov.objects import SceneParser, angle_to_fov
-from scanray.scene.pov.values import IDENTITY, Camera, Light, PovObject, Texture
+from scanray.scene.pov.values import IDENTITY, Camera, Light, Pigment, PovObject, Texture
 
 F = np.diag([1.0, 1.0, -1.0, 1.0])
-#: Segments round the axis when a cylinder, cone or disc is tessellated (no native
-#: primitive in this build) and for a sphere under a non-uniform scale.
+#: Segments round the axis when a sphere, cylinder, cone or disc under a transform that
+#: makes it elliptic is tessellated: the silhouette then lies within 1 - cos(pi / 48)
+#: = 0.2% of the radius of the true one.
 ROUND_SEGMENTS = 48
+_MESH_NOTE = f"a smooth triangle mesh ({ROUND_SEGMENTS} segments round)"
+#: POV-Ray's default colour map of a pattern given none (pattern.cpp): black to white
+DEFAULT_COLOR_MAP = [(0.0, (0.0, 0.0, 0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0, 0.0, 0.0))]
 
 
 def _pt(mx: np.ndarray, p) -> tuple:
@@ -76,6 +80,8 @@ class Builder:
         mt.color = tuple(float(v) for v in c[:3])
         mt.filter = float(c[3])
         mt.transmit = float(c[4])
+        if pig.pattern == "gradient":  # read for sky_sphere only: the colour is kept
+            self.p.unsupported("pigment gradient", pig.where)
         if pig.pattern == "checker":
             mt.pattern = "checker"
             mt.color2 = tuple(float(v) for v in pig.color2[:3])
@@ -139,6 +145,7 @@ class Builder:
                                          radius=float(r * s)))
             return
         # an ellipsoid: a smooth UV sphere through the full matrix
+        self.p.approximated("sphere under a non-uniform scale", _MESH_NOTE, o.where)
         n = ROUND_SEGMENTS
         th = np.linspace(0, np.pi, n // 2 + 1)
         ph = np.linspace(0, 2 * np.pi, n + 1)
@@ -227,28 +234,39 @@ class Builder:
         self.objects.append(mesh)
 
     def _round(self, o, w, mat, kind):
-        """Cylinder, cone and disc: scanray's own primitive where this build has it (the
-        scene format's ``cylinder``/``cone``/``disc``), else a fine triangle mesh."""
+        """Cylinder, cone and disc: scanray's own primitive while the transform keeps its
+        cross-sections circles (a rotation, a uniform scale, a stretch along the axis);
+        under any other (elliptic or oblique) a smooth triangle mesh, capped as it is."""
+        from scanray.scene.pack import circle_scale
+
         pr = o.params
-        s = _similarity(w[:3, :3])
-        cls = getattr(m, kind.capitalize(), None)
-        if cls is not None and s is not None:
+        lin = w[:3, :3]
+        if kind == "disc":
+            axis = np.asarray(pr["normal"], dtype=float)
+        else:
+            axis = np.subtract(pr["cap"], pr["base"]).astype(float)
+        ln = np.linalg.norm(axis)
+        s = circle_scale(lin, axis / ln, kind != "disc") if ln > 0 else None
+        if s is not None:
             if kind == "disc":
-                nw = np.linalg.inv(w[:3, :3]).T @ np.asarray(pr["normal"], dtype=float)
-                obj = cls(kind, material=mat, center=_pt(w, pr["center"]),
-                          normal=tuple(float(c) for c in nw / np.linalg.norm(nw)),
-                          radius=float(pr["radius"] * s),
-                          hole_radius=float(pr["hole_radius"] * s))
+                nw = np.linalg.inv(lin).T @ axis
+                obj = m.Disc(kind, material=mat, center=_pt(w, pr["center"]),
+                             normal=tuple(float(c) for c in nw / np.linalg.norm(nw)),
+                             radius=float(pr["radius"] * s),
+                             hole_radius=float(pr["hole_radius"] * s))
             elif kind == "cylinder":
-                obj = cls(kind, material=mat, base=_pt(w, pr["base"]), cap=_pt(w, pr["cap"]),
-                          radius=float(pr["radius"] * s), open=bool(pr.get("open", False)))
+                obj = m.Cylinder(kind, material=mat, base=_pt(w, pr["base"]),
+                                 cap=_pt(w, pr["cap"]), radius=float(pr["radius"] * s),
+                                 open=bool(pr.get("open", False)))
             else:
-                obj = cls(kind, material=mat, base=_pt(w, pr["base"]),
-                          base_radius=float(pr["base_radius"] * s), cap=_pt(w, pr["cap"]),
-                          cap_radius=float(pr["cap_radius"] * s),
-                          open=bool(pr.get("open", False)))
+                obj = m.Cone(kind, material=mat, base=_pt(w, pr["base"]),
+                             base_radius=float(pr["base_radius"] * s), cap=_pt(w, pr["cap"]),
+                             cap_radius=float(pr["cap_radius"] * s),
+                             open=bool(pr.get("open", False)))
             self.objects.append(obj)
             return
+        self.p.approximated(f"{kind} made elliptic or oblique by its transform", _MESH_NOTE,
+                            o.where)
         verts, faces, normals = _round_mesh(kind, pr)
         self._mesh(w, verts, faces, normals, mat, closed=not pr.get("open", False))
 
@@ -371,6 +389,72 @@ def _round_mesh(kind, pr):
     return np.concatenate(vs), np.concatenate(faces), np.concatenate(ns)
 
 
+def _sky_layer(b: Builder, pig: Pigment, world_from_sky: np.ndarray) -> m.SkyLayer | None:
+    """A sky_sphere pigment as a scanray sky layer, None (with a warning) for a pattern
+    other than a solid colour or a gradient.
+
+    POV-Ray evaluates the pigment at the unit ray direction taken through the inverse of
+    the sky_sphere's transforms and then the pigment's own (Trace::ComputeSky), and the
+    gradient pattern's value is the point's coordinate along the normalised axis a. That
+    is linear in scanray's direction d: v = a . (P d + t) = (P^T a) . d + a . t, with
+    (P, t) = pattern_from_world, z mirrored (F)."""
+    b.notes(pig)
+    if pig.pattern == "solid":
+        c = pig.color
+        return m.SkyLayer(colors=((0.0, *_nonneg(c)),))
+    if pig.pattern != "gradient":
+        b.p.unsupported(f"sky_sphere pigment {pig.pattern} (the layer is left out)",
+                        pig.where)
+        return None
+    a = np.asarray(pig.gradient, dtype=float)
+    la = np.linalg.norm(a)
+    a = a / la if la > 0 else a  # POV-Ray normalises the axis (a zero one gives 0)
+    pm = np.linalg.inv(world_from_sky @ pig.matrix) @ F  # pattern space from scanray's world
+    g = pm[:3, :3].T @ a
+    entries = sorted(pig.color_map or DEFAULT_COLOR_MAP, key=lambda e: e[0])
+    return m.SkyLayer(gradient=tuple(float(x) for x in g), offset=float(a @ pm[:3, 3]),
+                      colors=tuple((float(v), *_nonneg(c)) for v, c in entries))
+
+
+def _nonneg(c) -> tuple:
+    return tuple(max(float(x), 0.0) for x in c[:5])
+
+
+def _constant(lay: m.SkyLayer) -> bool:
+    return len(lay.colors) == 1 or not any(lay.gradient)
+
+
+def _composite(layers: list, bg: tuple) -> tuple:
+    """The colour of constant sky layers (bottom first) over ``bg``, composited as
+    shading/sky.py does: a lone opaque colour gives that colour exactly."""
+    from scanray.shading.sky import RAMP_PERIOD
+
+    col = [0.0, 0.0, 0.0]
+    fil = [1.0, 1.0, 1.0]
+    for lay in reversed(layers):
+        v = math.fmod(lay.offset, RAMP_PERIOD)
+        v = v - math.floor(v) if v < 0 else v
+        vals = [e[0] for e in lay.colors]
+        rgbft = _map_at(lay.colors, vals, v)
+        op = 1.0 - rgbft[3] - rgbft[4]
+        for k in range(3):
+            col[k] += rgbft[k] * op * fil[k]
+            fil[k] *= rgbft[k] * rgbft[3] + rgbft[4]
+    return tuple(col[k] + bg[k] * fil[k] for k in range(3))
+
+
+def _map_at(colors, vals, v) -> tuple:
+    """The colour map's (r, g, b, filter, transmit) at v (shading/sky.py's color_map)."""
+    if v <= vals[0]:
+        return colors[0][1:]
+    for j in range(1, len(vals)):
+        if v <= vals[j]:
+            w = (v - vals[j - 1]) / (vals[j] - vals[j - 1])
+            return tuple(a + w * (c - a) for a, c in zip(colors[j - 1][1:], colors[j][1:],
+                                                         strict=True))
+    return colors[-1][1:]
+
+
 def build_scene(p: SceneParser, width: int, height: int, source: str) -> m.Scene:
     b = Builder(p, width, height, source)
     for o in p.objects:
@@ -382,13 +466,10 @@ def build_scene(p: SceneParser, width: int, height: int, source: str) -> m.Scene
     rs.background = tuple(float(c) for c in (p.background or (0.0, 0.0, 0.0))[:3])
     if p.sky is not None:
         b.notes(p.sky)
-        if p.sky.gradient is not None and p.sky.color_map:
-            # no direction-dependent background in scanray yet: the map's first colour
-            p.unsupported("sky_sphere gradient (a plain background of the colour map's "
-                          "first colour is used)", source)
-            rs.background = tuple(float(c) for c in p.sky.color_map[0][1][:3])
-        else:
-            rs.background = tuple(float(c) for c in p.sky.color[:3])
+        rs.sky = [lay for pig in p.sky.pigments
+                  if (lay := _sky_layer(b, pig, p.sky.matrix)) is not None]
+        if all(_constant(lay) for lay in rs.sky):  # one colour everywhere: a background
+            rs.background, rs.sky = _composite(rs.sky, rs.background), []
     s = p.settings
     rs.ambient = tuple(float(c) for c in s.get("ambient_light", (1.0, 1.0, 1.0)))
     rs.max_depth = int(s.get("max_trace_level", 5))

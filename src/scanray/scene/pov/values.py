@@ -24,9 +24,12 @@ def identity() -> np.ndarray:
 @dataclass
 class Pigment:
     color: Color5 = (0.0, 0.0, 0.0, 0.0, 0.0)
-    pattern: str = "solid"  # solid | checker
+    pattern: str = "solid"  # solid | checker | gradient
     color2: Color5 = (1.0, 1.0, 1.0, 0.0, 0.0)
     matrix: np.ndarray = field(default_factory=identity)  # world_from_pattern
+    gradient: tuple = (0.0, 1.0, 0.0)  # the gradient pattern's axis, as written
+    color_map: list | None = None  # [(value, Color5)]; None: the pattern's default map
+    where: str = ""  # file:line of the pattern keyword
     unsupported: list = field(default_factory=list)  # (feature, where) met while parsing
 
 
@@ -132,10 +135,10 @@ class Light:
 
 @dataclass
 class Sky:
-    """``sky_sphere``: a solid colour, or a ``gradient`` axis with a colour map."""
-    color: Color5 = (0.0, 0.0, 0.0, 0.0, 0.0)
-    gradient: tuple | None = None
-    color_map: list = field(default_factory=list)  # [(value, Color5)]
+    """``sky_sphere``: its pigments, bottom first (each solid or a gradient with a colour
+    map), and its own transforms, applied to the ray direction before the pigments'."""
+    pigments: list = field(default_factory=list)  # [Pigment]
+    matrix: np.ndarray = field(default_factory=identity)  # world_from_sky
     unsupported: list = field(default_factory=list)
 
 
@@ -187,6 +190,8 @@ def clone(v):
     c.__dict__.update(v.__dict__)
     if hasattr(c, "unsupported"):
         c.unsupported = list(c.unsupported)
+    if isinstance(c, Sky):
+        c.pigments = list(c.pigments)
     if isinstance(c, Texture):
         c.pigment = clone(c.pigment)
         c.finish = clone(c.finish)
