@@ -52,7 +52,9 @@ S_RAD_VL = 28  # (ne, 9) float64: their corners' reflected radiance
 S_RAD_GRID = 29  # (8,) float64: the lookup grid's origin, 1 / cell, nx, ny, nz, tolerance
 S_RAD_CELLS = 30  # (ncells + 1,) int64: CSR offsets into S_RAD_ITEMS
 S_RAD_ITEMS = 31  # (m,) int32: element indices by cell
-S_N = 32
+S_SKY = 32  # (nsky, SKY_N) float64: the sky's layers, rows SKY_* below; empty: a constant
+#             background
+S_N = 33
 
 # primitive flags
 FLAG_CLOSED = 1  # part of a closed surface: back faces may be culled for primary rays
@@ -117,6 +119,17 @@ RAD_N = 13
 PART_SIDE = 0
 PART_BASE = 1  # the disc closing the base end (normal -axis)
 PART_CAP = 2  # the disc closing the cap end (normal +axis)
+
+# sky rows (shading/sky.py): each layer, top layer first, is one header row followed by
+# its colour map's entries, one a row; the value of direction d is v = G . d + OFFSET
+SKY_G = 0  # header: 0..2, gradient in world space (its length is the frequency)
+SKY_OFFSET = 3  # header
+SKY_COUNT = 4  # header: colour map entries that follow (>= 1)
+SKY_VALUE = 0  # entry: the map's value, ascending
+SKY_COLOR = 1  # entry: 1..3 linear RGB
+SKY_FILTER = 4  # entry: light of the layers below let through, tinted by the colour
+SKY_TRANSMIT = 5  # entry: ... untinted
+SKY_N = 6
 
 # material columns
 MAT_COLOR = 0  # 0..2

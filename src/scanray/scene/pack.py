@@ -512,6 +512,7 @@ def _pack(scene: m.Scene) -> PackedScene:
     S[L.S_RAD_TRI], S[L.S_RAD_VL] = np.zeros((0, L.RAD_N)), np.zeros((0, 9))
     S[L.S_RAD_GRID], S[L.S_RAD_CELLS] = np.zeros(8), np.zeros(1, np.int64)
     S[L.S_RAD_ITEMS] = np.zeros(0, np.int32)
+    S[L.S_SKY] = sky_table(scene.render.sky)
     S = tuple(S)
     check_degenerate(S, scene.source)
     packed = PackedScene(arrays=S, material_names=mat_names, object_names=names,
@@ -526,6 +527,20 @@ def _pack(scene: m.Scene) -> PackedScene:
         S[L.S_EMIT], S[L.S_EMITTERS] = emitter_tables(packed)
         packed.arrays = tuple(S)
     return packed
+
+
+def sky_table(layers: list) -> np.ndarray:
+    """(nsky, SKY_N) float64 rows of the sky (scene/layout.py, SKY_*): each layer, top
+    layer first (the order shading/sky.py composites them in), as a header row and its
+    colour map's rows. No layers: an empty table (the constant background)."""
+    rows = []
+    for s in reversed(layers):
+        head = np.zeros(L.SKY_N)
+        head[L.SKY_G:L.SKY_G + 3] = s.gradient
+        head[L.SKY_OFFSET] = s.offset
+        head[L.SKY_COUNT] = len(s.colors)
+        rows += [head, *np.asarray(s.colors, dtype=np.float64).reshape(-1, L.SKY_N)]
+    return np.ascontiguousarray(np.array(rows, dtype=np.float64).reshape(-1, L.SKY_N))
 
 
 def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
