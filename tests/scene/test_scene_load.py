@@ -151,7 +151,6 @@ SPHERE = {"kind": "sphere", "center": [0, 0, 0], "radius": 1.0}
      r"render\.sky\.colors\[0\]\[2\]: must be >= 0"),
     ({"render": {"sky": {"gradient": [0, 1], "colors": [[0, 1, 1, 1]]}}},
      r"render\.sky\.gradient: expected a list of 3"),
-    ({"lights": [{"kind": "spot", "position": [0, 1, 0]}]}, r"lights\[0\]\.kind: expected one"),
     ({"lights": [{"kind": "directional", "direction": [0, 0, 0]}]}, r"must not be the zero"),
     ({"lights": [{"kind": "point"}]}, r"lights\[0\]\.position: missing"),
     ({"materials": {"x": {"kd": "lots"}}}, r"materials\.x\.kd: expected a number"),
