@@ -40,7 +40,13 @@ class RenderResult:
 
     def explain(self, x: int, y: int, sample: int = 0):
         """The ray tree of pixel (x, y) (column from the left, row from the top), traced
-        again through the render's kernel: a :class:`scanray.raytrace.explain.RayTree`."""
+        again through the render's kernel: a :class:`scanray.raytrace.explain.RayTree`; of
+        a radiosity render, the element it shows and its light
+        (:class:`scanray.radiosity.explain.RadiosityPixel`)."""
+        if self.stats.get("renderer") == "radiosity":
+            from scanray.radiosity.explain import explain_result
+
+            return explain_result(self, x, y)
         from scanray.raytrace.explain import explain
 
         return explain(self.job, x, y, sample, image=self.image)

@@ -1,11 +1,12 @@
 """The ray tree of one pixel as indented text (``scanray explain``, and the repr in a
-notebook)."""
+notebook); a radiosity pixel's element and its light."""
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # types only: explain.py calls these writers, not the other way
+    from scanray.radiosity.explain import RadiosityPixel
     from scanray.raytrace.explain import RayNode, RayTree
 
 
@@ -99,4 +100,59 @@ def tree_text(tree: RayTree) -> str:
         out.append("WARNING: the tree was larger than the record buffer and is cut short")
     out.append("")
     _walk(tree.root, "", True, True, out)
+    return "\n".join(out)
+
+
+def radiosity_text(px: RadiosityPixel) -> str:
+    """A radiosity pixel: the element it shows, its emitted and reflected radiance, the
+    Gouraud interpolation drawn, the solution's state (radiosity/explain.py)."""
+    st = px.solution
+    n = len(px.samples)
+    out = [f"pixel ({px.x}, {px.y}): radiosity, "
+           + ("the pixel centre (1 display sample)" if n == 1 else
+              f"the mean of {n} display samples (a regular grid)"),
+           f"pixel value  {fmt_vec(px.pixel, 6)} (linear RGB radiance)"]
+    conv = "converged" if st.get("converged") else "stopped before the threshold"
+    out.append(f"solution: {st.get('shots', 0)} shots ({st.get('hemicubes', 0)} hemicubes of "
+               f"{st.get('hemicube', '?')}^2), {st.get('patches', 0)} patches, "
+               f"{st.get('elements', 0)} elements; unshot energy {st['unshot_energy']:.3g} "
+               f"of the emitted (threshold {st.get('threshold', 0):g}: {conv})")
+    if st.get("ambient_term"):
+        out.append(f"ambient term of the unshot energy L_amb {fmt_vec(st['ambient'], 6)}, "
+                   f"shown as rho x L_amb")
+    out.append("")
+    if px.sees_nothing:
+        out.append(f"sees nothing: background {fmt_vec(px.background, 6)}")
+        return "\n".join(out)
+    for e in px.elements:
+        used = sum(1 for s in px.samples if s.element == e.index)
+        name = e.object_name or f"{e.prim_kind} {e.object}"
+        side = ", back side" if e.back else ""
+        share = "" if n == 1 else f", {used} of {n} samples"
+        out.append(f"element {e.index} (patch {e.patch}){share}")
+        out.append(f"  of {name} ({e.prim_kind}, prim {e.prim}), material {e.material!r}{side}")
+        out.append(f"  area {e.area:.6g}, normal {fmt_vec(e.normal, 3)}, centroid "
+                   f"{fmt_vec(e.centroid, 3)}, reflectance {fmt_vec(e.reflectance)}")
+        out.append(f"  emitted     {fmt_vec(e.emitted, 6)}")
+        refl = f"  reflected   {fmt_vec(e.reflected, 6)}"
+        if any(e.direct):
+            refl += f"  (of it direct from lights {fmt_vec(e.direct, 6)})"
+        out.append(refl)
+        out.append(f"  = radiance  {fmt_vec(e.radiance, 6)}")
+        if any(e.ambient):
+            out.append(f"  + ambient   {fmt_vec(e.ambient, 6)}  = shown {fmt_vec(e.shown, 6)}")
+        out.append(f"  unshot      {fmt_vec(e.unshot, 6)}")
+        out.append("  display corners (each the area-weighted mean of the shown radiances "
+                   "around it):")
+        out += [f"    {k}: {fmt_vec(c, 6)}" for k, c in enumerate(e.corners)]
+    out.append("")
+    for s in px.samples:
+        at = f"sample at ({s.position[0]:.3f}, {s.position[1]:.3f})"
+        if s.element < 0:
+            out.append(f"{at}: background {fmt_vec(s.value, 6)}")
+        elif s.barycentrics is None:
+            out.append(f"{at}: element {s.element}, drawn {fmt_vec(s.value, 6)}")
+        else:
+            out.append(f"{at}: element {s.element}, Gouraud barycentrics "
+                       f"{fmt_vec(s.barycentrics)} of the corners = {fmt_vec(s.value, 6)}")
     return "\n".join(out)

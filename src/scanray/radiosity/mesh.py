@@ -28,6 +28,7 @@ Elements, struct of arrays, sorted by patch:
     emit  : (ne, 3) float64  emitted radiance (the material's ``emission``)
     patch : (ne,) int64      the patch it belongs to
     pid   : (ne,) int64      the packed primitive it came from
+    back  : (ne,) bool       the back copy of a two-sided surface (lit from its other side)
     key   : (ne, 3) int64    vertex index of each corner among the shared display vertices
 """
 
@@ -55,6 +56,7 @@ class RadMesh:
     emit: np.ndarray
     patch: np.ndarray
     pid: np.ndarray
+    back: np.ndarray
     key: np.ndarray
     n_vertices: int
     patch_first: np.ndarray  # (np + 1,) int64: elements of patch p are first[p]:first[p+1]
@@ -202,7 +204,7 @@ def build_mesh(packed, patch_size: float | None = None, elements_per_patch: int 
     first = np.searchsorted(epatch, np.arange(len(PT) + 1))
     key, nv = vertex_keys(ET, enormal, emi, epid, eback, S, size)
     return RadMesh(P=np.ascontiguousarray(ET), normal=enormal, area=earea, rho=rho, emit=emit,
-                   patch=epatch, pid=epid, key=key, n_vertices=nv, patch_first=first,
+                   patch=epatch, pid=epid, back=eback, key=key, n_vertices=nv, patch_first=first,
                    patch_area=parea, patch_centre=pcentre, patch_normal=pnormal,
                    patch_P=np.ascontiguousarray(PT), size=size,
                    patch_size=ps)

@@ -43,6 +43,7 @@ class Solution:
 
     L      : (ne, 3) float64 radiance leaving each element (emitted + reflected)
     unshot : (ne, 3) float64 radiance not shot yet
+    direct : (ne, 3) float64 of L, reflected from point / directional lights (None: none)
     history: unshot / emitted power after each shot (index 0: before the first)
     """
 
@@ -50,6 +51,7 @@ class Solution:
     L: np.ndarray
     unshot: np.ndarray
     emitted_power: float
+    direct: np.ndarray | None = None
     shots: int = 0
     hemicubes: int = 0
     history: list = field(default_factory=list)
@@ -183,7 +185,7 @@ def solve(mesh: RadMesh, hemicube: int = 128, threshold: float = 1e-3,
         L_ += direct
     U = L_.copy()
     emitted = float(unshot_power(mesh, U).sum())
-    sol = Solution(mesh, L_, U, emitted)
+    sol = Solution(mesh, L_, U, emitted, direct)
     sol.history.append(1.0 if emitted > 0 else 0.0)
     if emitted <= 0 or mesh.n == 0:
         sol.seconds["solve"] = time.perf_counter() - t0

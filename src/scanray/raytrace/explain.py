@@ -341,6 +341,10 @@ def _check_pixel(job, x: int, y: int, sample: int) -> int:
     if job.options.get("renderer") == "raster":
         raise SceneError("explain follows ray trees: use the ray tracer (--renderer raytrace)",
                          "explain", "renderer")
+    if job.options.get("renderer") == "radiosity":
+        raise SceneError("a radiosity pixel has no ray tree: explain a radiosity render's "
+                         "result (RenderResult.explain, scanray.radiosity.explain)", "explain",
+                         "renderer")
     return spp
 
 
