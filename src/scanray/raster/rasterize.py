@@ -53,6 +53,85 @@ def _run(g, s, lo, hi):
     return lo, hi
 
 
+@jit(inline="always")
+def fill_triangle(X, Y, ZP, t, x0, x1, y0, y1, ztest, depth_only, zbuf, tri, value):
+    """Scan-convert setup triangle ``t`` over the pixel box [x0, x1] x [y0, y1] (its own
+    box clipped to the caller's tile or image, not empty), writing ``value`` into ``tri``
+    where its depth passes. Returns (fragments inside, fragments that passed).
+
+    The one scan converter: the tiled pass (:func:`raster_tiles`) and the radiosity
+    hemicube (radiosity/hemicube.py) both draw every triangle through it."""
+    half = SUB // 2
+    n_in = 0
+    n_pass = 0
+    ax = X[t, 0]
+    ay = Y[t, 0]
+    bx = X[t, 1]
+    by = Y[t, 1]
+    cx = X[t, 2]
+    cy = Y[t, 2]
+    # edges opposite vertices 0, 1, 2 and their top-left thresholds
+    d0x, d0y = cx - bx, cy - by
+    d1x, d1y = ax - cx, ay - cy
+    d2x, d2y = bx - ax, by - ay
+    o0 = 0 if _top_left(d0x, d0y) else 1
+    o1 = 0 if _top_left(d1x, d1y) else 1
+    o2 = 0 if _top_left(d2x, d2y) else 1
+    px = x0 * SUB + half
+    py = y0 * SUB + half
+    # G = E - threshold at the box's first pixel centre; inside iff all G >= 0
+    g0r = d0x * (py - by) - d0y * (px - bx) - o0
+    g1r = d1x * (py - cy) - d1y * (px - cx) - o1
+    g2r = d2x * (py - ay) - d2y * (px - ax) - o2
+    sx0 = -d0y * SUB
+    sx1 = -d1y * SUB
+    sx2 = -d2y * SUB
+    sy0 = d0x * SUB
+    sy1 = d1x * SUB
+    sy2 = d2x * SUB
+    za = ZP[t, 0]
+    zb = ZP[t, 1]
+    zc = ZP[t, 2]
+    wide = x1 - x0 >= SPAN_MIN
+    for y in range(y0, y1 + 1):
+        zr = zb * (y + 0.5) + zc
+        if wide:
+            # the row's covered run, solved from the three edge functions at once
+            # (exact integer bounds), then filled without per-pixel tests
+            lo, hi = _run(g0r, sx0, 0, x1 - x0)
+            lo, hi = _run(g1r, sx1, lo, hi)
+            lo, hi = _run(g2r, sx2, lo, hi)
+            xa = x0 + lo
+            xb = x0 + hi
+        else:
+            g0 = g0r
+            g1 = g1r
+            g2 = g2r
+            xa = x1 + 1
+            xb = x1
+            for x in range(x0, x1 + 1):
+                if (g0 | g1 | g2) >= 0:
+                    if xa > x1:
+                        xa = x
+                    xb = x
+                g0 += sx0
+                g1 += sx1
+                g2 += sx2
+        # a triangle meets a row in one run (it is convex): fill [xa, xb]
+        n_in += max(xb - xa + 1, 0)
+        for x in range(xa, xb + 1):
+            z = np.float32(za * (x + 0.5) + zr)
+            if (not ztest) or z > zbuf[y, x]:
+                n_pass += 1
+                zbuf[y, x] = z
+                if not depth_only:
+                    tri[y, x] = value
+        g0r += sy0
+        g1r += sy1
+        g2r += sy2
+    return n_in, n_pass
+
+
 @jit(parallel=True)
 def raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, T, ztest, depth_only, zbuf,
                  tri, frag):
@@ -74,7 +153,6 @@ def raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, T, ztest, dep
     """
     ntx = (W + T - 1) // T
     ntiles = tile_start.shape[0] - 1
-    half = SUB // 2
     for k in prange(ntiles):
         tile = order[k]
         tx0 = (tile % ntx) * T
@@ -91,71 +169,9 @@ def raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, T, ztest, dep
             y1 = min(BB[t, 3], ty1)
             if x0 > x1 or y0 > y1:
                 continue
-            ax = X[t, 0]
-            ay = Y[t, 0]
-            bx = X[t, 1]
-            by = Y[t, 1]
-            cx = X[t, 2]
-            cy = Y[t, 2]
-            # edges opposite vertices 0, 1, 2 and their top-left thresholds
-            d0x, d0y = cx - bx, cy - by
-            d1x, d1y = ax - cx, ay - cy
-            d2x, d2y = bx - ax, by - ay
-            o0 = 0 if _top_left(d0x, d0y) else 1
-            o1 = 0 if _top_left(d1x, d1y) else 1
-            o2 = 0 if _top_left(d2x, d2y) else 1
-            px = x0 * SUB + half
-            py = y0 * SUB + half
-            # G = E - threshold at the box's first pixel centre; inside iff all G >= 0
-            g0r = d0x * (py - by) - d0y * (px - bx) - o0
-            g1r = d1x * (py - cy) - d1y * (px - cx) - o1
-            g2r = d2x * (py - ay) - d2y * (px - ax) - o2
-            sx0 = -d0y * SUB
-            sx1 = -d1y * SUB
-            sx2 = -d2y * SUB
-            sy0 = d0x * SUB
-            sy1 = d1x * SUB
-            sy2 = d2x * SUB
-            za = ZP[t, 0]
-            zb = ZP[t, 1]
-            zc = ZP[t, 2]
-            wide = x1 - x0 >= SPAN_MIN
-            for y in range(y0, y1 + 1):
-                zr = zb * (y + 0.5) + zc
-                if wide:
-                    # the row's covered run, solved from the three edge functions at once
-                    # (exact integer bounds), then filled without per-pixel tests
-                    lo, hi = _run(g0r, sx0, 0, x1 - x0)
-                    lo, hi = _run(g1r, sx1, lo, hi)
-                    lo, hi = _run(g2r, sx2, lo, hi)
-                    xa = x0 + lo
-                    xb = x0 + hi
-                else:
-                    g0 = g0r
-                    g1 = g1r
-                    g2 = g2r
-                    xa = x1 + 1
-                    xb = x1
-                    for x in range(x0, x1 + 1):
-                        if (g0 | g1 | g2) >= 0:
-                            if xa > x1:
-                                xa = x
-                            xb = x
-                        g0 += sx0
-                        g1 += sx1
-                        g2 += sx2
-                # a triangle meets a row in one run (it is convex): fill [xa, xb]
-                n_in += max(xb - xa + 1, 0)
-                for x in range(xa, xb + 1):
-                    z = np.float32(za * (x + 0.5) + zr)
-                    if (not ztest) or z > zbuf[y, x]:
-                        n_pass += 1
-                        zbuf[y, x] = z
-                        if not depth_only:
-                            tri[y, x] = t
-                g0r += sy0
-                g1r += sy1
-                g2r += sy2
+            a, b = fill_triangle(X, Y, ZP, t, x0, x1, y0, y1, ztest, depth_only, zbuf, tri, t)
+            n_in += a
+            n_pass += b
         frag[tile, 0] = n_in
         frag[tile, 1] = n_pass
 

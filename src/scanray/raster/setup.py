@@ -147,6 +147,58 @@ def emit(s, cv, cb, clipped, src, cullable, pix, persp, W, H, X, Y, K, SRC, BB, 
     return OK
 
 
+@jit(inline="always")
+def setup_triangle(Ct, c, t, slot, base, planes, cullable, pix, persp, W, H, X, Y, K, SRC,
+                   BB, ZP, QP, attrs, vout, bout, va, ba, tv, tb):
+    """Set up soup triangle ``t`` (clip coordinates ``Ct`` (3, 4), class ``c`` from
+    transform.to_clip) into slot ``slot`` and, when it is clipped, its other fan pieces into
+    slots ``base`` .. ``base + EXTRA_SLOTS - 1``. Returns the pieces (emitted, culled,
+    degenerate); every slot it may use is left empty (BB x0 > x1) unless drawn.
+
+    vout, bout, va, ba : (MAX_CLIP_VERTS, 4 | 3) clipping workspace (clip.clip_triangle);
+    tv, tb : (3, 4), (3, 3) a fan piece's vertices and barycentrics
+
+    The one triangle setup: the whole-soup pass (:func:`setup`) and the radiosity hemicube
+    (radiosity/hemicube.py) both set up every triangle through it."""
+    BB[slot, 0] = 1
+    BB[slot, 1] = 0
+    n_emit = 0
+    n_cull = 0
+    n_degen = 0
+    if c == INSIDE:
+        res = emit(slot, Ct, tb, False, t, cullable, pix, persp, W, H,
+                   X, Y, K, SRC, BB, ZP, QP, attrs)
+        n_emit = 1
+        if res == CULLED:
+            n_cull = 1
+        elif res == DEGENERATE:
+            n_degen = 1
+    elif c == CLIP:
+        for k in range(EXTRA_SLOTS):
+            BB[base + k, 0] = 1
+            BB[base + k, 1] = 0
+        n = clip_triangle(planes, Ct, vout, bout, va, ba)
+        for k in range(n - 2):
+            # fan (0, k + 1, k + 2) of the convex clipped polygon
+            for r in range(4):
+                tv[0, r] = vout[0, r]
+                tv[1, r] = vout[k + 1, r]
+                tv[2, r] = vout[k + 2, r]
+            for r in range(3):
+                tb[0, r] = bout[0, r]
+                tb[1, r] = bout[k + 1, r]
+                tb[2, r] = bout[k + 2, r]
+            s = slot if k == 0 else base + k - 1
+            res = emit(s, tv, tb, True, t, cullable, pix, persp, W, H,
+                       X, Y, K, SRC, BB, ZP, QP, attrs)
+            n_emit += 1
+            if res == CULLED:
+                n_cull += 1
+            elif res == DEGENERATE:
+                n_degen += 1
+    return n_emit, n_cull, n_degen
+
+
 @jit(parallel=True)
 def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
           X, Y, K, SRC, BB, ZP, QP, attrs, pieces, clip_v, clip_b):
@@ -165,47 +217,13 @@ def setup(C, cls, extra, planes, cullm, cull_on, pix, persp, W, H,
     nt = C.shape[0]
     for tp in prange(C.shape[0]):
         t = np.int64(tp)  # prange's index may be unsigned: keep slot arithmetic in int64
-        pieces[t, PIECES_CULLED] = 0
-        pieces[t, PIECES_DEGENERATE] = 0
-        pieces[t, PIECES_EMITTED] = 0
-        BB[t, 0] = 1
-        BB[t, 1] = 0
         c = cls[t]
-        cullable = cull_on and cullm[t] != 0
-        if c == INSIDE:
-            res = emit(t, C[t], clip_b[0, 0], False, t, cullable, pix, persp, W, H,
-                       X, Y, K, SRC, BB, ZP, QP, attrs)
-            pieces[t, PIECES_EMITTED] = 1
-            if res == CULLED:
-                pieces[t, PIECES_CULLED] += 1
-            elif res == DEGENERATE:
-                pieces[t, PIECES_DEGENERATE] += 1
-        elif c == CLIP:
-            base = extra[t]
-            for k in range(EXTRA_SLOTS):
-                BB[base + k, 0] = 1
-                BB[base + k, 1] = 0
-            rank = (base - nt) // EXTRA_SLOTS
-            vout = clip_v[rank, 0]
-            bout = clip_b[rank, 0]
-            tv = clip_v[rank, 2, :3]
-            tb = clip_b[rank, 2, :3]
-            n = clip_triangle(planes, C[t], vout, bout, clip_v[rank, 1], clip_b[rank, 1])
-            for k in range(n - 2):
-                # fan (0, k + 1, k + 2) of the convex clipped polygon
-                for r in range(4):
-                    tv[0, r] = vout[0, r]
-                    tv[1, r] = vout[k + 1, r]
-                    tv[2, r] = vout[k + 2, r]
-                for r in range(3):
-                    tb[0, r] = bout[0, r]
-                    tb[1, r] = bout[k + 1, r]
-                    tb[2, r] = bout[k + 2, r]
-                slot = t if k == 0 else base + k - 1
-                res = emit(slot, tv, tb, True, t, cullable, pix, persp, W, H,
-                           X, Y, K, SRC, BB, ZP, QP, attrs)
-                pieces[t, PIECES_EMITTED] += 1
-                if res == CULLED:
-                    pieces[t, PIECES_CULLED] += 1
-                elif res == DEGENERATE:
-                    pieces[t, PIECES_DEGENERATE] += 1
+        base = extra[t]
+        rank = (base - nt) // EXTRA_SLOTS if c == CLIP else 0
+        n_emit, n_cull, n_degen = setup_triangle(
+            C[t], c, t, t, base, planes, cull_on and cullm[t] != 0, pix, persp, W, H,
+            X, Y, K, SRC, BB, ZP, QP, attrs, clip_v[rank, 0], clip_b[rank, 0],
+            clip_v[rank, 1], clip_b[rank, 1], clip_v[rank, 2, :3], clip_b[rank, 2, :3])
+        pieces[t, PIECES_CULLED] = n_cull
+        pieces[t, PIECES_DEGENERATE] = n_degen
+        pieces[t, PIECES_EMITTED] = n_emit

@@ -19,6 +19,37 @@ INSIDE = 1  # wholly inside every clip plane: no clipping needed
 CLIP = 2  # straddles a plane: Sutherland-Hodgman
 
 
+@jit(inline="always")
+def transform_triangle(P, t, clip_m, planes, Ct):
+    """Clip coordinates ``Ct`` ((3, 4) out) of soup triangle ``t`` of ``P`` ((nt, 9) world
+    vertices) through ``clip_m``, and its class against ``planes``: REJECT | INSIDE | CLIP.
+    The one transform of the pass (:func:`to_clip`) and of the radiosity hemicube."""
+    for k in range(3):
+        x = P[t, 3 * k]
+        y = P[t, 3 * k + 1]
+        z = P[t, 3 * k + 2]
+        for r in range(4):
+            Ct[k, r] = clip_m[r, 0] * x + clip_m[r, 1] * y + clip_m[r, 2] * z + clip_m[r, 3]
+    all_out = 0  # bit j: every vertex outside plane j
+    any_out = 0  # bit j: some vertex outside plane j
+    for j in range(planes.shape[0]):
+        n_out = 0
+        for k in range(3):
+            d = (planes[j, 0] * Ct[k, 0] + planes[j, 1] * Ct[k, 1]
+                 + planes[j, 2] * Ct[k, 2] + planes[j, 3] * Ct[k, 3])
+            if d < 0.0:
+                n_out += 1
+        if n_out == 3:
+            all_out |= 1 << j
+        if n_out > 0:
+            any_out |= 1 << j
+    if all_out != 0:
+        return REJECT
+    if any_out == 0:
+        return INSIDE
+    return CLIP
+
+
 @jit(parallel=True)
 def to_clip(P, clip_m, planes, active, C, cls):
     """Transform and classify.
@@ -33,32 +64,8 @@ def to_clip(P, clip_m, planes, active, C, cls):
     for t in prange(P.shape[0]):
         if active[t] == 0:
             cls[t] = REJECT
-            continue
-        for k in range(3):
-            x = P[t, 3 * k]
-            y = P[t, 3 * k + 1]
-            z = P[t, 3 * k + 2]
-            for r in range(4):
-                C[t, k, r] = clip_m[r, 0] * x + clip_m[r, 1] * y + clip_m[r, 2] * z + clip_m[r, 3]
-        all_out = 0  # bit j: every vertex outside plane j
-        any_out = 0  # bit j: some vertex outside plane j
-        for j in range(planes.shape[0]):
-            n_out = 0
-            for k in range(3):
-                d = (planes[j, 0] * C[t, k, 0] + planes[j, 1] * C[t, k, 1]
-                     + planes[j, 2] * C[t, k, 2] + planes[j, 3] * C[t, k, 3])
-                if d < 0.0:
-                    n_out += 1
-            if n_out == 3:
-                all_out |= 1 << j
-            if n_out > 0:
-                any_out |= 1 << j
-        if all_out != 0:
-            cls[t] = REJECT
-        elif any_out == 0:
-            cls[t] = INSIDE
         else:
-            cls[t] = CLIP
+            cls[t] = transform_triangle(P, t, clip_m, planes, C[t])
 
 
 def clip_from_world(camera_from_world: np.ndarray, clip_from_camera: np.ndarray) -> np.ndarray:
