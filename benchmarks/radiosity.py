@@ -58,7 +58,7 @@ def main() -> None:
           f"{s['patches']} patches, {s['shots']} shots, unshot {s['unshot_energy']:.2e}")
     print("stages (s): " + ", ".join(f"{k[2:]} {s[k]:.3f}" for k in
                                       ("t_mesh", "t_direct", "t_solve", "t_hemicubes",
-                                       "t_vertices", "t_display")))
+                                       "t_shoot", "t_vertices", "t_display")))
 
     n = a.size
     print(f"\n== 2. against Mitsuba 3 (scalar_rgb), {n} x {n}; reference {a.ref_spp} spp")

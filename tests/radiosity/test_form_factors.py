@@ -140,3 +140,70 @@ def test_reciprocity():
         assert ai * area_factor(i, j) == pytest.approx(aj * area_factor(j, i), rel=0.05)
         checked += 1
     assert checked >= 6
+
+
+def test_hemicube_is_the_rasterisers_picture_of_its_six_half_faces():
+    """Each half face's item buffer is, pixel for pixel, what raster.draw.draw draws
+    through the same view (the one compiled call culls, sets up and scan-converts with the
+    rasteriser's own per-triangle stages)."""
+    from pathlib import Path
+
+    from scanray.radiosity.hemicube import (
+        element_soup,
+        half_face_matrices,
+        shooter_frame,
+    )
+    from scanray.radiosity.mesh import build_mesh
+    from scanray.raster.draw import draw
+    from scanray.scene.load import load_scene
+    from scanray.scene.pack import pack
+
+    cornell = Path(__file__).resolve().parents[2] / "examples" / "cornell_radiosity.toml"
+    m = build_mesh(pack(load_scene(cornell)), 150.0, 2)
+    n = 64
+    hc = Hemicube(m.P, n, m.size)
+    soup = element_soup(m.P)
+    F = np.zeros(m.n)
+    for p in range(0, m.n_patches, 9):
+        x, nrm = m.patch_centre[p], m.patch_normal[p]
+        hc.form_factors(x, nrm, F)
+        eye = x + hc.lift * nrm
+        M = half_face_matrices(eye, shooter_frame(nrm), hc.near, hc.far)
+        above = ((m.P.reshape(-1, 3) @ nrm - eye @ nrm).reshape(-1, 3).max(axis=1) > 0)
+        for f in range(6):
+            pa = draw(soup, M[f], n, n // 2, True, above.astype(np.int8), cull=True)
+            ids = np.where(pa.tri >= 0, pa.SRC[np.maximum(pa.tri, 0)], -1)
+            assert np.array_equal(ids, hc.scratch.ids[f]), (p, f)
+
+
+def test_half_faces_tile_the_top_face():
+    """The two top halves show the rows of the full top face (the second turned half a
+    turn), the four sides are the side faces' views."""
+    from scanray.radiosity.hemicube import face_matrices, half_face_matrices, shooter_frame
+
+    rng = np.random.default_rng(5)
+    n = 16
+    for _ in range(5):
+        nrm = rng.normal(size=3)
+        nrm /= np.linalg.norm(nrm)
+        eye = rng.normal(size=3)
+        full = face_matrices(eye, nrm, 1e-3, 10.0)
+        half = half_face_matrices(eye, shooter_frame(nrm), 1e-3, 10.0)
+        for k in range(4):
+            np.testing.assert_allclose(half[2 + k], full[1 + k], atol=1e-12)
+        R = shooter_frame(nrm)
+        pts = eye + rng.normal(size=(50, 3)) @ R * [1, 1, 0] + R[2] * rng.uniform(1, 2, (50, 1))
+
+        def pixel(M, rows, p):
+            c = M @ np.append(p, 1.0)
+            return (c[0] / c[3] + 1) / 2 * n, (1 - c[1] / c[3]) / 2 * rows
+
+        for p in pts:
+            col, row = pixel(full[0], n, p)
+            if not (0 <= col <= n and 0 <= row <= n):
+                continue
+            if row <= n / 2:
+                np.testing.assert_allclose(pixel(half[0], n // 2, p), (col, row), atol=1e-9)
+            else:
+                np.testing.assert_allclose(pixel(half[1], n // 2, p), (n - col, n - row),
+                                           atol=1e-9)

@@ -9,6 +9,7 @@ from rad_scenes import box_polygons, meshed, scene
 
 from scanray.radiosity.display import vertex_radiance
 from scanray.radiosity.solve import direct_light, solve
+from scanray.scene import layout as L
 from scanray.scene.load import scene_from_dict
 
 
@@ -101,3 +102,107 @@ def test_point_light_first_bounce_is_the_whitted_diffuse_term():
     got = direct[on_floor]
     np.testing.assert_allclose(got[lit], expect[lit], rtol=1e-5)  # origins step off by eps
     assert shadow.sum() > 3 and np.all(got[shadow] == 0.0)
+
+
+def test_closed_form_over_clipped_polygons():
+    """point_to_polygon of a square clipped in half is half the square's factor; the
+    compiled forms agree with the NumPy ones on random triangles and planes."""
+    from scanray.radiosity.analytic import (
+        clip_to_front,
+        clip_to_front_jit,
+        point_to_polygon,
+        point_to_polygon_jit,
+        point_to_triangle,
+    )
+
+    sq = np.array([[-1.0, -1.0, 1.0], [1.0, -1.0, 1.0], [1.0, 1.0, 1.0], [-1.0, 1.0, 1.0]])
+    o, up = np.zeros(3), np.array([0.0, 0.0, 1.0])
+    whole = point_to_polygon(o, up, sq)
+    half = clip_to_front(sq, o, np.array([1.0, 0.0, 0.0]), 0.0)
+    assert len(half) == 4 and point_to_polygon(o, up, half) == pytest.approx(whole / 2)
+    assert len(clip_to_front(sq, o, up, 0.0)) == 4  # all of it in front
+    assert len(clip_to_front(sq, o + 2 * up, up, 0.0)) == 0  # none of it
+    rng = np.random.default_rng(11)
+    out = np.zeros((4, 3))
+    for _ in range(200):
+        T = rng.normal(size=9) + [0, 0, 3] * 3
+        x, mo, mn = rng.normal(size=3) * 0.3, rng.normal(size=3) + [0, 0, 3], rng.normal(size=3)
+        ref = clip_to_front(T.reshape(3, 3), mo, mn, 1e-9)
+        k = clip_to_front_jit(T, mo, mn, 1e-9, out)
+        np.testing.assert_allclose(out[:k], ref, atol=1e-12)
+        np.testing.assert_allclose(point_to_polygon_jit(*x, *up, out, k),
+                                   point_to_polygon(x, up, ref) if k >= 3 else 0.0,
+                                   rtol=1e-12, atol=1e-15)
+        if np.all(T.reshape(3, 3)[:, 2] > x[2]):
+            tri = point_to_triangle(x[None], up[None], T[None])[0]
+            assert point_to_polygon(x, up, T.reshape(3, 3)) == pytest.approx(tri, rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def cornell_mesh():
+    from pathlib import Path
+
+    from scanray.radiosity.mesh import build_mesh
+    from scanray.scene.load import load_scene
+    from scanray.scene.pack import pack
+
+    root = Path(__file__).resolve().parents[2]
+    pk = pack(load_scene(root / "examples" / "cornell_radiosity.toml"))
+    return pk, build_mesh(pk, 50.0, 4)
+
+
+def test_shoot_matches_the_numpy_reference(cornell_mesh):
+    """The compiled shot gives every receiver rho dL_p F_jp with F_jp as the NumPy
+    reference computes it: reciprocity, near_receivers' closed forms over the clipped
+    polygons, at most F_MAX."""
+    from scanray.radiosity.hemicube import Hemicube
+    from scanray.radiosity.solve import F_MAX, near_receivers, shoot, shot_mesh, unshot_power
+
+    _, m = cornell_mesh
+    hc = Hemicube(m.P, 64, m.size)
+    F, sm, power = np.zeros(m.n), shot_mesh(m), np.zeros(m.n_patches)
+    for p in range(0, m.n_patches, 23):
+        hc.form_factors(m.patch_centre[p], m.patch_normal[p], F)
+        U = np.full((m.n, 3), 0.5)
+        a, b = m.patch_first[p], m.patch_first[p + 1]
+        U[a:b] = [1.0, 2.0, 3.0]
+        L_, U0 = np.zeros((m.n, 3)), U.copy()
+        best, total = shoot(p, F, sm, 1e-9 * m.size, L_, U, power)
+        seen = np.flatnonzero(F)
+        f = F[seen] * m.patch_area[p] / m.area[seen]
+        near_receivers(m, p, seen, F, f)
+        ref = m.rho[seen] * np.array([1.0, 2.0, 3.0]) * np.minimum(f, F_MAX)[:, None]
+        np.testing.assert_allclose(L_[seen], ref, rtol=1e-10, atol=1e-15)
+        assert np.count_nonzero(L_) == np.count_nonzero(ref)
+        U0[a:b] = 0.0
+        U0[seen] += ref
+        np.testing.assert_allclose(power, unshot_power(m, U0), rtol=1e-12)
+        assert best == np.argmax(power) and total == pytest.approx(power.sum())
+
+
+def test_no_light_leaks_onto_the_short_block_from_the_floor_under_it(cornell_mesh):
+    """A floor patch reaching under the short block has its centre 2.4 mm in front of the
+    block's front face: from there the face's bottom elements fill a quarter of the view,
+    and reciprocity gave them F_jp = 10. The closed forms over the part of the patch in
+    front of the face bring it down to what an element at a wall's foot can see of a floor
+    (at most half its view)."""
+    from scanray.radiosity.hemicube import Hemicube
+    from scanray.radiosity.solve import near_receivers
+
+    pk, m = cornell_mesh
+    obj = pk.arrays[L.S_PRIM_OBJ][m.pid]
+    block = pk.object_names.index("short block")
+    floor = pk.object_names.index("floor")
+    hc = Hemicube(m.P, 128, m.size)
+    F = np.zeros(m.n)
+    worst = 0.0
+    for p in np.unique(m.patch[obj == floor]):
+        hc.form_factors(m.patch_centre[p], m.patch_normal[p], F)
+        seen = np.flatnonzero(F)
+        wall = seen[(obj[seen] == block) & (np.abs(m.normal[seen, 1]) < 0.5)]
+        if not len(wall):
+            continue
+        f = F[wall] * m.patch_area[p] / m.area[wall]
+        near_receivers(m, p, wall, F, f)
+        worst = max(worst, f.max())
+    assert 0.0 < worst <= 0.5

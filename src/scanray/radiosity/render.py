@@ -85,6 +85,7 @@ def solve_scene(scene, packed, options: dict | None = None) -> Solved:
              "threshold": rs.threshold, "max_shots": rs.max_shots, "ambient": rs.ambient,
              "t_mesh": t1 - t0, "t_direct": t2 - t1,
              "t_solve": t3 - t2, "t_hemicubes": sol.seconds.get("hemicubes", 0.0),
+             "t_shoot": sol.seconds.get("shoot", 0.0),
              "t_vertices": time.perf_counter() - t3}
     return Solved(sol, VL, element_soup(mesh.P), np.asarray(packed.background, np.float64),
                   stats)

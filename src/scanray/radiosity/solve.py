@@ -25,13 +25,17 @@ ray from there reaches the light, so the first bounce agrees with the ray tracer
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
-from scanray.radiosity.analytic import point_to_triangle
+from scanray._jit import jit
+from scanray._stack import stack_f64
+from scanray.radiosity.analytic import clip_to_front_jit, point_to_polygon_jit
 from scanray.radiosity.hemicube import Hemicube
 from scanray.radiosity.mesh import RadMesh
 from scanray.scene import layout as L
@@ -128,46 +132,153 @@ def direct_light(mesh: RadMesh, packed, accel) -> np.ndarray:
 NEAR_PATCHES = 2.0
 #: the largest correction (two unit squares at a right angle need 1.43)
 NEAR_RATIO_MAX = 3.0
+#: F_jp, the share of receiver j's view taken by the shooter, is at most this: where the
+#: reciprocity estimate F_pj A_p / A_j of a small element right next to a large patch's
+#: centre says more, it is the estimate that is wrong
+F_MAX = 1.0
+#: the receiver's area mean by the 3-point rule of degree 2 on a triangle (Strang & Fix),
+#: each point's corner weights; not its centroid alone: next to a shared edge the factor
+#: varies steeply across the element
+QUADRATURE = ((2 / 3, 1 / 6, 1 / 6), (1 / 6, 2 / 3, 1 / 6), (1 / 6, 1 / 6, 2 / 3))
 
 
 def near_receivers(mesh: RadMesh, p: int, seen: np.ndarray, F: np.ndarray,
                    f: np.ndarray) -> None:
     """Correct ``f`` (F_jp of the elements ``seen`` from patch p, by reciprocity from the
     hemicube at p's centre) for receivers near p: scale it by the closed-form area mean of
-    F(j -> p) over the closed-form F(p's centre -> j) A_p / A_j (radiosity/analytic.py).
-    The hemicube still decides what is hidden (and keeps its unbiased pixel noise); the
-    ratio removes the bias of seeing a whole patch from its centre. Only where each lies
-    wholly above the other's plane."""
-    c = mesh.P[seen].reshape(-1, 3, 3).mean(axis=1)
+    F(j -> p) over the closed-form F(p's centre -> j) A_p / A_j (radiosity/analytic.py),
+    each taken over the part of the other in front of it (a floor patch reaching under a
+    block is seen by the block's wall only where it lies in front of the wall; a point of j
+    behind p's plane sees nothing of it). The hemicube still decides what is hidden (and
+    keeps its unbiased pixel noise); the ratio removes the bias of seeing a whole patch from
+    its centre.
+
+    The reference, one receiver at a time in NumPy; the solver runs :func:`shoot`."""
+    from scanray.radiosity.analytic import clip_to_front, point_to_polygon
+
     x, nrm = mesh.patch_centre[p], mesh.patch_normal[p]
     edge = np.sqrt(4.0 * mesh.patch_area[p])
-    near = np.flatnonzero(np.linalg.norm(c - x, axis=1) < NEAR_PATCHES * edge)
-    if not len(near):
-        return
-    j = seen[near]
     tol = 1e-9 * mesh.size
     PT = mesh.patch_P[p].reshape(3, 3)
-    above = ((mesh.P[j].reshape(-1, 3, 3) - x) @ nrm).min(axis=1) >= -tol
-    above &= np.einsum("kvi,ki->kv", PT[None] - c[near][:, None, :],
-                       mesh.normal[j]).min(axis=1) >= -tol
-    near, j = near[above], j[above]
-    if not len(near):
-        return
-    k = len(j)
-    f_open = point_to_triangle(np.broadcast_to(x, (k, 3)), np.broadcast_to(nrm, (k, 3)),
-                               mesh.P[j])
-    # the receiver's area mean by the 3-point rule of degree 2 (Strang & Fix), not its
-    # centroid alone: next to a shared edge the factor varies steeply across the element
-    V = mesh.P[j].reshape(-1, 3, 3)
-    PTk = np.broadcast_to(mesh.patch_P[p], (k, 9))
-    g = np.zeros(k)
-    for w in ((2 / 3, 1 / 6, 1 / 6), (1 / 6, 2 / 3, 1 / 6), (1 / 6, 1 / 6, 2 / 3)):
-        q = w[0] * V[:, 0] + w[1] * V[:, 1] + w[2] * V[:, 2]
-        g += point_to_triangle(q, mesh.normal[j], PTk) / 3.0
-    # the correction of the reciprocity estimate, capped: an element seen almost edge-on
-    # from p's centre has f_open ~ 0 and a noisy F
-    ratio = g * mesh.area[j] / np.maximum(f_open * mesh.patch_area[p], 1e-300)
-    f[near] *= np.minimum(ratio, NEAR_RATIO_MAX)
+    for k, j in enumerate(seen):
+        V = mesh.P[j].reshape(3, 3)
+        c = V.mean(axis=0)
+        if np.linalg.norm(c - x) >= NEAR_PATCHES * edge:
+            continue
+        jc = clip_to_front(V, x, nrm, tol)  # j above p's plane
+        pc = clip_to_front(PT, c, mesh.normal[j], tol)  # p in front of j
+        if len(jc) < 3 or len(pc) < 3:
+            continue
+        f_open = point_to_polygon(x, nrm, jc)
+        g = 0.0
+        for w in QUADRATURE:
+            q = w[0] * V[0] + w[1] * V[1] + w[2] * V[2]
+            if (q - x) @ nrm >= -tol:
+                g += point_to_polygon(q, mesh.normal[j], pc) / 3.0
+        # the correction of the reciprocity estimate, capped: an element seen almost edge-on
+        # from p's centre has f_open ~ 0 and a noisy F
+        ratio = g * mesh.area[j] / max(f_open * mesh.patch_area[p], 1e-300)
+        f[k] *= min(ratio, NEAR_RATIO_MAX)
+
+
+class ShotMesh(NamedTuple):
+    """The mesh arrays a shot reads (radiosity/mesh.py's RadMesh; centroids added)."""
+
+    P: np.ndarray  # (ne, 9) float64
+    normal: np.ndarray  # (ne, 3) float64
+    centroid: np.ndarray  # (ne, 3) float64
+    area: np.ndarray  # (ne,) float64
+    rho: np.ndarray  # (ne, 3) float64
+    patch_first: np.ndarray  # (np + 1,) int64
+    patch_area: np.ndarray  # (np,) float64
+    patch_centre: np.ndarray  # (np, 3) float64
+    patch_normal: np.ndarray  # (np, 3) float64
+    patch_P: np.ndarray  # (np, 9) float64
+
+
+def shot_mesh(mesh: RadMesh) -> ShotMesh:
+    c = np.ascontiguousarray(mesh.P.reshape(-1, 3, 3).mean(axis=1))
+    return ShotMesh(mesh.P, mesh.normal, c, mesh.area, mesh.rho,
+                    mesh.patch_first.astype(np.int64), mesh.patch_area, mesh.patch_centre,
+                    mesh.patch_normal, mesh.patch_P)
+
+
+@jit
+def _near_ratio(m, p, j, tol, jc, pc):
+    """:func:`near_receivers`' correction of receiver j of patch p (1 where it makes none);
+    jc, pc : (4, 3) float64 scratch for the clipped polygons."""
+    x = m.patch_centre[p]
+    nrm = m.patch_normal[p]
+    nj = m.normal[j]
+    Pj = m.P[j]
+    nv = clip_to_front_jit(Pj, x, nrm, tol, jc)  # j above p's plane
+    mp = clip_to_front_jit(m.patch_P[p], m.centroid[j], nj, tol, pc)  # p in front of j
+    if nv < 3 or mp < 3:
+        return 1.0
+    f_open = point_to_polygon_jit(x[0], x[1], x[2], nrm[0], nrm[1], nrm[2], jc, nv)
+    g = 0.0
+    for w in QUADRATURE:
+        q0 = w[0] * Pj[0] + w[1] * Pj[3] + w[2] * Pj[6]
+        q1 = w[0] * Pj[1] + w[1] * Pj[4] + w[2] * Pj[7]
+        q2 = w[0] * Pj[2] + w[1] * Pj[5] + w[2] * Pj[8]
+        if (q0 - x[0]) * nrm[0] + (q1 - x[1]) * nrm[1] + (q2 - x[2]) * nrm[2] >= -tol:
+            g += point_to_polygon_jit(q0, q1, q2, nj[0], nj[1], nj[2], pc, mp) / 3.0
+    ratio = g * m.area[j] / max(f_open * m.patch_area[p], 1e-300)
+    return min(ratio, NEAR_RATIO_MAX)
+
+
+@jit
+def shoot(p, F, m, tol, L, U, power):
+    """Shoot patch p with the form factors F ((ne,) float64, from its centre's hemicube):
+    every element j it sees gains rho_j dL_p F_jp (F_jp by reciprocity, corrected for near
+    receivers as :func:`near_receivers` does, at most F_MAX) in L and U ((ne, 3) in/out);
+    p's unshot radiance becomes 0. Then ``power`` ((np,) out) is every patch's unshot power.
+    Returns the patch with the most, and their sum (the next shot)."""
+    a = m.patch_first[p]
+    b = m.patch_first[p + 1]
+    ap = m.patch_area[p]
+    d0 = d1 = d2 = 0.0
+    for j in range(a, b):
+        d0 += m.area[j] * U[j, 0]
+        d1 += m.area[j] * U[j, 1]
+        d2 += m.area[j] * U[j, 2]
+        U[j, 0] = U[j, 1] = U[j, 2] = 0.0
+    d0 /= ap
+    d1 /= ap
+    d2 /= ap
+    x = m.patch_centre[p]
+    reach = NEAR_PATCHES * math.sqrt(4.0 * ap)
+    jc = stack_f64(12).reshape((4, 3))
+    pc = stack_f64(12).reshape((4, 3))
+    for j in range(F.shape[0]):
+        if F[j] == 0.0:
+            continue
+        f = F[j] * ap / m.area[j]
+        c = m.centroid[j]
+        dx, dy, dz = c[0] - x[0], c[1] - x[1], c[2] - x[2]
+        if math.sqrt(dx * dx + dy * dy + dz * dz) < reach:
+            f *= _near_ratio(m, p, j, tol, jc, pc)
+        f = min(f, F_MAX)
+        r0 = m.rho[j, 0] * d0 * f
+        r1 = m.rho[j, 1] * d1 * f
+        r2 = m.rho[j, 2] * d2 * f
+        L[j, 0] += r0
+        L[j, 1] += r1
+        L[j, 2] += r2
+        U[j, 0] += r0
+        U[j, 1] += r1
+        U[j, 2] += r2
+    best = 0
+    total = 0.0
+    for q in range(power.shape[0]):
+        s = 0.0
+        for j in range(m.patch_first[q], m.patch_first[q + 1]):
+            s += m.area[j] * ((U[j, 0] + U[j, 1] + U[j, 2]) / 3.0)
+        power[q] = s
+        total += s
+        if s > power[best]:
+            best = q
+    return best, total
 
 
 def solve(mesh: RadMesh, hemicube: int = 128, threshold: float = 1e-3,
@@ -192,31 +303,26 @@ def solve(mesh: RadMesh, hemicube: int = 128, threshold: float = 1e-3,
         return sol
     hc = Hemicube(mesh.P, hemicube, mesh.size)
     F = np.zeros(mesh.n)
-    first = mesh.patch_first
+    m = shot_mesh(mesh)
+    tol = 1e-9 * mesh.size
     power = unshot_power(mesh, U)
-    t_hc = 0.0
+    p, total = int(np.argmax(power)), float(power.sum())
+    t_hc = t_shoot = 0.0
     while sol.shots < max_shots:
-        p = int(np.argmax(power))
-        if power.sum() < threshold * emitted or power[p] <= 0:
+        if total < threshold * emitted or power[p] <= 0:
             break
-        a, b = first[p], first[p + 1]
-        dLp = (mesh.area[a:b, None] * U[a:b]).sum(0) / mesh.patch_area[p]
-        U[a:b] = 0.0
         th = time.perf_counter()
         hc.form_factors(mesh.patch_centre[p], mesh.patch_normal[p], F)
         t_hc += time.perf_counter() - th
-        seen = np.flatnonzero(F)
-        f = F[seen] * mesh.patch_area[p] / mesh.area[seen]  # F_jp by reciprocity
-        near_receivers(mesh, p, seen, F, f)
-        dL = mesh.rho[seen] * dLp[None, :] * f[:, None]
-        L_[seen] += dL
-        U[seen] += dL
-        power = unshot_power(mesh, U)
+        ts = time.perf_counter()
+        p, total = shoot(p, F, m, tol, L_, U, power)
+        t_shoot += time.perf_counter() - ts
         sol.shots += 1
-        sol.history.append(float(power.sum() / emitted))
+        sol.history.append(total / emitted)
         if on_shot is not None:
             on_shot(sol)
     sol.hemicubes = hc.drawn
     sol.seconds["hemicubes"] = t_hc
+    sol.seconds["shoot"] = t_shoot
     sol.seconds["solve"] = time.perf_counter() - t0
     return sol
