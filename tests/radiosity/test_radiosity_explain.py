@@ -126,3 +126,19 @@ def test_cli_text_json_and_errors(capsys):
         from scanray.raytrace.explain import explain
 
         explain(prepare(CORNELL, renderer="radiosity", width=8, height=8), 1, 1)
+
+
+def test_point_light_shows_as_direct_light_within_reflected():
+    d = {"camera": {"position": [0.0, 2.0, -3.0], "look_at": [0.0, 0.0, 0.0],
+                    "width": 16, "height": 16},
+         "render": {"background": [0.0, 0.0, 0.0], "ambient": [0.0, 0.0, 0.0]},
+         "lights": [{"kind": "point", "position": [0.0, 2.0, 0.0]}],
+         "materials": {"m": {"color": [0.8, 0.8, 0.8], "kd": 0.7, "ka": 0.0}},
+         "objects": [{"kind": "polygon", "material": "m",
+                      "vertices": [[-2, 0, -2], [-2, 0, 2], [2, 0, 2], [2, 0, -2]]}]}
+    r = scanray.render(d, renderer="radiosity", patch_size=0.5, threshold=0.01)
+    px = r.explain(8, 10)
+    e = px.element
+    assert e.emitted == (0.0, 0.0, 0.0) and min(e.direct) > 0.0
+    np.testing.assert_allclose(e.direct, e.reflected, rtol=1e-12)  # a floor alone: no bounce
+    assert "direct from lights" in px.to_text()

@@ -12,12 +12,13 @@ element seen there (an item buffer). Back faces are culled, so an element is see
 lit side only.
 
 One compiled call draws a whole hemicube (:func:`draw_hemicube`): the top face is drawn as
-two halves, so the hemicube is six equal n x n/2 images, drawn in parallel (two threads
-take three each); an element is sent only to the half faces whose pyramid it meets (a test
-of its corners against each pyramid's four side planes, in the shooter's frame), and not
-at all when it lies wholly on or below the shooter's plane. The camera's view goes through
-``raster.draw.draw`` (binning, tiles), which a hemicube's 128 x 64 images do not need:
-there its Python stages cost more than the drawing (docs/radiosity.md).
+two halves, so the hemicube is six equal n x n/2 images (a prange: two threads would take
+three each, but see HEMICUBE_THREADS); an element is sent only to the half faces whose
+pyramid it meets (a test of its corners against each pyramid's four side planes, in the
+shooter's frame), and not at all when it lies wholly on or below the shooter's plane or
+faces away from the eye. The camera's view goes through ``raster.draw.draw`` (binning,
+tiles), which a hemicube's 128 x 64 images do not need: there its Python stages cost more
+than the drawing (docs/radiosity.md).
 
 Delta form factors, the share of a pixel of area dA (faces at unit distance, 2 x 2 top face):
 
@@ -48,9 +49,10 @@ from scanray.raster.tessellate import TriSoup
 from scanray.raster.transform import REJECT, clip_from_world, transform_triangle
 from scanray.scene.model import Camera
 
-#: threads sharing a hemicube's six half faces. One call a hemicube (~0.3 ms of work at
-#: 128^2 over 5,000 elements); the faces were drawn one pass each on one thread before,
-#: when a parallel launch a pass (~30 a hemicube) cost more than it saved
+#: threads sharing a hemicube's six half faces (a prange). One: a hemicube is ~1 ms of work
+#: (128^2, 5,152 elements), and on the shared 2-core development machine two OpenMP threads
+#: took 3.2 ms of CPU and 5.0 ms of wall time a hemicube against 0.93 ms on one (their
+#: spinning between shots competes with the shots; docs/radiosity.md)
 HEMICUBE_THREADS = 1
 #: the six half faces, each the upper half of a 90-degree view, as (look along, up) axes of
 #: the shooter's frame (u, v, n) = 1, 2, 3, negative for the opposite direction: the top
@@ -168,6 +170,13 @@ def half_face_matrices(eye: np.ndarray, R: np.ndarray, near: float, far: float) 
     return np.ascontiguousarray(_frustum(near, far, 0.0) @ V)
 
 
+#: float64 scratch of a half face: C (3, 4), K, ZP (SLOTS, 3), QP (1, 3, 3), vout, va
+#: (MAX_CLIP_VERTS, 4), bout, ba (MAX_CLIP_VERTS, 3), tv (3, 4), tb (3, 3)
+WS_F = 12 + 6 * SLOTS + 9 + 14 * MAX_CLIP_VERTS + 21
+#: int64 scratch: X, Y (SLOTS, 3), SRC (SLOTS,), BB (SLOTS, 4)
+WS_I = 11 * SLOTS
+
+
 @jit
 def draw_half_face(P, mask, f, M, planes, pix, zbuf, ids):
     """Draw the elements whose bit ``f`` is set in ``mask`` through ``M`` (clip_from_world)
@@ -216,13 +225,6 @@ def draw_half_face(P, mask, f, M, planes, pix, zbuf, ids):
             if BB[s, 0] <= BB[s, 1]:
                 fill_triangle(X, Y, ZP, s, BB[s, 0], BB[s, 1], BB[s, 2], BB[s, 3], True,
                               False, zbuf, ids, j)
-
-
-#: float64 scratch of a half face: C (3, 4), K, ZP (SLOTS, 3), QP (1, 3, 3), vout, va
-#: (MAX_CLIP_VERTS, 4), bout, ba (MAX_CLIP_VERTS, 3), tv (3, 4), tb (3, 3)
-WS_F = 12 + 6 * SLOTS + 9 + 14 * MAX_CLIP_VERTS + 21
-#: int64 scratch: X, Y (SLOTS, 3), SRC (SLOTS,), BB (SLOTS, 4)
-WS_I = 11 * SLOTS
 
 
 class Elements(NamedTuple):

@@ -56,7 +56,6 @@ class RadMesh:
     emit: np.ndarray
     patch: np.ndarray
     pid: np.ndarray
-    back: np.ndarray
     key: np.ndarray
     n_vertices: int
     patch_first: np.ndarray  # (np + 1,) int64: elements of patch p are first[p]:first[p+1]
@@ -66,6 +65,7 @@ class RadMesh:
     patch_P: np.ndarray  # (np, 9) float64 the patch triangles
     size: float  # the scene's bounding-box diagonal
     patch_size: float
+    back: np.ndarray | None = None  # (ne,) bool, see the module docstring (None: all front)
 
     @property
     def n(self) -> int:
@@ -204,10 +204,10 @@ def build_mesh(packed, patch_size: float | None = None, elements_per_patch: int 
     first = np.searchsorted(epatch, np.arange(len(PT) + 1))
     key, nv = vertex_keys(ET, enormal, emi, epid, eback, S, size)
     return RadMesh(P=np.ascontiguousarray(ET), normal=enormal, area=earea, rho=rho, emit=emit,
-                   patch=epatch, pid=epid, back=eback, key=key, n_vertices=nv, patch_first=first,
+                   patch=epatch, pid=epid, key=key, n_vertices=nv, patch_first=first,
                    patch_area=parea, patch_centre=pcentre, patch_normal=pnormal,
                    patch_P=np.ascontiguousarray(PT), size=size,
-                   patch_size=ps)
+                   patch_size=ps, back=eback)
 
 
 def vertex_keys(ET, normal, mi, pid, back, S, size) -> tuple[np.ndarray, int]:
