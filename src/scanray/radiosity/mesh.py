@@ -28,6 +28,7 @@ Elements, struct of arrays, sorted by patch:
     emit  : (ne, 3) float64  emitted radiance (the material's ``emission``)
     patch : (ne,) int64      the patch it belongs to
     pid   : (ne,) int64      the packed primitive it came from
+    back  : (ne,) bool       the back copy of a two-sided surface (lit from its other side)
     key   : (ne, 3) int64    vertex index of each corner among the shared display vertices
 """
 
@@ -64,6 +65,7 @@ class RadMesh:
     patch_P: np.ndarray  # (np, 9) float64 the patch triangles
     size: float  # the scene's bounding-box diagonal
     patch_size: float
+    back: np.ndarray | None = None  # (ne,) bool, see the module docstring (None: all front)
 
     @property
     def n(self) -> int:
@@ -205,7 +207,7 @@ def build_mesh(packed, patch_size: float | None = None, elements_per_patch: int 
                    patch=epatch, pid=epid, key=key, n_vertices=nv, patch_first=first,
                    patch_area=parea, patch_centre=pcentre, patch_normal=pnormal,
                    patch_P=np.ascontiguousarray(PT), size=size,
-                   patch_size=ps)
+                   patch_size=ps, back=eback)
 
 
 def vertex_keys(ET, normal, mi, pid, back, S, size) -> tuple[np.ndarray, int]:
