@@ -125,3 +125,21 @@ def test_example_loads():
     sc = load_scene(CORNELL)
     assert sc.radiosity.patch_size == 50.0
     assert sc.materials["light"].emission[0] > 1.0
+
+
+def test_the_sky_shows_behind_the_solution_as_in_the_rasteriser():
+    d = {"camera": {"position": [0, 1, -4], "look_at": [0, 1, 0], "width": 24, "height": 24},
+         "render": {"background": [0, 0, 0], "ambient": [0, 0, 0],
+                    "sky": {"gradient": [0, 1, 0],
+                            "colors": [[0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 1.0]]}},
+         "materials": {"lamp": {"color": [0, 0, 0], "ka": 0, "kd": 0, "emission": [1, 1, 1]}},
+         "radiosity": {"threshold": 0.1},
+         "objects": [{"kind": "sphere", "material": "lamp", "center": [0, 0, 0],
+                      "radius": 0.5}]}
+    rad = scanray.render(d, renderer="radiosity")
+    ras = scanray.render(d, renderer="raster").image
+    empty = rad.aovs["element"] < 0
+    assert empty.sum() > 100
+    np.testing.assert_array_equal(rad.image[empty], ras[empty])
+    assert rad.image[0, 0, 0] > rad.image[0, 0, 2]  # red above the horizon, blue below
+    assert rad.image[-1, 0, 2] > rad.image[-1, 0, 0]

@@ -63,15 +63,21 @@ def gouraud(tri, QP, SRC, VL, background, img, elem):
 
 def draw_solution(hemicube_soup, VL: np.ndarray, camera, background: np.ndarray,
                   near: float, far: float, tile: int = 128,
-                  ws: dict | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
+                  ws: dict | None = None, sky: np.ndarray | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, dict]:
     """Draw the elements from ``camera`` (a scene.model.Camera); returns the (H, W, 3)
-    float32 image, the (H, W) int32 element buffer and the pass's stats."""
+    float32 image, the (H, W) int32 element buffer and the pass's stats. ``sky``: the
+    scene's S_SKY table, seen where no element is (as in the rasteriser)."""
     W, H = int(camera.width), int(camera.height)
     M = clip_from_world(cm.camera_from_world(camera), cm.clip_from_camera(camera, near, far))
     soup = hemicube_soup
     p = draw(soup, M, W, H, True, np.ones(soup.n, np.int8), cull=True, tile=tile, ws=ws)
     img = np.empty((H, W, 3), np.float32)
     elem = np.empty((H, W), np.int32)
-    gouraud(p.tri, p.QP, p.SRC, VL, np.ascontiguousarray(background, dtype=np.float64), img,
-            elem)
+    bg = np.ascontiguousarray(background, dtype=np.float64)
+    gouraud(p.tri, p.QP, p.SRC, VL, bg, img, elem)
+    if sky is not None and len(sky):
+        from scanray.shading.sky import fill_sky
+
+        fill_sky(sky, cm.pack_camera(camera), p.tri, bg, img)
     return img, elem, p.stats

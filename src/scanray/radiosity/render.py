@@ -29,6 +29,7 @@ class Solved:
     soup: object  # the element triangles as a raster TriSoup
     background: np.ndarray
     stats: dict
+    sky: np.ndarray | None = None  # the scene's S_SKY table (a direction-dependent background)
 
 
 def _progress(show: bool, threshold: float):
@@ -88,7 +89,7 @@ def solve_scene(scene, packed, options: dict | None = None) -> Solved:
              "t_shoot": sol.seconds.get("shoot", 0.0),
              "t_vertices": time.perf_counter() - t3}
     return Solved(sol, VL, element_soup(mesh.P), np.asarray(packed.background, np.float64),
-                  stats)
+                  stats, packed.arrays[L.S_SKY])
 
 
 def draw_view(solved: Solved, camera, tile: int = 128,
@@ -107,7 +108,8 @@ def draw_view(solved: Solved, camera, tile: int = 128,
     reach = float(np.sqrt(((solved.soup.P.reshape(-1, 3) - eye) ** 2).sum(1).max())) \
         if solved.soup.n else size
     img, elem, st = draw_solution(solved.soup, solved.VL, camera, solved.background,
-                                  1e-4 * max(size, 1e-9), 1.01 * reach + 1e-9, tile)
+                                  1e-4 * max(size, 1e-9), 1.01 * reach + 1e-9, tile,
+                                  sky=solved.sky)
     if sub > 1:
         h, w = img.shape[0] // sub, img.shape[1] // sub
         img = np.ascontiguousarray(img.reshape(h, sub, w, sub, 3).mean(axis=(1, 3)))
