@@ -99,6 +99,112 @@ def shadow_transmittance(A, S, st, o, l, tmax, cnt):
     return tr, first
 
 
+@jit
+def direct_light(A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hybrid, rec,
+                 nrec, row, depth, w, cnt):
+    """Whitted's sum over the lights a shadow ray reaches, at the point p_out (just off the
+    surface) with geometric normal ng and shading normal ns, both facing the viewer: the
+    first n_lights light rows (an area light's grid of lights each), then n_emitters
+    emitters as area lights (light_samples shadow rays each). With ``hybrid`` the diffuse
+    terms are left to the radiosity solution. Returns (diffuse rgb, specular rgb, the
+    record count). Its own function, called once a hit: it keeps ``trace`` small to
+    compile (the call costs ~65 ns, a hit's shading microseconds)."""
+    M = S[L.S_MAT]
+    lights = S[L.S_LIGHTS]
+    emitters = S[L.S_EMITTERS]
+    n_ls = int(st[SET_LIGHT_SAMPLES])
+    dr = 0.0
+    dg = 0.0
+    db = 0.0
+    sr = 0.0
+    sg = 0.0
+    sb = 0.0
+    for li in range(n_lights):
+        # an area light is n_sub point lights sharing its colour; others are one
+        n_sub = light_count(lights[li])
+        share = 1.0 / n_sub
+        seen = 0.0
+        # POV-Ray's default area light shades from its centre; its lights only shadow
+        centre_shaded = n_sub > 1 and lights[li, L.LIGHT_AREA_ILLUM] <= 0.0
+        cdir = (0.0, 0.0, 0.0)
+        catten = 0.0
+        if centre_shaded:
+            cdir, _, catten = light_at(lights[li], p_out)
+        for k in range(n_sub):
+            ldir, dist, atten = light_sample_at(lights[li], p_out, k)
+            if dot(ng, ldir) <= 0.0:
+                continue  # behind the surface (or at the light): no shadow ray needed
+            srow = -1
+            if rec.shape[0] > 0 and n_sub == 1:
+                srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p_out, ldir, w)
+                if srow >= 0:
+                    nrec += 1
+            if lights[li, L.LIGHT_SHADOWLESS] > 0.0:
+                tr, blk = (1.0, 1.0, 1.0), -1
+            else:
+                tr, blk = shadow_transmittance(A, S, st, p_out, ldir, dist, cnt)
+            if srow >= 0:
+                rec[srow, R.REC_LIGHT] = li
+                rec[srow, R.REC_PID] = blk
+                rec[srow, R.REC_T] = dist
+                _put3(rec, srow, R.REC_TRANSMIT, tr)
+            if tr[0] + tr[1] + tr[2] <= 0.0:
+                continue
+            seen += (tr[0] + tr[1] + tr[2]) / 3.0
+            if centre_shaded:
+                ldir = cdir
+                atten = catten
+            atten *= share
+            il = (lights[li, L.LIGHT_COLOR] * tr[0] * atten,
+                  lights[li, L.LIGHT_COLOR + 1] * tr[1] * atten,
+                  lights[li, L.LIGHT_COLOR + 2] * tr[2] * atten)
+            dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
+            if lights[li, L.LIGHT_NO_HIGHLIGHTS] > 0.0:
+                spe = (0.0, 0.0, 0.0)
+            if not hybrid:
+                dr += dif[0]
+                dg += dif[1]
+                db += dif[2]
+            sr += spe[0]
+            sg += spe[1]
+            sb += spe[2]
+        if rec.shape[0] > 0 and n_sub > 1:
+            nrec = _record_area(rec, nrec, row, depth, p_out, w, li,
+                                lights[li, L.LIGHT_POS:L.LIGHT_POS + 3], seen / n_sub)
+    # each emitter as an area light: n_ls shadow rays to points on it
+    for e in range(n_emitters):
+        s1, s2 = scramble_keys(p_out, e)
+        seen = 0.0
+        for k in range(n_ls):
+            ldir, dist, scale = sample_emitter(S, e, k, n_ls, s1, s2, p_out)
+            if scale <= 0.0 or dot(ng, ldir) <= 0.0:
+                continue
+            # stop short of the emitter's own surface at the sample
+            tmax = dist - offset_scale(madd(p_out, ldir, dist))
+            if tmax <= 0.0:
+                continue
+            tr, blk = shadow_transmittance(A, S, st, p_out, ldir, tmax, cnt)
+            if tr[0] + tr[1] + tr[2] <= 0.0:
+                continue
+            seen += (tr[0] + tr[1] + tr[2]) / 3.0
+            il = (emitters[e, L.EMITTER_RADIANCE] * tr[0] * scale,
+                  emitters[e, L.EMITTER_RADIANCE + 1] * tr[1] * scale,
+                  emitters[e, L.EMITTER_RADIANCE + 2] * tr[2] * scale)
+            dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
+            if not hybrid:
+                dr += dif[0]
+                dg += dif[1]
+                db += dif[2]
+            sr += spe[0]
+            sg += spe[1]
+            sb += spe[2]
+        if rec.shape[0] > 0:
+            nrec = _record_area(rec, nrec, row, depth, p_out, w, lights.shape[0] + e,
+                                emitters[e, L.EMITTER_CENTROID:L.EMITTER_CENTROID + 3],
+                                seen / n_ls)
+    return (dr, dg, db), (sr, sg, sb), nrec
+
+
 @jit(inline="always")
 def _push(stk_f, stk_i, sp, o, d, w, kind, depth, parent):
     """Push a ray (origin, direction, weight, kind, depth, parent record row); new top."""
@@ -178,7 +284,6 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
     M = S[L.S_MAT]
     lights = S[L.S_LIGHTS]
     emitters = S[L.S_EMITTERS]
-    n_ls = int(st[SET_LIGHT_SAMPLES])
     r = 0.0
     g = 0.0
     b = 0.0
@@ -252,9 +357,6 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
         dr = 0.0
         dg = 0.0
         db = 0.0
-        sr = 0.0
-        sg = 0.0
-        sb = 0.0
         n_lights = lights.shape[0]
         n_emitters = emitters.shape[0]
         # the two-pass hybrid: ambient and diffuse light come from a radiosity solution,
@@ -267,89 +369,13 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             if M[mi, L.MAT_KS] <= 0.0 and (not ext or M[mi, L.MAT_SPECULAR] <= 0.0):
                 n_lights = 0  # no highlight to add: no shadow rays
                 n_emitters = 0
-        for li in range(n_lights):
-            # an area light is n_sub point lights sharing its colour; others are one
-            n_sub = light_count(lights[li])
-            share = 1.0 / n_sub
-            seen = 0.0
-            # POV-Ray's default area light shades from its centre; its lights only shadow
-            centre_shaded = n_sub > 1 and lights[li, L.LIGHT_AREA_ILLUM] <= 0.0
-            cdir = (0.0, 0.0, 0.0)
-            catten = 0.0
-            if centre_shaded:
-                cdir, _, catten = light_at(lights[li], p_out)
-            for k in range(n_sub):
-                ldir, dist, atten = light_sample_at(lights[li], p_out, k)
-                if dot(ng, ldir) <= 0.0:
-                    continue  # behind the surface (or at the light): no shadow ray needed
-                srow = -1
-                if rec.shape[0] > 0 and n_sub == 1:
-                    srow = _record(rec, nrec, R.RAY_SHADOW, row, depth + 1, p_out, ldir, w)
-                    if srow >= 0:
-                        nrec += 1
-                if lights[li, L.LIGHT_SHADOWLESS] > 0.0:
-                    tr, blk = (1.0, 1.0, 1.0), -1
-                else:
-                    tr, blk = shadow_transmittance(A, S, st, p_out, ldir, dist, cnt)
-                if srow >= 0:
-                    rec[srow, R.REC_LIGHT] = li
-                    rec[srow, R.REC_PID] = blk
-                    rec[srow, R.REC_T] = dist
-                    _put3(rec, srow, R.REC_TRANSMIT, tr)
-                if tr[0] + tr[1] + tr[2] <= 0.0:
-                    continue
-                seen += (tr[0] + tr[1] + tr[2]) / 3.0
-                if centre_shaded:
-                    ldir = cdir
-                    atten = catten
-                atten *= share
-                il = (lights[li, L.LIGHT_COLOR] * tr[0] * atten,
-                      lights[li, L.LIGHT_COLOR + 1] * tr[1] * atten,
-                      lights[li, L.LIGHT_COLOR + 2] * tr[2] * atten)
-                dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
-                if lights[li, L.LIGHT_NO_HIGHLIGHTS] > 0.0:
-                    spe = (0.0, 0.0, 0.0)
-                if not hybrid:
-                    dr += dif[0]
-                    dg += dif[1]
-                    db += dif[2]
-                sr += spe[0]
-                sg += spe[1]
-                sb += spe[2]
-            if rec.shape[0] > 0 and n_sub > 1:
-                nrec = _record_area(rec, nrec, row, depth, p_out, w, li,
-                                    lights[li, L.LIGHT_POS:L.LIGHT_POS + 3], seen / n_sub)
-        # each emitter as an area light: n_ls shadow rays to points on it
-        for e in range(n_emitters):
-            s1, s2 = scramble_keys(p_out, e)
-            seen = 0.0
-            for k in range(n_ls):
-                ldir, dist, scale = sample_emitter(S, e, k, n_ls, s1, s2, p_out)
-                if scale <= 0.0 or dot(ng, ldir) <= 0.0:
-                    continue
-                # stop short of the emitter's own surface at the sample
-                tmax = dist - offset_scale(madd(p_out, ldir, dist))
-                if tmax <= 0.0:
-                    continue
-                tr, blk = shadow_transmittance(A, S, st, p_out, ldir, tmax, cnt)
-                if tr[0] + tr[1] + tr[2] <= 0.0:
-                    continue
-                seen += (tr[0] + tr[1] + tr[2]) / 3.0
-                il = (emitters[e, L.EMITTER_RADIANCE] * tr[0] * scale,
-                      emitters[e, L.EMITTER_RADIANCE + 1] * tr[1] * scale,
-                      emitters[e, L.EMITTER_RADIANCE + 2] * tr[2] * scale)
-                dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
-                if not hybrid:
-                    dr += dif[0]
-                    dg += dif[1]
-                    db += dif[2]
-                sr += spe[0]
-                sg += spe[1]
-                sb += spe[2]
-            if rec.shape[0] > 0:
-                nrec = _record_area(rec, nrec, row, depth, p_out, w, lights.shape[0] + e,
-                                    emitters[e, L.EMITTER_CENTROID:L.EMITTER_CENTROID + 3],
-                                    seen / n_ls)
+        (ddr, ddg, ddb), (sr, sg, sb), nrec = direct_light(
+            A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hybrid, rec, nrec,
+            row, depth, w, cnt)
+        if not hybrid:
+            dr = ddr
+            dg = ddg
+            db = ddb
         # the ray's share of the pixel, its primary AOVs and its record
         # an emitter shows at its emitted radiance (a ray "strikes a light source")
         r += w[0] * (amb_t[0] + dr + sr + M[mi, L.MAT_EMISSION])
