@@ -139,6 +139,43 @@ def test_camera_look_at_angle_and_orthographic(tmp_path):
     assert c.projection == "orthographic" and c.view_height == pytest.approx(80.0)
 
 
+def _camera(tmp_path, text, w=160, h=120):
+    p = tmp_path / "c.pov"
+    p.write_text(text)
+    log = []
+    return load_pov(p, warn=log.append, width=w, height=h).camera, log
+
+
+def test_orthographic_camera_is_sized_as_povray_does(tmp_path):
+    # given an angle (or neither up nor right), POV-Ray sizes an orthographic view to
+    # the distance to look_at: up = 2 d tan(angle / 2) |up| / |right|
+    d = math.sqrt(50 ** 2 + 40 ** 2 + 30 ** 2)
+    c, log = _camera(tmp_path, "camera { orthographic location <50, 50, 30> "
+                     "right x * 4/3 look_at <0, 10, 0> angle 35 }")
+    assert not log and c.projection == "orthographic"
+    assert c.view_height == pytest.approx(2 * d * math.tan(math.radians(17.5)) * 0.75)
+    # neither up nor right: the default 1.33 x 1 scaled by distance / |direction|
+    c, log = _camera(tmp_path, "camera { orthographic location <0, 0, -7> look_at 0 }")
+    assert c.view_height == pytest.approx(7.0)
+
+
+def test_camera_povray_would_stretch_shear_or_mirror_warns(tmp_path):
+    cases = {
+        "right x up y": "aspect",                          # square right/up, 4:3 picture
+        "right x * 4/3 scale <4/3, 1, 1>": "aspect",        # stretched by a transform
+        "right -x * 4/3": "handedness",                     # a mirrored picture
+        "right x * 4/3 matrix <1, 0, 0, 0, 1, -0.4, 0, 0, 1, 0, 0, 0>": "perpendicular",
+    }
+    for mods, word in cases.items():
+        _, log = _camera(tmp_path, f"camera {{ location <0, 1, -5> look_at 0 {mods} }}")
+        assert any("unsupported" in n and word in n for n in log), (mods, log)
+    # a uniform scale and a rotation keep the picture
+    c, log = _camera(tmp_path, "camera { location <0, 0, -5> look_at 0 right x * 4/3 "
+                     "angle 60 scale 2 rotate y * 30 }")
+    assert not log
+    assert c.fov == pytest.approx(math.degrees(2 * math.atan(math.tan(math.radians(30)) * 0.75)))
+
+
 def test_lights(scene):
     sc = scene("light_source { <1, 2, 3> rgb <1, 0.5, 0.25> shadowless fade_distance 4 "
                "fade_power 2 } light_source { <0, 10, 0> rgb 1 parallel point_at <0, 0, 1> }")

@@ -906,6 +906,7 @@ class SceneParser(Core):
                     c.look_at = v
                 else:
                     setattr(c, w, v)
+                    c.given = (*c.given, w)
             elif w == "angle":
                 c.angle = self.num()
                 self.accept_op(",")

@@ -13,9 +13,10 @@ import math
 
 import numpy as np
 
+from scanray.errors import SceneError
 from scanray.scene import model as m
 from scanray.scene.load import MAX_AREA_LIGHTS
-from scanray.scene.pov.objects import SceneParser, angle_to_fov
+from scanray.scene.pov.objects import SceneParser
 from scanray.scene.pov.values import IDENTITY, Camera, Light, Pigment, PovObject, Texture
 
 F = np.diag([1.0, 1.0, -1.0, 1.0])
@@ -44,6 +45,56 @@ def _similarity(lin: np.ndarray) -> float | None:
     if s2 <= 0 or np.abs(g - s2 * np.eye(3)).max() > 1e-9 * s2:
         return None
     return math.sqrt(s2)
+
+
+#: |cos| between two of a camera's direction, up and right above which they are taken
+#: as not perpendicular (a shear scanray's camera cannot make): 1e-3 rad, far below a
+#: pixel's angle at any picture size a scene is rendered at
+CAMERA_PERPENDICULAR_TOL = 1e-3
+#: relative difference of the camera's right/up ratio from the picture's aspect above
+#: which POV-Ray's stretched picture is not the one scanray draws: 1% (POV-Ray's own
+#: default right, 1.33, is within 0.25% of 4/3)
+CAMERA_ASPECT_TOL = 0.01
+
+
+def _pov_camera(c: Camera) -> tuple:
+    """POV-Ray 3.7's camera vectors (location, direction, up, right; POV-Ray's space) as
+    Parser::Parse_Camera leaves them: the angle sets the direction's length from the
+    right's, look_at turns the three about the location (keeping their lengths and the
+    right's handedness), an orthographic camera given neither up nor right, or given an
+    angle, is sized to the distance to the look_at point, and last the transforms."""
+    loc = np.asarray(c.location, dtype=float)
+    d = np.asarray(c.direction, dtype=float)
+    up = np.asarray(c.up, dtype=float)
+    right = np.asarray(c.right, dtype=float)
+    if c.angle is not None and c.angle > 0:
+        if c.angle >= 180:
+            raise SceneError("camera angle has to be smaller than 180 degrees", c.where)
+        d = d / np.linalg.norm(d) * (np.linalg.norm(right) / math.tan(
+            math.radians(c.angle) / 2) / 2)
+    look_at = np.array([0.0, 0.0, 1.0])  # POV-Ray's default look_at
+    if c.look_at is not None:
+        look_at = np.asarray(c.look_at, dtype=float)
+        dl, ul, rl = (float(np.linalg.norm(v)) for v in (d, up, right))
+        hand = float(np.cross(up, d) @ right)
+        d = look_at - loc
+        if d @ d < 1e-10:
+            raise SceneError("camera location and look_at point must be different", c.where)
+        d = d / np.linalg.norm(d)
+        r = np.cross(np.asarray(c.sky, dtype=float), d)
+        if np.abs(r).max() < 1e-10:  # look_at along the sky: POV-Ray keeps the right
+            r = right
+        r = r / np.linalg.norm(r)
+        up = np.cross(d, r) * ul
+        right = r * (rl if hand > 0 else -rl)
+        d = d * dl
+    if c.kind == "orthographic" and (
+            not {"up", "right"} & set(c.given) or c.angle is not None):
+        k1, k2 = float(np.linalg.norm(look_at - loc)), float(np.linalg.norm(d))
+        if k1 > 1e-10 and k2 > 1e-10:
+            up, right = up * (k1 / k2), right * (k1 / k2)
+    lin = c.matrix[:3, :3]
+    return _pt(c.matrix, loc), lin @ d, lin @ up, lin @ right
 
 
 class Builder:
@@ -284,41 +335,37 @@ class Builder:
     def camera(self, c: Camera | None) -> m.Camera:
         c = c or Camera()
         self.notes(c)
-        loc = np.asarray(c.location, dtype=float)
-        d = np.asarray(c.direction, dtype=float)
-        up = np.asarray(c.up, dtype=float)
-        right = np.asarray(c.right, dtype=float)
-        rl, ul = np.linalg.norm(right), np.linalg.norm(up)
-        dl = np.linalg.norm(d)
-        if c.angle is not None and c.kind == "perspective":
-            dl = 0.5 * rl / math.tan(math.radians(c.angle) / 2)
-        if c.look_at is not None:
-            # POV-Ray's look_at: direction toward the point, right = sky x direction
-            d = np.asarray(c.look_at, dtype=float) - loc
-            sky = np.asarray(c.sky, dtype=float)
-            r = np.cross(sky, d)
-            if np.linalg.norm(r) == 0:
-                raise self.p.error(f"{c.where}: camera look_at is along the sky vector")
-            up = np.cross(d, r)
-        d = d / np.linalg.norm(d) * dl
-        up = up / np.linalg.norm(up)
-        mx = F @ c.matrix
-        pos = _pt(mx, loc)
-        fwd = _dirv(mx, d)
-        upw = _dirv(mx, up)
+        loc, d, up, right = _pov_camera(c)
+        # scanray's camera is a pinhole (or parallel rays) with square pixels and the
+        # picture's aspect: POV-Ray's vectors must make one, or the picture differs
+        lens = [float(np.linalg.norm(v)) for v in (d, up, right)]
+        if min(lens) <= 0:
+            raise self.p.error(f"{c.where}: camera direction, up or right is zero")
+        cos = max(abs(float(a @ b)) / (la * lb) for (a, la), (b, lb) in
+                  (((d, lens[0]), (up, lens[1])), ((d, lens[0]), (right, lens[2])),
+                   ((up, lens[1]), (right, lens[2]))))
+        if cos > CAMERA_PERPENDICULAR_TOL:
+            self.p.unsupported("camera whose direction, up and right are not perpendicular "
+                               "(a shear)", c.where)
+        if float(np.cross(up, d) @ right) < 0:
+            self.p.unsupported("camera right of the other handedness (a mirrored picture)",
+                               c.where)
+        aspect = lens[2] / lens[1]
+        if abs(aspect / (self.width / self.height) - 1) > CAMERA_ASPECT_TOL:
+            self.p.unsupported(f"camera right/up aspect {aspect:.4g} unlike the picture's "
+                               f"{self.width / self.height:.4g} (POV-Ray stretches it)",
+                               c.where)
+        pos = _pt(F, loc)
+        fwd = _dirv(F, d)
         out = m.Camera(position=pos, look_at=tuple(float(a + b) for a, b in zip(pos, fwd,
                                                                                   strict=True)),
-                       up=tuple(float(u) for u in upw), width=self.width, height=self.height)
+                       up=tuple(float(u) for u in _dirv(F, up)), width=self.width,
+                       height=self.height)
         if c.kind == "orthographic":
             out.projection = "orthographic"
-            out.view_height = float(ul * (_similarity(c.matrix[:3, :3]) or 1.0))
-            if c.angle is not None:  # POV-Ray: the view as wide as a perspective one
-                out.view_height = float(2 * np.linalg.norm(d) * math.tan(
-                    math.radians(c.angle) / 2) * ul / rl)
+            out.view_height = lens[1]
         else:
-            out.fov = math.degrees(2 * math.atan(0.5 * ul / np.linalg.norm(fwd)))
-            if c.angle is not None:
-                out.fov = angle_to_fov(rl, ul, c.angle)
+            out.fov = math.degrees(2 * math.atan(0.5 * lens[1] / lens[0]))
         return out
 
     def light(self, lt: Light) -> m.Light:

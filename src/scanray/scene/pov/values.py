@@ -115,6 +115,7 @@ class Camera:
     sky: tuple = (0.0, 1.0, 0.0)
     look_at: tuple | None = None
     angle: float | None = None
+    given: tuple = ()  # the vectors the scene set ("up", "right"): orthographic sizing
     matrix: np.ndarray = field(default_factory=identity)
     unsupported: list = field(default_factory=list)
 
