@@ -20,6 +20,27 @@ def test_local_in_macro_does_not_leak_and_declare_is_global(run_pov):
     assert sp.lookup("G") == 40.0  # #declare wrote the global scope
 
 
+def test_declare_writes_the_innermost_scope_holding_the_name(run_pov):
+    # POV-Ray 3.7 (checked with povray): #declare of a name a macro made #local changes
+    # that local, not a global; a lone identifier argument is passed by reference, an
+    # expression by value (#declare then writes the macro's own parameter)
+    sp = run_pov("""
+    #declare G = 1; #declare H = 3;
+    #macro M(P) #local L = 5; #declare L = L + 1; #declare Seen = L; #declare P = 42; #end
+    M(G)
+    M(H + 0)
+    #macro Outer(Q) M(Q) #end
+    #declare K = 7; Outer(K)
+    #declare T = sphere { 0, 1 };
+    #macro Grow(S) #declare S = object { S scale 2 } #end
+    Grow(T)
+    """)
+    assert sp.lookup("Seen") == 6.0 and sp.lookup("L") is None
+    assert sp.lookup("G") == 42.0 and sp.lookup("H") == 3.0 and sp.lookup("P") is None
+    assert sp.lookup("K") == 42.0  # through a reference to a reference
+    assert sp.lookup("T").matrix[0, 0] == 2.0
+
+
 def test_local_at_the_top_of_an_include_file(run_pov):
     sp = run_pov('#declare Y = 5; #include "a.inc" #declare Z = Y;',
                  {"a.inc": "#local Y = 99; #declare Seen = Y;"})

@@ -59,6 +59,25 @@ class Frame:
         self.macro = macro
 
 
+class Ref:
+    """A macro parameter bound to the caller's identifier (passed by reference)."""
+
+    __slots__ = ("scope", "name")
+
+    def __init__(self, scope: dict, name: str):
+        self.scope = scope
+        self.name = name
+
+    def target(self) -> tuple[dict, str]:
+        """The (scope, name) the reference ends at, through references to references."""
+        scope, name = self.scope, self.name
+        v = scope.get(name)
+        while v.__class__ is Ref:
+            scope, name = v.scope, v.name
+            v = scope.get(name)
+        return scope, name
+
+
 class Core:
     """Token reading with directives, scopes, and the expression evaluator."""
 
@@ -81,6 +100,7 @@ class Core:
         self.special = frozenset(self.consts) | K.FUNCTIONS | K.COLOR_MODELS | {
             "color", "colour", "version"}
         self.version = 3.7
+        self.version_set = False  # a #version met: POV-Ray's languageVersionSet
         self.f: Frame | None = None
         self.warned: set = set()
 
@@ -217,14 +237,33 @@ class Core:
     def lookup(self, name):
         for s in reversed(self.scopes):
             if name in s:
-                return s[name]
+                v = s[name]
+                if v.__class__ is Ref:
+                    s, name = v.target()
+                    return s.get(name)
+                return v
         return None
 
     def defined(self, name) -> bool:
         return any(name in s for s in self.scopes)
 
-    def assign(self, name, value, local):
-        (self.scopes[-1] if local else self.scopes[0])[name] = value
+    def target(self, name, local) -> tuple[dict, str]:
+        """Where ``#local`` / ``#declare`` of ``name`` writes, found before the value is
+        read (as POV-Ray's Parser::Parse_Declare does: the value may end a macro body):
+        ``#local`` the innermost scope; ``#declare`` the innermost scope that already
+        holds the name (through a by-reference macro parameter, the caller's
+        identifier), the global one when none does."""
+        if local:
+            return self.scopes[-1], name
+        for scope in reversed(self.scopes):
+            if name in scope:
+                v = scope[name]
+                return v.target() if v.__class__ is Ref else (scope, name)
+        return self.scopes[0], name
+
+    def assign(self, name, value, local, target=None):
+        scope, name = target or self.target(name, local)
+        scope[name] = value
         if isinstance(value, Macro):
             self.macro_names.add(name)
 
@@ -254,15 +293,16 @@ class Core:
             idx.append(int(self.float_full()))
             self.expect_op("]")
         self.expect_op("=")
+        arr = self.lookup(name) if idx else None
+        target = None if idx else self.target(name, local)
         value = self.rvalue()
         self.accept_op(";")
         if idx:
-            arr = self.lookup(name)
             if not isinstance(arr, PovArray):
                 raise self.error(f"{name} is not an array", nt)
             arr.items[arr.flat_index(idx, self.where(nt))] = value
         else:
-            self.assign(name, value, local)
+            self.assign(name, value, local, target)
 
     def d_local(self, t):
         self.d_declare(t, local=True)
@@ -297,6 +337,7 @@ class Core:
         return None
 
     def d_version(self, t):
+        self.version_set = True
         self.version = float(self.full())
         self.accept_op(";")
 
@@ -411,6 +452,8 @@ class Core:
     def set_loop_var(self, name, v):
         for s in reversed(self.scopes):
             if name in s:
+                if s[name].__class__ is Ref:
+                    s, name = s[name].target()
                 s[name] = v
                 return
         self.scopes[-1][name] = v
@@ -532,7 +575,12 @@ class Core:
                 args.append(None)
                 self.f.pos += 1
                 continue
-            args.append(self.rvalue())
+            ref = self._by_reference(nt)
+            if ref is not None:
+                self.f.pos += 1
+                args.append(ref)
+            else:
+                args.append(self.rvalue())
             if not self.accept_op(",") and self.accept_op(")"):
                 break  # (a missing comma between arguments is read, as POV-Ray does)
         if len(args) > len(m.params):
@@ -549,6 +597,27 @@ class Core:
         self.frames.append(Frame(m.tokens, m.start, m.file, "macro", m))
         self.f = self.frames[-1]
         self.scopes.append(scope)
+
+    def _by_reference(self, nt):
+        """A macro argument that is a lone declared identifier (not a function) as a
+        reference to it: POV-Ray passes it by reference, so ``#declare Param = ...`` in
+        the macro changes the caller's identifier (Parser::Parse_RValue); None for any
+        other argument, which is passed by value."""
+        if nt[0] is not T_NAME:
+            return None
+        f = self.f
+        after = f.toks[f.pos + 1] if f.pos + 1 < len(f.toks) else None
+        if after is None or not (self.is_op(after, ",") or self.is_op(after, ")")):
+            return None
+        for s in reversed(self.scopes):
+            if nt[1] in s:
+                v = s[nt[1]]
+                ref = v if v.__class__ is Ref else Ref(s, nt[1])
+                scope, name = ref.target()
+                if name not in scope or isinstance(scope[name], Function | Macro):
+                    return None
+                return ref
+        return None
 
     def call_function(self, fn: Function, t) -> float:
         """Evaluate a user-defined function's body with its parameters bound."""

@@ -543,6 +543,13 @@ def build_scene(p: SceneParser, width: int, height: int, source: str) -> m.Scene
     if g is not None and abs(g - 1.0) > 1e-6:
         p.unsupported(f"assumed_gamma {g:g} (colours are read as linear, as with 1.0)",
                       source)
+    # POV-Ray 3.7 turns gamma correction off in a scene of an older #version that sets
+    # no assumed_gamma: the shaded values go to the file unencoded (Parser::Run,
+    # kPOVList_GammaMode_None). A scene without #version is read as 3.7 here (POV-Ray
+    # takes 3.62 and warns): snippets and scanray's own scenes keep linear shading.
+    if g is None and p.version_set and p.version < 3.7 - 1e-9:
+        p.unsupported(f"no assumed_gamma in a #version {p.version:g} scene (POV-Ray "
+                      "turns gamma correction off)", source)
     sc.render = rs
     sc.materials = {"default": m.Material(), **b.materials}
     sc.objects = b.objects
