@@ -194,3 +194,17 @@ def test_values_from_arrays_macros_and_old_spellings(run_pov):
 def test_version(run_pov):
     sp = run_pov("#version 3.5; #declare V = version; #version 3.7;")
     assert sp.lookup("V") == 3.5 and sp.version == 3.7
+
+
+def test_array_initialiser_commas_optional_and_ifdef_of_an_element(run_pov):
+    # lemon.inc (POV-Ray's grenadine scene) leaves out the comma at each line's end: a
+    # declared value is a sum, so '<' after a vector starts the next element
+    sp = run_pov("""
+    #declare B = array[4] { <24.8, 49.8>, <13.0, 31.4>
+                            <0.1, 9.4>, <-7.4, 10.7> }
+    #declare N = array[3]; #declare N[0] = "a";
+    #ifdef (N[0]) #declare D0 = 1; #else #declare D0 = 0; #end
+    #ifdef (N[1]) #declare D1 = 1; #else #declare D1 = 0; #end
+    """)
+    assert sp.lookup("B").items[2] == (0.1, 9.4)
+    assert (sp.lookup("D0"), sp.lookup("D1")) == (1.0, 0.0)

@@ -387,7 +387,15 @@ class Core:
         nt = self.raw_next()
         ok = self.defined(nt[1])
         if ok and self.is_op(self.f.toks[self.f.pos], "["):
-            self.skip_balanced("[", "]")  # an array element: defined if the array is
+            # an array element: defined once it is given a value (POV-Ray 3.7)
+            idx = []
+            while self.is_op(self.f.toks[self.f.pos], "["):
+                self.f.pos += 1
+                idx.append(int(self.float_full()))
+                self.expect_op("]")
+            arr = self.lookup(nt[1])
+            ok = isinstance(arr, PovArray) and (
+                arr.items[arr.flat_index(idx, self.where(nt))] is not None)
         self.expect_op(")")
         if ok != negate:
             self.f.conds.append(("if",))

@@ -185,7 +185,7 @@ class SceneParser(Core):
                     self.skip_balanced("(", ")")
                 self.skip_balanced("{", "}")
                 return Unsupported(w, where)
-        v = self.full()
+        v = self.expr()  # a sum: POV-Ray reads comparisons, & | and ? : in ( ) only
         if isinstance(v, PovObject):
             return v.copy()
         if isinstance(v, (Texture, Pigment, Finish, Interior, Camera, Light)):
@@ -239,9 +239,7 @@ class SceneParser(Core):
                 self._array_items(out)
             else:
                 out.append(self.rvalue())
-            if not self.accept_op(","):
-                self.expect_op("}")
-                return
+            self.accept_op(",")  # optional, as POV-Ray's Parse_Comma is
 
     # ---- transforms ------------------------------------------------------------------
     def transform_item(self, w, t) -> np.ndarray | None:
@@ -915,6 +913,7 @@ class SceneParser(Core):
             elif w in ("fisheye", "ultra_wide_angle", "omnimax", "panoramic", "cylinder",
                        "spherical", "mesh_camera"):
                 c.unsupported.append((f"camera {w}", self.where(t)))
+                c.kind = w  # drawn as a perspective one
                 if w == "cylinder":
                     self.num()
             elif w in ("aperture", "blur_samples", "focal_point", "confidence", "variance"):

@@ -67,7 +67,7 @@ def _pov_camera(c: Camera) -> tuple:
     d = np.asarray(c.direction, dtype=float)
     up = np.asarray(c.up, dtype=float)
     right = np.asarray(c.right, dtype=float)
-    if c.angle is not None and c.angle > 0:
+    if c.angle is not None and c.angle > 0 and c.kind in ("perspective", "orthographic"):
         if c.angle >= 180:
             raise SceneError("camera angle has to be smaller than 180 degrees", c.where)
         d = d / np.linalg.norm(d) * (np.linalg.norm(right) / math.tan(

@@ -107,7 +107,7 @@ class PovObject:
 @dataclass
 class Camera:
     where: str = ""
-    kind: str = "perspective"  # perspective | orthographic
+    kind: str = "perspective"  # perspective | orthographic (others: read as perspective)
     location: tuple = (0.0, 0.0, 0.0)
     direction: tuple = (0.0, 0.0, 1.0)
     up: tuple = (0.0, 1.0, 0.0)
