@@ -67,6 +67,7 @@ def run_scanray(scene: Path, out: Path, size: tuple[int, int], timeout: float,
                 render: bool = True) -> dict:
     cmd = [sys.executable, __file__, "--child", str(scene), str(out), str(size[0]),
            str(size[1]), "1" if render else "0"]
+    timeout *= 2  # the first render of a kind may compile Numba kernels
     try:
         cp = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -158,7 +159,8 @@ def main(argv: list[str] | None = None) -> None:
                     help="folders searched for .pov scenes (recursively), or .pov files")
     ap.add_argument("--limit", type=int, default=None, help="at most this many scenes")
     ap.add_argument("--size", default="160x120", help="WxH (default 160x120)")
-    ap.add_argument("--timeout", type=float, default=60.0, help="seconds per render")
+    ap.add_argument("--timeout", type=float, default=60.0,
+                    help="seconds per POV-Ray render (twice that for scanray's)")
     ap.add_argument("--match", default=None, help="only scenes whose path contains this")
     ap.add_argument("--out", type=Path, default=None, help="keep the PNGs in this folder")
     ap.add_argument("--json", type=Path, default=None, help="write the rows as JSON")

@@ -257,3 +257,23 @@ def test_elliptic_cylinder_silhouette_is_the_analytic_ellipse(tmp_path, renderer
     sure = np.abs(f - 1) * b > px
     assert np.array_equal(covered[sure], (f < 1)[sure])
     assert covered.sum() == pytest.approx(math.pi * a * b / px ** 2, rel=0.02)
+
+
+def test_pre_37_scene_keeps_povray_legacy_shading(tmp_path):
+    # #version 3.6 without assumed_gamma: POV-Ray writes the shading unencoded
+    p = tmp_path / "v.pov"
+    p.write_text("#version 3.6;\n" + CAM + "sphere { 0, 1 }")
+    log = []
+    load_pov(p, warn=log.append)
+    assert any("unsupported" in n and "assumed_gamma" in n for n in log)
+    # with it, a filtering pigment's ambient and diffuse are weighed by 3.6's
+    # 1 - (filter max(r, g, b) + transmit) = 0.8 where 3.7 has 1 - 0.4 = 0.6
+    body = (CAM + "sphere { 0, 1 pigment { rgbf <0.5, 0.2, 0.1, 0.4> } "
+            "finish { ambient 0.3 diffuse 0.6 } }")
+    for version, ratio in (("3.6", 0.8 / 0.6), ("3.7", 1.0)):
+        p.write_text(f"#version {version};\nglobal_settings {{ assumed_gamma 1 }}\n" + body)
+        log = []
+        mat = next(v for k, v in load_pov(p, warn=log.append).materials.items()
+                   if k != "default")
+        assert not log
+        assert (mat.ka, mat.kd) == pytest.approx((0.3 * ratio, 0.6 * ratio))

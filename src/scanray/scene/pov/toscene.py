@@ -107,6 +107,8 @@ class Builder:
         self.mat_keys: dict[tuple, str] = {}
         self.objects: list[m.Object] = []
         self.memo: dict = {}  # (texture, interior, no_shadow) -> material name
+        #: a scene whose #version is older than 3.7: POV-Ray keeps some 3.6 shading
+        self.legacy = p.version_set and p.version < 3.7 - 1e-9
 
     # ---- warnings ------------------------------------------------------------------
     def notes(self, *items) -> None:
@@ -142,6 +144,18 @@ class Builder:
         amb = fin.ambient
         mt.ka = float(amb[0]) if amb[0] == amb[1] == amb[2] else float(np.mean(amb))
         mt.kd = float(fin.diffuse)
+        if mt.filter > 0 and self.legacy:
+            # a pre-3.7 scene: POV-Ray weighs ambient and diffuse by its old
+            # 1 - (filter max(r, g, b) + transmit), not 1 - filter - transmit
+            # (Trace::ComputeLightedTexture), scanray's: the ratio folded into ka, kd
+            old = 1.0 - (mt.filter * max(mt.color) + mt.transmit)
+            new = 1.0 - mt.filter - mt.transmit
+            if new > 0:
+                mt.ka *= old / new
+                mt.kd *= old / new
+            elif abs(old) > 1e-9:
+                self.p.unsupported("filter of a pre-3.7 scene's fully see-through pigment "
+                                   "(POV-Ray's legacy weighting)", pig.where)
         mt.brilliance = float(fin.brilliance)
         mt.ks = float(fin.phong)
         mt.shininess = float(fin.phong_size)
@@ -533,6 +547,10 @@ def build_scene(p: SceneParser, width: int, height: int, source: str) -> m.Scene
         b.notes(p.sky)
         rs.sky = [lay for pig in p.sky.pigments
                   if (lay := _sky_layer(b, pig, p.sky.matrix)) is not None]
+        if b.legacy and len(rs.sky) > 1 and any(
+                e[4] > 0 or e[5] > 0 for lay in rs.sky for e in lay.colors):
+            p.unsupported("sky_sphere of several see-through layers in a pre-3.7 scene "
+                          "(POV-Ray's legacy compositing)", p.sky.pigments[-1].where)
         if all(_constant(lay) for lay in rs.sky):  # one colour everywhere: a background
             rs.background, rs.sky = _composite(rs.sky, rs.background), []
     s = p.settings
