@@ -104,7 +104,7 @@ def sweep(scenes: list[Path], size: tuple[int, int], timeout: float,
     out_dir.mkdir(parents=True, exist_ok=True)
     for scene in scenes:
         name = f"{scene.parent.name}/{scene.name}"
-        row = {"scene": name, "psnr": None, "note": ""}
+        row = {"scene": name, "path": str(scene), "psnr": None, "note": ""}
         rows.append(row)
         stem = f"{scene.parent.name}_{scene.stem}"
         if ANIMATION.search(scene.read_text(errors="replace")):

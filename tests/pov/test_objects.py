@@ -277,3 +277,18 @@ def test_pre_37_scene_keeps_povray_legacy_shading(tmp_path):
                    if k != "default")
         assert not log
         assert (mat.ka, mat.kd) == pytest.approx((0.3 * ratio, 0.6 * ratio))
+
+
+def test_texture_and_pigment_patterns_of_textures_warn(scene):
+    # POV-Ray's balcony scene: checker of two textures (a comma between them), a
+    # gradient's texture_map with a warp, a checker of pigments: read past, with warnings
+    sc = scene("""
+    #declare T1 = texture { pigment { rgb 1 } }
+    box { 0, 1 texture { checker texture { T1 }, texture { pigment { rgb 0 } } scale 2 } }
+    box { 0, 1 texture { gradient x texture_map { [0 T1] [1 T1] } warp { repeat x } } }
+    sphere { 0, 1 pigment { checker pigment { rgb 1 } pigment { rgb x } scale 0.5 } }
+    """)
+    assert len(sc.objects) == 3
+    for word in ("texture checker", "texture gradient", "texture warp",
+                 "pigment checker of pigments"):
+        assert any(f"'{word}'" in n for n in sc.log), word

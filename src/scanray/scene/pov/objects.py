@@ -615,11 +615,17 @@ class SceneParser(Core):
             elif w == "finish":
                 self.f.pos -= 1
                 tex.finish = self.parse_finish_block(tex.finish)
-            elif w in ("normal", "texture_map", "material_map", "uv_mapping") or \
-                    w in _PIGMENT_PATTERNS:
-                tex.unsupported.append((f"texture {w}", self.where(t)))
+            elif w in ("normal", "texture_map", "material_map", "uv_mapping", "texture") or \
+                    w in _PIGMENT_PATTERNS or w in K.WORDS:
+                # a pattern of textures (checker texture { } texture { }, gradient x
+                # texture_map { }), its textures and modifiers: not read
+                if w != "texture":  # the pattern's textures: its keyword warned
+                    tex.unsupported.append((f"texture {w}", self.where(t)))
                 if self.is_op(self.f.toks[self.f.pos], "{"):
                     self.skip_balanced("{", "}")
+                    self.accept_op(",")
+                elif w not in ("uv_mapping",):
+                    self._skip_pattern_args()
             else:
                 raise self.expected("pigment, finish or '}' in texture", t)
 
@@ -642,6 +648,14 @@ class SceneParser(Core):
                 self.f.pos += 1
                 p.pattern = "checker"
                 p.color, p.color2 = (0.0, 0.0, 1.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0, 0.0)
+                nt = self.peek()
+                if nt[0] is T_NAME and nt[1] == "pigment":  # a checker of pigments
+                    p.unsupported.append(("pigment checker of pigments", self.where(t)))
+                    while self.peek()[1] == "pigment":
+                        self.f.pos += 1
+                        self.skip_balanced("{", "}")
+                        self.accept_op(",")
+                    continue
                 if not self._pigment_keyword(self.peek()):
                     c1 = self.cur()
                     p.color = to_color(self.color_spec(), self, c1)
