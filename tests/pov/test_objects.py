@@ -292,3 +292,11 @@ def test_texture_and_pigment_patterns_of_textures_warn(scene):
     for word in ("texture checker", "texture gradient", "texture warp",
                  "pigment checker of pigments"):
         assert any(f"'{word}'" in n for n in sc.log), word
+
+
+def test_other_camera_types_warn_and_keep_reading(tmp_path):
+    for cam in ("mesh_camera { 1 0 mesh { triangle { 0, x, y } } }", "panoramic angle 360",
+                "cylinder 1 angle 200"):
+        _, log = _camera(tmp_path, f"camera {{ {cam} location <0, 0, -5> "
+                         "right x * 4/3 look_at 0 }")
+        assert any(f"'camera {cam.split()[0]}'" in n for n in log), (cam, log)

@@ -930,6 +930,8 @@ class SceneParser(Core):
                 c.kind = w  # drawn as a perspective one
                 if w == "cylinder":
                     self.num()
+                elif w == "mesh_camera":
+                    self.skip_balanced("{", "}")
             elif w in ("aperture", "blur_samples", "focal_point", "confidence", "variance"):
                 c.unsupported.append((f"camera {w}", self.where(t)))
                 self.expr()
