@@ -192,6 +192,10 @@ def test_settings(scene):
                "background { color rgb <0.1, 0.2, 0.3> }")
     assert sc.render.ambient == (0.5, 0.5, 0.5) and sc.render.max_depth == 9
     assert sc.render.weight_cutoff == 0.01 and sc.render.background == (0.1, 0.2, 0.3)
+    # hf_gray_16's on/off may be left out (POV-Ray's crater_dat.pov)
+    sc = scene("global_settings { hf_gray_16 } "
+               "global_settings { hf_gray_16 off max_trace_level 3 }")
+    assert sc.render.max_depth == 3
 
 
 def test_cylinder_cone_disc(scene):

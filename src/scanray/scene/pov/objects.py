@@ -1049,6 +1049,8 @@ class SceneParser(Core):
             elif w in _SETTINGS_IGNORED:
                 if self.is_op(self.f.toks[self.f.pos], "{"):
                     self.skip_balanced("{", "}")
+                elif w == "hf_gray_16":  # its on/off is optional
+                    self._optional_amount(1.0)
                 else:
                     self.expr()
             else:
