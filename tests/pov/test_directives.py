@@ -20,6 +20,27 @@ def test_local_in_macro_does_not_leak_and_declare_is_global(run_pov):
     assert sp.lookup("G") == 40.0  # #declare wrote the global scope
 
 
+def test_declare_writes_the_innermost_scope_holding_the_name(run_pov):
+    # POV-Ray 3.7 (checked with povray): #declare of a name a macro made #local changes
+    # that local, not a global; a lone identifier argument is passed by reference, an
+    # expression by value (#declare then writes the macro's own parameter)
+    sp = run_pov("""
+    #declare G = 1; #declare H = 3;
+    #macro M(P) #local L = 5; #declare L = L + 1; #declare Seen = L; #declare P = 42; #end
+    M(G)
+    M(H + 0)
+    #macro Outer(Q) M(Q) #end
+    #declare K = 7; Outer(K)
+    #declare T = sphere { 0, 1 };
+    #macro Grow(S) #declare S = object { S scale 2 } #end
+    Grow(T)
+    """)
+    assert sp.lookup("Seen") == 6.0 and sp.lookup("L") is None
+    assert sp.lookup("G") == 42.0 and sp.lookup("H") == 3.0 and sp.lookup("P") is None
+    assert sp.lookup("K") == 42.0  # through a reference to a reference
+    assert sp.lookup("T").matrix[0, 0] == 2.0
+
+
 def test_local_at_the_top_of_an_include_file(run_pov):
     sp = run_pov('#declare Y = 5; #include "a.inc" #declare Z = Y;',
                  {"a.inc": "#local Y = 99; #declare Seen = Y;"})
@@ -173,3 +194,17 @@ def test_values_from_arrays_macros_and_old_spellings(run_pov):
 def test_version(run_pov):
     sp = run_pov("#version 3.5; #declare V = version; #version 3.7;")
     assert sp.lookup("V") == 3.5 and sp.version == 3.7
+
+
+def test_array_initialiser_commas_optional_and_ifdef_of_an_element(run_pov):
+    # lemon.inc (POV-Ray's grenadine scene) leaves out the comma at each line's end: a
+    # declared value is a sum, so '<' after a vector starts the next element
+    sp = run_pov("""
+    #declare B = array[4] { <24.8, 49.8>, <13.0, 31.4>
+                            <0.1, 9.4>, <-7.4, 10.7> }
+    #declare N = array[3]; #declare N[0] = "a";
+    #ifdef (N[0]) #declare D0 = 1; #else #declare D0 = 0; #end
+    #ifdef (N[1]) #declare D1 = 1; #else #declare D1 = 0; #end
+    """)
+    assert sp.lookup("B").items[2] == (0.1, 9.4)
+    assert (sp.lookup("D0"), sp.lookup("D1")) == (1.0, 0.0)

@@ -139,6 +139,43 @@ def test_camera_look_at_angle_and_orthographic(tmp_path):
     assert c.projection == "orthographic" and c.view_height == pytest.approx(80.0)
 
 
+def _camera(tmp_path, text, w=160, h=120):
+    p = tmp_path / "c.pov"
+    p.write_text(text)
+    log = []
+    return load_pov(p, warn=log.append, width=w, height=h).camera, log
+
+
+def test_orthographic_camera_is_sized_as_povray_does(tmp_path):
+    # given an angle (or neither up nor right), POV-Ray sizes an orthographic view to
+    # the distance to look_at: up = 2 d tan(angle / 2) |up| / |right|
+    d = math.sqrt(50 ** 2 + 40 ** 2 + 30 ** 2)
+    c, log = _camera(tmp_path, "camera { orthographic location <50, 50, 30> "
+                     "right x * 4/3 look_at <0, 10, 0> angle 35 }")
+    assert not log and c.projection == "orthographic"
+    assert c.view_height == pytest.approx(2 * d * math.tan(math.radians(17.5)) * 0.75)
+    # neither up nor right: the default 1.33 x 1 scaled by distance / |direction|
+    c, log = _camera(tmp_path, "camera { orthographic location <0, 0, -7> look_at 0 }")
+    assert c.view_height == pytest.approx(7.0)
+
+
+def test_camera_povray_would_stretch_shear_or_mirror_warns(tmp_path):
+    cases = {
+        "right x up y": "aspect",                          # square right/up, 4:3 picture
+        "right x * 4/3 scale <4/3, 1, 1>": "aspect",        # stretched by a transform
+        "right -x * 4/3": "handedness",                     # a mirrored picture
+        "right x * 4/3 matrix <1, 0, 0, 0, 1, -0.4, 0, 0, 1, 0, 0, 0>": "perpendicular",
+    }
+    for mods, word in cases.items():
+        _, log = _camera(tmp_path, f"camera {{ location <0, 1, -5> look_at 0 {mods} }}")
+        assert any("unsupported" in n and word in n for n in log), (mods, log)
+    # a uniform scale and a rotation keep the picture
+    c, log = _camera(tmp_path, "camera { location <0, 0, -5> look_at 0 right x * 4/3 "
+                     "angle 60 scale 2 rotate y * 30 }")
+    assert not log
+    assert c.fov == pytest.approx(math.degrees(2 * math.atan(math.tan(math.radians(30)) * 0.75)))
+
+
 def test_lights(scene):
     sc = scene("light_source { <1, 2, 3> rgb <1, 0.5, 0.25> shadowless fade_distance 4 "
                "fade_power 2 } light_source { <0, 10, 0> rgb 1 parallel point_at <0, 0, 1> }")
@@ -155,6 +192,10 @@ def test_settings(scene):
                "background { color rgb <0.1, 0.2, 0.3> }")
     assert sc.render.ambient == (0.5, 0.5, 0.5) and sc.render.max_depth == 9
     assert sc.render.weight_cutoff == 0.01 and sc.render.background == (0.1, 0.2, 0.3)
+    # hf_gray_16's on/off may be left out (POV-Ray's crater_dat.pov)
+    sc = scene("global_settings { hf_gray_16 } "
+               "global_settings { hf_gray_16 off max_trace_level 3 }")
+    assert sc.render.max_depth == 3
 
 
 def test_cylinder_cone_disc(scene):
@@ -220,3 +261,46 @@ def test_elliptic_cylinder_silhouette_is_the_analytic_ellipse(tmp_path, renderer
     sure = np.abs(f - 1) * b > px
     assert np.array_equal(covered[sure], (f < 1)[sure])
     assert covered.sum() == pytest.approx(math.pi * a * b / px ** 2, rel=0.02)
+
+
+def test_pre_37_scene_keeps_povray_legacy_shading(tmp_path):
+    # #version 3.6 without assumed_gamma: POV-Ray writes the shading unencoded
+    p = tmp_path / "v.pov"
+    p.write_text("#version 3.6;\n" + CAM + "sphere { 0, 1 }")
+    log = []
+    load_pov(p, warn=log.append)
+    assert any("unsupported" in n and "assumed_gamma" in n for n in log)
+    # with it, a filtering pigment's ambient and diffuse are weighed by 3.6's
+    # 1 - (filter max(r, g, b) + transmit) = 0.8 where 3.7 has 1 - 0.4 = 0.6
+    body = (CAM + "sphere { 0, 1 pigment { rgbf <0.5, 0.2, 0.1, 0.4> } "
+            "finish { ambient 0.3 diffuse 0.6 } }")
+    for version, ratio in (("3.6", 0.8 / 0.6), ("3.7", 1.0)):
+        p.write_text(f"#version {version};\nglobal_settings {{ assumed_gamma 1 }}\n" + body)
+        log = []
+        mat = next(v for k, v in load_pov(p, warn=log.append).materials.items()
+                   if k != "default")
+        assert not log
+        assert (mat.ka, mat.kd) == pytest.approx((0.3 * ratio, 0.6 * ratio))
+
+
+def test_texture_and_pigment_patterns_of_textures_warn(scene):
+    # POV-Ray's balcony scene: checker of two textures (a comma between them), a
+    # gradient's texture_map with a warp, a checker of pigments: read past, with warnings
+    sc = scene("""
+    #declare T1 = texture { pigment { rgb 1 } }
+    box { 0, 1 texture { checker texture { T1 }, texture { pigment { rgb 0 } } scale 2 } }
+    box { 0, 1 texture { gradient x texture_map { [0 T1] [1 T1] } warp { repeat x } } }
+    sphere { 0, 1 pigment { checker pigment { rgb 1 } pigment { rgb x } scale 0.5 } }
+    """)
+    assert len(sc.objects) == 3
+    for word in ("texture checker", "texture gradient", "texture warp",
+                 "pigment checker of pigments"):
+        assert any(f"'{word}'" in n for n in sc.log), word
+
+
+def test_other_camera_types_warn_and_keep_reading(tmp_path):
+    for cam in ("mesh_camera { 1 0 mesh { triangle { 0, x, y } } }", "panoramic angle 360",
+                "cylinder 1 angle 200"):
+        _, log = _camera(tmp_path, f"camera {{ {cam} location <0, 0, -5> "
+                         "right x * 4/3 look_at 0 }")
+        assert any(f"'camera {cam.split()[0]}'" in n for n in log), (cam, log)

@@ -185,7 +185,7 @@ class SceneParser(Core):
                     self.skip_balanced("(", ")")
                 self.skip_balanced("{", "}")
                 return Unsupported(w, where)
-        v = self.full()
+        v = self.expr()  # a sum: POV-Ray reads comparisons, & | and ? : in ( ) only
         if isinstance(v, PovObject):
             return v.copy()
         if isinstance(v, (Texture, Pigment, Finish, Interior, Camera, Light)):
@@ -239,9 +239,7 @@ class SceneParser(Core):
                 self._array_items(out)
             else:
                 out.append(self.rvalue())
-            if not self.accept_op(","):
-                self.expect_op("}")
-                return
+            self.accept_op(",")  # optional, as POV-Ray's Parse_Comma is
 
     # ---- transforms ------------------------------------------------------------------
     def transform_item(self, w, t) -> np.ndarray | None:
@@ -617,11 +615,17 @@ class SceneParser(Core):
             elif w == "finish":
                 self.f.pos -= 1
                 tex.finish = self.parse_finish_block(tex.finish)
-            elif w in ("normal", "texture_map", "material_map", "uv_mapping") or \
-                    w in _PIGMENT_PATTERNS:
-                tex.unsupported.append((f"texture {w}", self.where(t)))
+            elif w in ("normal", "texture_map", "material_map", "uv_mapping", "texture") or \
+                    w in _PIGMENT_PATTERNS or w in K.WORDS:
+                # a pattern of textures (checker texture { } texture { }, gradient x
+                # texture_map { }), its textures and modifiers: not read
+                if w != "texture":  # the pattern's textures: its keyword warned
+                    tex.unsupported.append((f"texture {w}", self.where(t)))
                 if self.is_op(self.f.toks[self.f.pos], "{"):
                     self.skip_balanced("{", "}")
+                    self.accept_op(",")
+                elif w not in ("uv_mapping",):
+                    self._skip_pattern_args()
             else:
                 raise self.expected("pigment, finish or '}' in texture", t)
 
@@ -644,6 +648,14 @@ class SceneParser(Core):
                 self.f.pos += 1
                 p.pattern = "checker"
                 p.color, p.color2 = (0.0, 0.0, 1.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0, 0.0)
+                nt = self.peek()
+                if nt[0] is T_NAME and nt[1] == "pigment":  # a checker of pigments
+                    p.unsupported.append(("pigment checker of pigments", self.where(t)))
+                    while self.peek()[1] == "pigment":
+                        self.f.pos += 1
+                        self.skip_balanced("{", "}")
+                        self.accept_op(",")
+                    continue
                 if not self._pigment_keyword(self.peek()):
                     c1 = self.cur()
                     p.color = to_color(self.color_spec(), self, c1)
@@ -906,6 +918,7 @@ class SceneParser(Core):
                     c.look_at = v
                 else:
                     setattr(c, w, v)
+                    c.given = (*c.given, w)
             elif w == "angle":
                 c.angle = self.num()
                 self.accept_op(",")
@@ -914,8 +927,11 @@ class SceneParser(Core):
             elif w in ("fisheye", "ultra_wide_angle", "omnimax", "panoramic", "cylinder",
                        "spherical", "mesh_camera"):
                 c.unsupported.append((f"camera {w}", self.where(t)))
+                c.kind = w  # drawn as a perspective one
                 if w == "cylinder":
                     self.num()
+                elif w == "mesh_camera":
+                    self.skip_balanced("{", "}")
             elif w in ("aperture", "blur_samples", "focal_point", "confidence", "variance"):
                 c.unsupported.append((f"camera {w}", self.where(t)))
                 self.expr()
@@ -1033,6 +1049,8 @@ class SceneParser(Core):
             elif w in _SETTINGS_IGNORED:
                 if self.is_op(self.f.toks[self.f.pos], "{"):
                     self.skip_balanced("{", "}")
+                elif w == "hf_gray_16":  # its on/off is optional
+                    self._optional_amount(1.0)
                 else:
                     self.expr()
             else:
