@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from scanray.scene.pov import load_pov
 from scanray.scene.pov.objects import SceneParser
 
 HERE = Path(__file__).parent
@@ -41,3 +42,19 @@ def value(run_pov):
         return sp.lookup("R")
 
     return ev
+
+
+@pytest.fixture
+def load_scene_text(tmp_path):
+    """``load_scene_text(text, **kw)`` -> the Scene of ``text`` written as s.pov and read by
+    load_pov(**kw); its ``log`` holds the warnings."""
+
+    def load(text: str, **kw):
+        p = tmp_path / "s.pov"
+        p.write_text(text)
+        log: list[str] = []
+        sc = load_pov(p, warn=log.append, **kw)
+        sc.log = log
+        return sc
+
+    return load

@@ -13,15 +13,8 @@ CAM = "camera { location <0, 0, -10> look_at <0, 0, 0> }\n"
 
 
 @pytest.fixture
-def scene(tmp_path):
-    def load(text, **kw):
-        p = tmp_path / "s.pov"
-        p.write_text(CAM + text)
-        log = []
-        sc = load_pov(p, warn=log.append, **kw)
-        sc.log = log
-        return sc
-    return load
+def scene(load_scene_text):
+    return lambda text, **kw: load_scene_text(CAM + text, **kw)
 
 
 def test_sphere_with_transforms(scene):

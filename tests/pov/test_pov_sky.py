@@ -21,15 +21,8 @@ N = 25
 
 
 @pytest.fixture
-def scene(tmp_path):
-    def load(text, **kw):
-        p = tmp_path / "s.pov"
-        p.write_text(CAM + text)
-        log = []
-        sc = load_pov(p, warn=log.append, width=N, height=N, **kw)
-        sc.log = log
-        return sc
-    return load
+def scene(load_scene_text):
+    return lambda text, **kw: load_scene_text(CAM + text, width=N, height=N, **kw)
 
 
 def _expected(rows: np.ndarray) -> np.ndarray:

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scanray.errors import SceneError
+from scanray.raytrace.explain import check_pixel
 from scanray.scene import layout as L
 
 Vec = tuple[float, float, float]
@@ -183,15 +184,6 @@ def solution_state(solved) -> dict:
     return state
 
 
-def check_pixel(x, y, w: int, h: int) -> None:
-    """SceneError unless (x, y) are integers inside a w x h image."""
-    for name, v in (("x", x), ("y", y)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-            raise SceneError(f"must be an integer, got {v!r}", "explain", name)
-    if not (0 <= x < w and 0 <= y < h):
-        raise SceneError(f"pixel ({x}, {y}) is outside the {w}x{h} image "
-                         f"(x in 0..{w - 1} from the left, y in 0..{h - 1} from the top)",
-                         "explain", "pixel")
 
 
 def explain_pixel(solved, packed, camera, x: int, y: int, spp: int = 1,

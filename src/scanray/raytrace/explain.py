@@ -332,15 +332,21 @@ def build_tree(rows: np.ndarray, S: tuple, object_names: list[str],
     return nodes[0], nodes
 
 
-def _check_pixel(job, x: int, y: int, sample: int) -> int:
-    w, h = job.width, job.height
-    for name, v in (("x", x), ("y", y), ("sample", sample)):
+def check_pixel(x, y, w: int, h: int) -> None:
+    """SceneError unless (x, y) are integers inside a w x h image."""
+    for name, v in (("x", x), ("y", y)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
             raise SceneError(f"must be an integer, got {v!r}", "explain", name)
     if not (0 <= x < w and 0 <= y < h):
         raise SceneError(f"pixel ({x}, {y}) is outside the {w}x{h} image "
                          f"(x in 0..{w - 1} from the left, y in 0..{h - 1} from the top)",
                          "explain", "pixel")
+
+
+def _check_pixel(job, x: int, y: int, sample: int) -> int:
+    if isinstance(sample, bool) or not isinstance(sample, (int, np.integer)):
+        raise SceneError(f"must be an integer, got {sample!r}", "explain", "sample")
+    check_pixel(x, y, job.width, job.height)
     spp = int(job.settings[SET_SPP])
     if not 0 <= sample < spp:
         raise SceneError(f"sample {sample} does not exist: the pixel has {spp} sample(s) "

@@ -113,12 +113,8 @@ def direct_light(A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hyb
     lights = S[L.S_LIGHTS]
     emitters = S[L.S_EMITTERS]
     n_ls = int(st[SET_LIGHT_SAMPLES])
-    dr = 0.0
-    dg = 0.0
-    db = 0.0
-    sr = 0.0
-    sg = 0.0
-    sb = 0.0
+    diff = (0.0, 0.0, 0.0)
+    spec = (0.0, 0.0, 0.0)
     for li in range(n_lights):
         # an area light is n_sub point lights sharing its colour; others are one
         n_sub = light_count(lights[li])
@@ -161,13 +157,7 @@ def direct_light(A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hyb
             dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
             if lights[li, L.LIGHT_NO_HIGHLIGHTS] > 0.0:
                 spe = (0.0, 0.0, 0.0)
-            if not hybrid:
-                dr += dif[0]
-                dg += dif[1]
-                db += dif[2]
-            sr += spe[0]
-            sg += spe[1]
-            sb += spe[2]
+            diff, spec = _add_terms(diff, spec, dif, spe, hybrid)
         if rec.shape[0] > 0 and n_sub > 1:
             nrec = _record_area(rec, nrec, row, depth, p_out, w, li,
                                 lights[li, L.LIGHT_POS:L.LIGHT_POS + 3], seen / n_sub)
@@ -191,18 +181,21 @@ def direct_light(A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hyb
                   emitters[e, L.EMITTER_RADIANCE + 1] * tr[1] * scale,
                   emitters[e, L.EMITTER_RADIANCE + 2] * tr[2] * scale)
             dif, spe = finish_terms(ns, view, ldir, c, M, mi, il)
-            if not hybrid:
-                dr += dif[0]
-                dg += dif[1]
-                db += dif[2]
-            sr += spe[0]
-            sg += spe[1]
-            sb += spe[2]
+            diff, spec = _add_terms(diff, spec, dif, spe, hybrid)
         if rec.shape[0] > 0:
             nrec = _record_area(rec, nrec, row, depth, p_out, w, lights.shape[0] + e,
                                 emitters[e, L.EMITTER_CENTROID:L.EMITTER_CENTROID + 3],
                                 seen / n_ls)
-    return (dr, dg, db), (sr, sg, sb), nrec
+    return diff, spec, nrec
+
+
+@jit(inline="always")
+def _add_terms(diff, spec, dif, spe, hybrid):
+    """The running sums of the diffuse and specular terms with one light's added (its
+    diffuse left out in the hybrid, where the radiosity solution has it)."""
+    if not hybrid:
+        diff = (diff[0] + dif[0], diff[1] + dif[1], diff[2] + dif[2])
+    return diff, (spec[0] + spe[0], spec[1] + spe[1], spec[2] + spe[2])
 
 
 @jit(inline="always")
