@@ -99,7 +99,7 @@ def shadow_transmittance(A, S, st, o, l, tmax, cnt):
     return tr, first
 
 
-@jit
+@jit(inline="always")
 def direct_light(A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hybrid, rec,
                  nrec, row, depth, w, cnt):
     """Whitted's sum over the lights a shadow ray reaches, at the point p_out (just off the
@@ -107,8 +107,9 @@ def direct_light(A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hyb
     first n_lights light rows (an area light's grid of lights each), then n_emitters
     emitters as area lights (light_samples shadow rays each). With ``hybrid`` the diffuse
     terms are left to the radiosity solution. Returns (diffuse rgb, specular rgb, the
-    record count). Its own function, called once a hit: it keeps ``trace`` small to
-    compile (the call costs ~65 ns, a hit's shading microseconds)."""
+    record count). Inlined into ``trace``: as a call (it passes the scene tuple and a
+    dozen values) the 720p Whitted render took 48% longer on one thread (0.424 s against
+    0.286 s before the area lights); inlined, 6% (0.315 s), for ~5 s more of compiling."""
     M = S[L.S_MAT]
     lights = S[L.S_LIGHTS]
     emitters = S[L.S_EMITTERS]

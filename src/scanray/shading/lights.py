@@ -47,7 +47,7 @@ def light_count(light):
     return int(light[L.LIGHT_AREA_NU]) * int(light[L.LIGHT_AREA_NV])
 
 
-@jit
+@jit(inline="always")
 def light_sample_at(light, p, k):
     """:func:`light_at` for light k of an area light's n1 x n2 (k = i + n1 j): the grid
     point location + axis1 (i / (n1 - 1) - 1/2) + axis2 (j / (n2 - 1) - 1/2), moved at
