@@ -3,6 +3,8 @@ Phong, and the counters the pipeline reports."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from test_raster_crosscheck import interior, ray_traced
 
@@ -137,26 +139,108 @@ def test_reused_buffers_and_image_only_frames_give_the_same_image():
             assert np.array_equal(aovs[k], aovs3[k])
 
 
-def test_runs_of_one_triangle_shade_like_single_pixels(monkeypatch):
-    """shade_run (runs of >= RUN_MIN pixels of one triangle, staged so that it vectorises)
-    gives the image and AOVs of the per-pixel path, for both kinds of light, with and
-    without a specular term and with shadows off."""
+def _lanes_and_pixels(monkeypatch, sc, opts):
+    """(image, AOVs) shaded in lanes (the default) and a pixel at a time (the reference)."""
     import scanray.raster.pipeline as pl
 
+    pk = pack(sc)
+    img, aovs, _ = pl.render_raster(sc, pk, opts)
+    with monkeypatch.context() as mp:
+        mp.setattr(pl, "SHADE_RUN_MIN", 1 << 30)
+        img1, aovs1, _ = pl.render_raster(sc, pk, opts)
+    return (img, aovs), (img1, aovs1)
+
+
+def _assert_same(a, b, what):
+    assert np.array_equal(a[0], b[0]), what
+    for k in a[1]:
+        assert np.array_equal(a[1][k], b[1][k]), (what, k)
+
+
+def test_lanes_shade_like_single_pixels(monkeypatch):
+    """Shading in lanes (raster/shade.py's shade_lanes: runs of pixels of many triangles
+    set out one quantity a lane) gives the image and AOVs of the per-pixel path bit for
+    bit: both kinds of light, with and without a highlight, shadows off, checkers (a
+    power-of-two scale, multiplied by its reciprocal, and another, divided), a pattern
+    transform, falloff, fade, a shadowless light and one without highlights, PCF widths."""
+    cases = []
     for kind in ("point", "directional"):
         for ks, shadows in ((0.0, True), (0.5, True), (0.0, False)):
-            sc = floor_scene(kind)
-            sc.camera.width, sc.camera.height = 96, 72  # runs of 8 and more on the floor
-            sc.materials["f"].ks = ks
-            sc.lights.append(m.Light(kind="directional", direction=(-0.3, -1.0, 0.2),
-                                     color=(0.3, 0.2, 0.1)))
-            pk = pack(sc)
-            opts = {"shadows": shadows, "shadow_map_size": 256}
-            img, aovs, _ = pl.render_raster(sc, pk, opts)
-            monkeypatch.setattr(pl, "SHADE_RUN_MIN", 1 << 30)
-            img1, aovs1, _ = pl.render_raster(sc, pk, opts)
-            monkeypatch.setattr(pl, "SHADE_RUN_MIN", 8)
-            assert np.array_equal(img, img1), (kind, ks, shadows)
-            for k in aovs:
-                assert np.array_equal(aovs[k], aovs1[k]), (kind, ks, shadows, k)
-            assert np.count_nonzero(aovs["id"] == 0) > 2000  # the floor is in view
+            cases.append((kind, {"ks": ks}, {}, {"shadows": shadows}))
+    cases += [("point", {"pattern": "checker", "scale": 0.5, "color2": (0.1, 0.2, 0.3)}, {},
+               {}),
+              ("point", {"pattern": "checker", "scale": 0.3}, {"falloff": "inverse_square"},
+               {"pcf": 5}),
+              ("directional", {"pattern": "checker", "scale": 0.25,
+                               "pattern_matrix": (0.5, 0, 0.2, 0.1, 0, 1, 0, 0, 0, 0, 1, 0)},
+               {}, {"pcf": 1}),
+              ("point", {"ks": 0.3}, {"fade_distance": 3.0, "fade_power": 2.0}, {}),
+              ("point", {"ks": 0.3}, {"shadows": False}, {}),
+              ("directional", {"ks": 0.3}, {"shadows": False, "highlights": False}, {})]
+    for kind, mat, light, opts in cases:
+        sc = floor_scene(kind)
+        sc.camera.width, sc.camera.height = 96, 72  # long runs on the floor, short on the ball
+        for k, v in mat.items():
+            setattr(sc.materials["f"], k, v)
+        for k, v in light.items():
+            setattr(sc.lights[0], k, v)
+        sc.lights.append(m.Light(kind="directional", direction=(-0.3, -1.0, 0.2),
+                                 color=(0.3, 0.2, 0.1)))
+        lanes, pixels = _lanes_and_pixels(monkeypatch, sc, {"shadow_map_size": 256, **opts})
+        _assert_same(lanes, pixels, (kind, mat, light, opts))
+        assert np.count_nonzero(lanes[1]["id"] == 0) > 2000  # the floor is in view
+        assert np.count_nonzero(lanes[1]["id"] == 1) > 200  # and the ball
+
+
+def test_lanes_shade_textures_like_single_pixels(monkeypatch):
+    from scanray.scene.load import load_scene
+
+    sc = load_scene(Path(__file__).parents[2] / "examples" / "textured.toml")
+    sc.camera.width, sc.camera.height = 96, 72
+    lanes, pixels = _lanes_and_pixels(monkeypatch, sc, {"shadow_map_size": 128})
+    _assert_same(lanes, pixels, "textured")
+
+
+def test_pcf_bounds_answer_like_the_taps(monkeypatch):
+    """A lookup the PCF bounds decide (every tap lit, or none) gives what the taps give: the
+    same images with bounds that never decide, and the same fractions at random texels,
+    clamped edges and thresholds equal to a stored key included."""
+    import numba
+
+    import scanray.raster.pipeline as pl
+    from scanray.raster.shadowmap import pcf, pcf_bounds, pcf_taps
+
+    for kind in ("point", "directional"):
+        sc = floor_scene(kind)
+        sc.camera.width, sc.camera.height = 96, 72
+        pk = pack(sc)
+        got = pl.render_raster(sc, pk, {"shadow_map_size": 256})
+        with monkeypatch.context() as mp:
+            def undecided(maps, r):
+                b = pcf_bounds(maps, r)
+                b[..., 0], b[..., 1] = -np.inf, np.inf
+                return b
+            mp.setattr(pl, "pcf_bounds", undecided)
+            ref = pl.render_raster(sc, pk, {"shadow_map_size": 256})
+        _assert_same(got, ref, kind)
+
+    @numba.njit
+    def both(mf, bf, u, v, kt, r, out):
+        for i in range(u.shape[0]):
+            out[i, 0] = pcf(mf, bf, u[i], v[i], kt[i], r)
+            out[i, 1] = pcf_taps(mf, u[i], v[i], kt[i], r)
+
+    rng = np.random.default_rng(7)
+    n = 37  # odd: the last bounds block is cut by the edge
+    maps = np.where(rng.random((1, n, n)) < 0.1, -np.inf,
+                    np.round(rng.random((1, n, n)) * 4) / 4).astype(np.float32)
+    u, v = rng.uniform(-2, n + 2, 20000), rng.uniform(-2, n + 2, 20000)
+    kt = np.where(rng.random(20000) < 0.5, rng.choice([0.0, 0.25, 0.5, 1.0], 20000),
+                  rng.uniform(-0.5, 1.5, 20000))
+    for r in (0, 1, 2):
+        bf = pcf_bounds(maps, r)
+        out = np.empty((20000, 2))
+        both(maps[0], bf[0], u, v, kt, r, out)
+        assert np.array_equal(out[:, 0], out[:, 1]), r
+        if r:
+            assert 0.05 < np.mean((out[:, 1] > 0) & (out[:, 1] < 1)) < 0.95

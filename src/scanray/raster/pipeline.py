@@ -36,7 +36,13 @@ from scanray.raster.shade import (
     soup_normals,
     vertex_terms,
 )
-from scanray.raster.shadowmap import ShadowMaps, build_shadow_maps, directional_bias, scene_extent
+from scanray.raster.shadowmap import (
+    ShadowMaps,
+    build_shadow_maps,
+    directional_bias,
+    pcf_bounds,
+    scene_extent,
+)
 from scanray.raster.tessellate import TriSoup, tessellate
 from scanray.raster.transform import clip_from_world
 from scanray.scene import layout as L
@@ -49,8 +55,9 @@ SHADE_RUN_MIN = RUN_MIN
 
 @dataclass
 class Prepared:
-    """Once-per-scene state: the triangle soup, its geometric normals, the depth range it
-    needs, and the scratch buffers that frames reuse (``ws``: one dict a pass)."""
+    """Once-per-scene state: the triangle soup, its geometric normals, materials and
+    objects, the depth range it needs, and the scratch buffers that frames reuse (``ws``:
+    one dict a pass)."""
 
     packed: object
     soup: TriSoup
@@ -59,10 +66,13 @@ class Prepared:
     far: float
     stats: dict
     NG: np.ndarray  # (nt, 3) float64 unit geometric normal of each soup triangle
+    MI: np.ndarray  # (nt,) int64 material row of each soup triangle
+    OID: np.ndarray  # (nt,) int64 scene object of each soup triangle
     ws: dict = field(default_factory=dict)
     eye: np.ndarray | None = None  # (3,) the eye tessellated for (sphere levels, plane quads)
     lo_hi: np.ndarray | None = None  # (2, 3) bounds of the soup's vertices
     kept: dict = field(default_factory=dict)  # shadow options -> (ShadowMaps, bias, scratch)
+    active: np.ndarray | None = None  # (nt,) int8 ones: every soup triangle is drawn
 
 
 def depth_range(packed, soup: TriSoup, eye: np.ndarray, corners: np.ndarray | None = None
@@ -102,17 +112,22 @@ def prepare(scene, packed, options: dict | None = None) -> Prepared:
     NG = np.empty((soup.n, 3))
     if soup.n:
         soup_normals(soup.P, NG)
+    S = packed.arrays
+    MI = S[L.S_PRIM_MAT][soup.PID].astype(np.int64)
+    OID = S[L.S_PRIM_OBJ][soup.PID].astype(np.int64)
     stats = {"triangles_tessellated": soup.n, "t_tessellate": time.perf_counter() - t0}
     lo_hi = None
     if soup.n:
         pts = soup.P.reshape(-1, 3)
         lo_hi = np.stack([pts.min(axis=0), pts.max(axis=0)])
-    return Prepared(packed, soup, opts, near, far, stats, NG, eye=eye, lo_hi=lo_hi)
+    return Prepared(packed, soup, opts, near, far, stats, NG, MI, OID, eye=eye, lo_hi=lo_hi,
+                    active=np.ones(soup.n, np.int8))
 
 
-def shadow_maps(prep: Prepared, opts: dict) -> tuple[ShadowMaps, np.ndarray]:
-    """The shadow maps for ``opts`` and each triangle's directional bias (KB), drawn once from
-    the prepared eye and kept in ``prep`` (keyed by the options they depend on)."""
+def shadow_maps(prep: Prepared, opts: dict) -> tuple[ShadowMaps, np.ndarray, np.ndarray]:
+    """The shadow maps for ``opts``, each triangle's directional bias (KB) and the maps' PCF
+    bounds (shadowmap.pcf_bounds), drawn once from the prepared eye and kept in ``prep``
+    (keyed by the options they depend on)."""
     key = (opts["shadow_map_size"], opts["shadows"], opts["cull"], opts["raster_tile"])
     if key not in prep.kept:
         ws: dict = {}
@@ -129,7 +144,10 @@ def shadow_maps(prep: Prepared, opts: dict) -> tuple[ShadowMaps, np.ndarray]:
         if prep.soup.n and nl:
             directional_bias(prep.NG, S[L.S_LIGHTS], sm.info, bias, slope, r, KB)
         biases[(bias, slope, r)] = KB
-    return sm, biases[(bias, slope, r)]
+    if ("bounds", r) not in biases:
+        biases[("bounds", r)] = pcf_bounds(sm.maps, r)
+        sm.stats["shadow_bounds_bytes"] = int(biases[("bounds", r)].nbytes)
+    return sm, biases[(bias, slope, r)], biases[("bounds", r)]
 
 
 def corners(lo_hi: np.ndarray) -> np.ndarray:
@@ -160,7 +178,7 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     stats: dict = {}
     t0 = time.perf_counter()
     c0 = time.process_time()  # CPU seconds of all threads: the cost on a loaded machine
-    sm, KB = shadow_maps(prep, opts)
+    sm, KB, bounds = shadow_maps(prep, opts)
     t1 = time.perf_counter()
     c1 = time.process_time()
     near, far = prep.near, prep.far
@@ -168,7 +186,7 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
         near, far = depth_range(prep.packed, soup, eye, corners(prep.lo_hi))
     clip_m = clip_from_world(cm.camera_from_world(camera),
                              cm.clip_from_camera(camera, near, far))
-    view = draw(soup, clip_m, W, H, True, np.ones(soup.n, np.int8), cull=opts["cull"],
+    view = draw(soup, clip_m, W, H, True, prep.active, cull=opts["cull"],
                 tile=opts["raster_tile"], hidden_surface=opts["hidden_surface"],
                 ws=prep.ws.setdefault("view", {}))
     t2 = time.perf_counter()
@@ -192,11 +210,14 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     normal = np.empty((ah, aw, 3), np.float32)
     ids = np.empty((ah, aw), np.float32)
     vis = np.empty((ah, aw, nl), np.float32)
-    shade(S, camarr, ShadeSoup(soup.P, soup.N, soup.UV, soup.PID, prep.NG),
+    blocks = prep.ws.get(("blocks", H))
+    if blocks is None:
+        blocks = prep.ws[("blocks", H)] = spread_order(-(-H // ROW_BLOCK))
+    shade(S, camarr, ShadeSoup(soup.P, soup.N, soup.UV, soup.PID, prep.NG, prep.MI, prep.OID),
           ShadeView(view.tri, view.QP, view.SRC), LocalModel(S[L.S_LIGHTS], S[L.S_MAT],
                                                              ambient, background),
-          ShadowLookup(sm.maps, sm.mats, sm.info, KB, bias, slope, r),
-          ShadeSettings(mode, G, spread_order(-(-H // ROW_BLOCK)), SHADE_RUN_MIN),
+          ShadowLookup(sm.maps, bounds, sm.mats, sm.info, KB, bias, slope, r),
+          ShadeSettings(mode, G, blocks, SHADE_RUN_MIN),
           ShadeTargets(img, depth, normal, ids, vis, aovs))
     add_emission(S, soup.PID, view.tri, view.SRC, img)
     t3 = time.perf_counter()

@@ -21,6 +21,12 @@ Percentage-closer filtering (Reeves, Salesin & Cook 1987) averages the compariso
 pcf x pcf block of texels, which softens the texel staircase on shadow edges.
 
 Cube faces are filtered within their face (the block is clamped at a face's border).
+
+PCF bounds (:func:`pcf_bounds`): per 2 x 2 texels, the smallest and largest key any of
+their PCF blocks reads. A lookup whose threshold is at or above the largest is lit by
+every tap, one below the smallest by none, so most lookups -- wholly lit or wholly in
+shadow -- read one (min, max) pair instead of (2r + 1)^2 texels, with the same result.
+They depend on the maps and the PCF radius only and are kept with the maps.
 """
 
 from __future__ import annotations
@@ -165,26 +171,74 @@ def build_shadow_maps(soup, packed, eye: np.ndarray, size: int, enabled: bool,
     return sm
 
 
-@jit
+def pcf_bounds(maps: np.ndarray, r: int) -> np.ndarray:
+    """The PCF bounds of a map stack (:func:`pcf`): (nf, ceil(N / B), ceil(N / B), 2) float32
+    min and max key over the (2r + 1)^2 blocks of every texel of each B x B block
+    (B = 2^BOUNDS_SHIFT); a (1, 1, 1, 2) dummy without filtering (r = 0), where one tap
+    is as cheap as the bounds. Depends on the maps and r only: made once, kept with them."""
+    if r == 0:
+        return np.zeros((1, 1, 1, 2), np.float32)
+    nb = -(-maps.shape[1] // (1 << BOUNDS_SHIFT))
+    out = np.empty((maps.shape[0], nb, nb, 2), np.float32)
+    block_bounds(maps, r, out)
+    return out
+
+
+#: PCF bounds are kept per 2^BOUNDS_SHIFT x 2^BOUNDS_SHIFT texels: a quarter of the map's
+#: memory as (min, max) pairs; per texel they took 4x that and ran no faster, per 4 x 4 the
+#: wider windows left more lookups undecided (measured on the bunny's cube map)
+BOUNDS_SHIFT = 1
+
+
+@jit(parallel=True)
+def block_bounds(maps, r, out):
+    """out[f, by, bx] = (min, max) of face f's keys over the texels that the (2r + 1)^2 PCF
+    block of any texel of block (bx, by) reads, clamped to the map as :func:`_tap` clamps."""
+    nf = maps.shape[0]
+    N = maps.shape[1]
+    nb = out.shape[1]
+    bs = 1 << BOUNDS_SHIFT
+    for j in prange(nf * nb):
+        f = j // nb
+        by = j % nb
+        y0 = max(by * bs - r, 0)
+        y1 = min(by * bs + bs - 1 + r, N - 1)
+        for bx in range(nb):
+            x0 = max(bx * bs - r, 0)
+            x1 = min(bx * bs + bs - 1 + r, N - 1)
+            lo = maps[f, y0, x0]
+            hi = lo
+            for yy in range(y0, y1 + 1):
+                for xx in range(x0, x1 + 1):
+                    k = maps[f, yy, xx]
+                    lo = min(lo, k)
+                    hi = max(hi, k)
+            out[f, by, bx, 0] = lo
+            out[f, by, bx, 1] = hi
+
+
+@jit(inline="always")
 def cube_face(dx, dy, dz):
-    """Face (0..5: +x, -x, +y, -y, +z, -z) of direction (dx, dy, dz) and |major component|."""
+    """Face (0..5: +x, -x, +y, -y, +z, -z) of direction (dx, dy, dz) and |major component|
+    (ties to x, then y). Written with selects, no branches, so that loops over many points
+    vectorise (raster/shade.py's point-light lanes)."""
     ax, ay, az = abs(dx), abs(dy), abs(dz)
-    if ax >= ay and ax >= az:
-        return (0 if dx > 0 else 1), ax
-    if ay >= az:
-        return (2 if dy > 0 else 3), ay
-    return (4 if dz > 0 else 5), az
+    xm = (ax >= ay) & (ax >= az)
+    ym = (~xm) & (ay >= az)
+    fx = 0 if dx > 0 else 1
+    fy = 2 if dy > 0 else 3
+    fz = 4 if dz > 0 else 5
+    return (fx if xm else (fy if ym else fz)), (ax if xm else (ay if ym else az))
 
 
 @jit(inline="always")
 def bias_texels(ng, lx, ly, lz, bias, slope, r):
     """The bias in texels, ``shadow_bias + shadow_slope_bias * tan(a) * (1 + r)``, for unit
     geometric normal ng and unit direction (lx, ly, lz) to the light; tan(a) is capped at
-    SHADOW_MAX_SLOPE (grazing light)."""
+    SHADOW_MAX_SLOPE (grazing light). A select, not a branch (see :func:`cube_face`)."""
     cosa = abs(ng[0] * lx + ng[1] * ly + ng[2] * lz)
-    tana = SHADOW_MAX_SLOPE
-    if cosa * SHADOW_MAX_SLOPE > 1.0:
-        tana = min(math.sqrt(max(1.0 - cosa * cosa, 0.0)) / cosa, SHADOW_MAX_SLOPE)
+    t = min(math.sqrt(max(1.0 - cosa * cosa, 0.0)) / cosa, SHADOW_MAX_SLOPE)
+    tana = t if cosa * SHADOW_MAX_SLOPE > 1.0 else SHADOW_MAX_SLOPE
     return bias + slope * tana * (1.0 + r)
 
 
@@ -224,7 +278,7 @@ def _lit_fraction(u, v, lit, r, N):
 
 
 @jit(inline="always")
-def pcf(mf, u, v, kt, r):
+def pcf_taps(mf, u, v, kt, r):
     """Fraction of the (2r + 1)^2 texels of map ``mf`` ((N, N) float32) around texel
     coordinates (u, v) whose key is <= kt (lit); 1 outside the map, where nothing drawn can
     cast onto the point. At the border the block is clamped (its edge texels repeat)."""
@@ -241,10 +295,26 @@ def pcf(mf, u, v, kt, r):
 
 
 @jit(inline="always")
+def pcf(mf, bf, u, v, kt, r):
+    """:func:`pcf_taps`, answered from the bounds ``bf`` (the map's :func:`pcf_bounds`) where
+    they decide it: a threshold at or above the block's largest key lights every tap (1),
+    one below its smallest lights none (0). On a shadow map most points are wholly lit or
+    wholly shadowed, so most lookups read one pair instead of (2r + 1)^2 texels."""
+    N = mf.shape[0]
+    if r > 0 and u >= 0.0 and u < N and v >= 0.0 and v < N:
+        b = bf[int(v) >> BOUNDS_SHIFT, int(u) >> BOUNDS_SHIFT]
+        if b[1] <= kt:
+            return 1.0
+        if b[0] > kt:
+            return 0.0
+    return pcf_taps(mf, u, v, kt, r)
+
+
+@jit(inline="always")
 def pcf_lanes(mf, B, ou, ov, okt, of, olit, m, r):
-    """:func:`pcf` of m points at once, in lanes of the buffer B (offsets ou, ov, okt: u, v,
-    kt; of: in, > 0 where to look up, out the fraction (0 where it was 0); olit: scratch).
-    The loop over the points is innermost, so each tap is one vector gather."""
+    """:func:`pcf_taps` of m points at once, in lanes of the buffer B (offsets ou, ov, okt:
+    u, v, kt; of: in, > 0 where to look up, out the fraction (0 where it was 0); olit:
+    scratch). The loop over the points is innermost."""
     N = mf.shape[0]
     for k in range(m):
         B[olit + k] = 0.0
@@ -270,43 +340,57 @@ def directional_texel(row, p):
 
 
 @jit(inline="always")
-def visibility_directional(mf, row, p, kbd, r):
-    """:func:`pcf` of a directional light's orthographic map ``mf`` at world point p;
-    ``row`` is the light's info row, ``kbd`` its bias as a key offset
+def visibility_directional(mf, bf, row, p, kbd, r):
+    """:func:`pcf` of a directional light's orthographic map ``mf`` (bounds ``bf``) at world
+    point p; ``row`` is the light's info row, ``kbd`` its bias as a key offset
     (:func:`directional_bias`): lit iff key <= -z_ndc(p) + kbd."""
     u, v, key = directional_texel(row, p)
-    return pcf(mf, u, v, key + kbd, r)
+    return pcf(mf, bf, u, v, key + kbd, r)
 
 
 @jit(inline="always")
-def visibility_point(maps, mats, first, light, p, ng, bias, slope, r):
+def face_texel(m, p, N):
+    """(u, v) texel coordinates of world point p on the cube face whose clip_from_world is
+    m ((4, 4)), N texels a side."""
+    cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
+    cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
+    cw = m[3, 0] * p[0] + m[3, 1] * p[1] + m[3, 2] * p[2] + m[3, 3]
+    iw = 1.0 / cw
+    return (cx * iw + 1.0) * 0.5 * N, (1.0 - cy * iw) * 0.5 * N
+
+
+@jit(inline="always")
+def point_threshold(dmaj, idist, dx, dy, dz, ng, N, bias, slope, r):
+    """The key threshold of a point at (dx, dy, dz) from a point light, 1 / |that| = idist,
+    major component dmaj (:func:`cube_face`): lit iff 1 / key <= d_p - bias, a
+    90-degree face's texel being 2 d / N at distance d."""
+    kb = bias_texels(ng, -dx * idist, -dy * idist, -dz * idist, bias, slope, r)
+    e = dmaj - 2.0 * dmaj / N * kb
+    return 1.0 / e if e > 0.0 else np.inf
+
+
+@jit(inline="always")
+def visibility_point(maps, bounds, mats, first, light, p, ng, bias, slope, r):
     """:func:`pcf` of a point light's cube (faces ``first`` .. ``first + 5``) at world
-    point p: the face is the major axis of p - light; lit iff 1 / key <= d_p - bias."""
+    point p: the face is the major axis of p - light."""
     N = maps.shape[1]
     dx = p[0] - light[L.LIGHT_POS]
     dy = p[1] - light[L.LIGHT_POS + 1]
     dz = p[2] - light[L.LIGHT_POS + 2]
     f, dmaj = cube_face(dx, dy, dz)
     face = first + f
-    m = mats[face]
-    cx = m[0, 0] * p[0] + m[0, 1] * p[1] + m[0, 2] * p[2] + m[0, 3]
-    cy = m[1, 0] * p[0] + m[1, 1] * p[1] + m[1, 2] * p[2] + m[1, 3]
-    cw = m[3, 0] * p[0] + m[3, 1] * p[1] + m[3, 2] * p[2] + m[3, 3]
-    iw = 1.0 / cw
-    u = (cx * iw + 1.0) * 0.5 * N
-    v = (1.0 - cy * iw) * 0.5 * N
+    u, v = face_texel(mats[face], p, N)
     idist = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-    kb = bias_texels(ng, -dx * idist, -dy * idist, -dz * idist, bias, slope, r)
-    e = dmaj - 2.0 * dmaj / N * kb  # a 90-degree face's texel is 2 d / N at distance d
-    kt = 1.0 / e if e > 0.0 else np.inf
-    return pcf(maps[face], u, v, kt, r)
+    kt = point_threshold(dmaj, idist, dx, dy, dz, ng, N, bias, slope, r)
+    return pcf(maps[face], bounds[face], u, v, kt, r)
 
 
 @jit(inline="always")
-def visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
+def visibility(maps, bounds, mats, info, li, light, p, ng, bias, slope, r, kbd):
     """Fraction in [0, 1] of the PCF block that sees light ``li`` from world point p.
 
     light : (LIGHT_N,) float64 light row;  ng : unit geometric normal at p;
+    bounds : the maps' :func:`pcf_bounds`;
     bias, slope : shadow_bias, shadow_slope_bias in texels;  r : PCF radius (pcf // 2);
     kbd : a directional light's bias as a key offset (:func:`directional_bias`).
 
@@ -323,8 +407,9 @@ def visibility(maps, mats, info, li, light, p, ng, bias, slope, r, kbd):
     """
     kind = int(info[li, SI_KIND])
     if kind == L.LIGHT_DIRECTIONAL:
-        return visibility_directional(maps[int(info[li, SI_FACE])], info[li], p, kbd, r)
+        fi = int(info[li, SI_FACE])
+        return visibility_directional(maps[fi], bounds[fi], info[li], p, kbd, r)
     if kind == L.LIGHT_POINT:
-        return visibility_point(maps, mats, int(info[li, SI_FACE]), light, p, ng, bias, slope,
-                                r)
+        return visibility_point(maps, bounds, mats, int(info[li, SI_FACE]), light, p, ng,
+                                bias, slope, r)
     return 1.0
