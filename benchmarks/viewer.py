@@ -60,12 +60,13 @@ def renderer_target(frames: int, peer_frames: int) -> None:
     r.render(image_only=True)  # loads the kernels, tessellates, draws the cube map
     first = time.perf_counter() - t0
     cams = orbit_cameras(r.scene, frames)
-    times, cpu = [], []
+    times, cpu, stages = [], [], []
     for cam in cams:
         t, c = time.perf_counter(), time.process_time()
-        r.render(camera=cam, image_only=True)
+        res = r.render(camera=cam, image_only=True)
         times.append(time.perf_counter() - t)
         cpu.append(time.process_time() - c)
+        stages.append(res.stats)
     peer = []
     for cam in cams[:peer_frames]:
         sc = scanray.load_scene(str(BUNNY))
@@ -79,6 +80,12 @@ def renderer_target(frames: int, peer_frames: int) -> None:
     print(f"Renderer.render, moving camera: {1 / med:.1f} fps (median {med * 1e3:.1f} ms, "
           f"best {min(times) * 1e3:.1f} ms, {frames} frames; CPU of all threads "
           f"{statistics.median(cpu) * 1e3:.0f} ms a frame)")
+    st = {k: statistics.median(x[k] for x in stages) * 1e3 for k in
+          ("t_view", "t_shade", "cpu_view", "cpu_shade", "t_transform", "t_setup", "t_bin",
+           "t_raster")}
+    print("stages, median ms: view pass {t_view:.1f} wall / {cpu_view:.1f} CPU (transform "
+          "{t_transform:.1f}, setup {t_setup:.1f}, binning {t_bin:.1f}, scan conversion "
+          "{t_raster:.1f} wall), shading {t_shade:.1f} wall / {cpu_shade:.1f} CPU".format(**st))
     print(f"scanray.render, same cameras:   {1 / pmed:.1f} fps (median {pmed * 1e3:.1f} ms, "
           f"{peer_frames} frames, scene file loaded each time)")
     print(f"ratio: {pmed / med:.1f}x faster a frame")

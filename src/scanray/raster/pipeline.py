@@ -210,6 +210,7 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     normal = np.empty((ah, aw, 3), np.float32)
     ids = np.empty((ah, aw), np.float32)
     vis = np.empty((ah, aw, nl), np.float32)
+    covered = np.empty(H, np.int64)
     blocks = prep.ws.get(("blocks", H))
     if blocks is None:
         blocks = prep.ws[("blocks", H)] = spread_order(-(-H // ROW_BLOCK))
@@ -218,13 +219,13 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
                                                              ambient, background),
           ShadowLookup(sm.maps, bounds, sm.mats, sm.info, KB, bias, slope, r),
           ShadeSettings(mode, G, blocks, SHADE_RUN_MIN),
-          ShadeTargets(img, depth, normal, ids, vis, aovs))
+          ShadeTargets(img, depth, normal, ids, vis, covered, aovs))
     add_emission(S, soup.PID, view.tri, view.SRC, img)
     t3 = time.perf_counter()
     c3 = time.process_time()
     stats.update(view.stats)
     stats.update(sm.stats)
-    stats.update({"pixels": W * H, "pixels_covered": int(np.count_nonzero(view.tri >= 0)),
+    stats.update({"pixels": W * H, "pixels_covered": int(covered.sum()),
                   "t_shadow": t1 - t0, "t_view": t2 - t1, "t_shade": t3 - t2,
                   "t_frame": t3 - t0, "cpu_shadow": c1 - c0, "cpu_view": c2 - c1,
                   "cpu_shade": c3 - c2, "cpu_frame": c3 - c0})

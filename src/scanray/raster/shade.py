@@ -52,10 +52,10 @@ from scanray.raster.shadowmap import (
     SI_KIND,
     _lit_fraction,
     _tap,
+    bias_texels,
     cube_face,
     directional_texel,
     pcf_lanes,
-    point_threshold,
     visibility,
 )
 from scanray.scene import layout as L
@@ -135,6 +135,7 @@ class ShadeTargets(NamedTuple):
     normal: np.ndarray  # (H, W, 3) unit shading normal facing the eye, 0 where empty
     ids: np.ndarray  # (H, W) object id, -1 where empty
     vis: np.ndarray  # (H, W, nl) shadow-map visibility of each light
+    covered: np.ndarray  # (H,) int64 out: pixels of each row showing a triangle
     aov: bool
 
 
@@ -347,15 +348,20 @@ def point_lanes(m, B, I, li, light, sh):
     N = maps.shape[1]
     r = sh.r
     # the face and the key threshold (d = |p - light| is light_at's distance: the same
-    # squares, so the same square root)
+    # squares, so the same square root); shadowmap.point_threshold, whose 2 dmaj / N is a
+    # multiplication by 1 / N where that is exact
+    invn = pow2_inverse(float(N))
     for k in range(m):
         dx = B[_PX + k] - lpx
         dy = B[_PY + k] - lpy
         dz = B[_PZ + k] - lpz
         f, dmaj = cube_face(dx, dy, dz)
         I[_FACE + k] = first + f
-        B[_KT + k] = point_threshold(dmaj, 1.0 / B[_DI + k], dx, dy, dz, _get3(B, _GX, k), N,
-                                     sh.bias, sh.slope, r)
+        idist = 1.0 / B[_DI + k]
+        kb = bias_texels(_get3(B, _GX, k), -dx * idist, -dy * idist, -dz * idist, sh.bias,
+                         sh.slope, r)
+        e = dmaj - (2.0 * dmaj * invn if invn > 0.0 else 2.0 * dmaj / N) * kb
+        B[_KT + k] = 1.0 / e if e > 0.0 else np.inf
     # clip coordinates on the face: one matrix for every lane when they share a face (a
     # floor seen from above), else each lane's own (a gather, one lane at a time)
     f0 = I[_FACE]
@@ -596,7 +602,7 @@ def shade_row(y, S, cam, soup, view, lm, sh, how, out):
     tri, QP, SRC = view
     lights, M, ambient, background = lm
     mode, G, _, run_min = how
-    img, depth, normal, ids, vis, aov = out
+    img, depth, normal, ids, vis, covered, aov = out
     W = tri.shape[1]
     nl = lights.shape[0]
     eye = (cam[CAM_EYE], cam[CAM_EYE + 1], cam[CAM_EYE + 2])
@@ -620,12 +626,14 @@ def shade_row(y, S, cam, soup, view, lm, sh, how, out):
     I = stack_i64(ILANES)
     m = 0  # lanes filled
     x = 0
+    nbg = 0
     while x < W:
         t = tri[y, x]
         if t < 0:  # no triangle: the background, and the AOVs' empty values
             x2 = x + 1
             while x2 < W and tri[y, x2] < 0:
                 x2 += 1
+            nbg += x2 - x
             for xp in range(x, x2):
                 img[y, xp, 0] = br
                 img[y, xp, 1] = bg
@@ -725,6 +733,7 @@ def shade_row(y, S, cam, soup, view, lm, sh, how, out):
         x = x2
     if m > 0:
         shade_lanes(m, y, B, I, lm, sh, out, eye)
+    covered[y] = W - nbg
 
 
 @jit(parallel=True)
