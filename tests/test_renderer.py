@@ -56,6 +56,14 @@ def test_raster_kept_state(raster):
     (prep,) = raster._raster.values()
     assert len(prep.kept) == 1 and again.stats["shadow_maps"] >= 1
     assert again.stats["t_shadow"] < first.stats["t_frame"]
+    # and the maps' PCF bounds, made once for the PCF width and kept beside them
+    (sm, biases, _), = prep.kept.values()
+    bounds = biases[("bounds", 1)]
+    assert again.stats["shadow_bounds_bytes"] == bounds.nbytes == sm.maps.nbytes // 2
+    raster.render(camera=MOVED)
+    assert biases[("bounds", 1)] is bounds
+    raster.render(pcf=5)
+    assert ("bounds", 2) in biases
     off = raster.render(shadows=False)
     assert len(prep.kept) == 2 and not np.array_equal(off.image, first.image)
 

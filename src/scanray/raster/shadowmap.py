@@ -184,8 +184,8 @@ def pcf_bounds(maps: np.ndarray, r: int) -> np.ndarray:
     return out
 
 
-#: PCF bounds are kept per 2^BOUNDS_SHIFT x 2^BOUNDS_SHIFT texels: a quarter of the map's
-#: memory as (min, max) pairs; per texel they took 4x that and ran no faster, per 4 x 4 the
+#: PCF bounds are kept per 2^BOUNDS_SHIFT x 2^BOUNDS_SHIFT texels: half the maps' memory as
+#: (min, max) pairs; per texel they took 4x that and ran no faster, per 4 x 4 the
 #: wider windows left more lookups undecided (measured on the bunny's cube map)
 BOUNDS_SHIFT = 1
 
