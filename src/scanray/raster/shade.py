@@ -73,6 +73,8 @@ ROW_BLOCK = 4
 RUN_MIN = 1
 #: pixels shaded in lanes at once (the lanes on the stack: NLANES x 8 x CHUNK B)
 CHUNK = 128
+#: runs shorter than this are set out in lanes by one loop (lanes_run)
+SHORT_RUN = 4
 
 
 class ShadeSoup(NamedTuple):
@@ -274,6 +276,35 @@ def lanes_run(B0, I0, k0, x, x2, row, qp, nn, g, s, mi, oid, S, UV):
     M = S[L.S_MAT]
     d0 = row.d0
     dr = row.dr
+    pat = int(M[mi, L.MAT_PATTERN])
+    ka = M[mi, L.MAT_KA]
+    kd = M[mi, L.MAT_KD]
+    ks = M[mi, L.MAT_KS]
+    shin = M[mi, L.MAT_SHININESS]
+    if m < SHORT_RUN and not (pat == L.PATTERN_CHECKER or pat == L.PATTERN_TEXTURE):
+        # a short run of a plain material (the bunny's triangles cover ~2 pixels of a row):
+        # one loop for everything, where the stages' loops below would each be too short
+        # to vectorise and pay their set-up (measured: 74 -> 70 ns a bunny pixel)
+        c = (M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1], M[mi, L.MAT_COLOR + 2])
+        for k in range(m):
+            fx = x + k + 0.5
+            w, b0, b1, b2, p, dl, v, n, ng = pixel_geometry(
+                qp, nn, g, fx, row.fy,
+                (d0[0] + fx * dr[0], d0[1] + fx * dr[1], d0[2] + fx * dr[2]), row.eye)
+            _put3(B, _PX, k, p)
+            _put3(B, _VX, k, v)
+            _put3(B, _NX, k, n)
+            _put3(B, _GX, k, ng)
+            B[_DE + k] = w * dl
+            _put3(B, _CR, k, c)
+            B[_KA + k] = ka
+            B[_KD + k] = kd
+            B[_KS + k] = ks
+            B[_SH + k] = shin
+            I[_X + k] = x + k
+            I[_S + k] = s
+            I[_OID + k] = oid
+        return
     for k in range(m):
         fx = x + k + 0.5
         w, b0, b1, b2, p, dl, v, n, ng = pixel_geometry(
@@ -284,7 +315,6 @@ def lanes_run(B0, I0, k0, x, x2, row, qp, nn, g, s, mi, oid, S, UV):
         _put3(B, _NX, k, n)
         _put3(B, _GX, k, ng)
         B[_DE + k] = w * dl
-    pat = int(M[mi, L.MAT_PATTERN])
     textured = pat == L.PATTERN_TEXTURE and M[mi, L.MAT_TEXTURE] >= 0
     if pat == L.PATTERN_CHECKER and M[mi, L.MAT_PATTERN_XF] == 0.0:
         # shading/pattern.checker_parity, p / scale as p * (1 / scale) where that is exact
@@ -321,10 +351,6 @@ def lanes_run(B0, I0, k0, x, x2, row, qp, nn, g, s, mi, oid, S, UV):
         c = (M[mi, L.MAT_COLOR], M[mi, L.MAT_COLOR + 1], M[mi, L.MAT_COLOR + 2])
         for k in range(m):
             _put3(B, _CR, k, c)
-    ka = M[mi, L.MAT_KA]
-    kd = M[mi, L.MAT_KD]
-    ks = M[mi, L.MAT_KS]
-    shin = M[mi, L.MAT_SHININESS]
     for k in range(m):
         B[_KA + k] = ka
         B[_KD + k] = kd
