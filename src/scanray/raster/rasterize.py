@@ -33,6 +33,10 @@ from scanray.raster.setup import SUB
 #: boxes at least this many pixels wide solve each row's run instead of testing every pixel
 #: (three integer divisions a row against a test a pixel)
 SPAN_MIN = 8
+#: runs at least this long are filled by fill_span, which vectorises (a floor's rows); the
+#: short runs of small triangles stay in raster_tiles' own loop, which was slower when
+#: they went there too
+LONG_SPAN = 16
 
 
 @jit
@@ -51,6 +55,44 @@ def _run(g, s, lo, hi):
     elif g < 0:
         hi = lo - 1
     return lo, hi
+
+
+@jit
+def fill_span(zrow, trow, xa, xb, za, zr, t, ztest, depth_only):
+    """Fill pixels xa .. xb of one row (zrow, trow: the row of the z-buffer and of the
+    triangle ids) with triangle t's depth key za (x + 0.5) + zr where it passes the depth
+    test (nearer; strict, so ties keep the first triangle drawn), or everywhere without
+    one (``ztest`` False); the number of pixels written. The same test and values as a
+    pixel at a time, as selects and unconditional stores of the selected values (a tile
+    writes only its own pixels), over views that start at xa (indices the compiler sees
+    are >= 0), so that the loops vectorise."""
+    n = xb - xa + 1
+    zs = zrow[xa:]
+    x0 = xa + 0.5  # x + 0.5 = x0 + k exactly
+    if not ztest:
+        for k in range(n):
+            zs[k] = np.float32(za * (x0 + k) + zr)
+        if not depth_only:
+            ts = trow[xa:]
+            for k in range(n):
+                ts[k] = t
+        return n
+    passed = 0
+    if depth_only:
+        for k in range(n):
+            z = np.float32(za * (x0 + k) + zr)
+            p = z > zs[k]
+            zs[k] = z if p else zs[k]
+            passed += 1 if p else 0
+        return passed
+    ts = trow[xa:]
+    for k in range(n):
+        z = np.float32(za * (x0 + k) + zr)
+        p = z > zs[k]
+        zs[k] = z if p else zs[k]
+        ts[k] = t if p else ts[k]
+        passed += 1 if p else 0
+    return passed
 
 
 @jit(parallel=True)
@@ -146,6 +188,10 @@ def raster_tiles(X, Y, ZP, BB, tile_start, tile_tris, order, W, H, T, ztest, dep
                         g2 += sx2
                 # a triangle meets a row in one run (it is convex): fill [xa, xb]
                 n_in += max(xb - xa + 1, 0)
+                if xb - xa >= LONG_SPAN - 1:
+                    n_pass += fill_span(zbuf[y], tri[0] if depth_only else tri[y], xa, xb,
+                                        za, zr, t, ztest, depth_only)
+                    xb = xa - 1
                 for x in range(xa, xb + 1):
                     z = np.float32(za * (x + 0.5) + zr)
                     if (not ztest) or z > zbuf[y, x]:
