@@ -25,8 +25,10 @@ RASTER_OPTIONS: dict[str, Any] = {
     "sphere_lod": True,  # level per sphere from its projected size; off: all at sphere_subdiv
     "cull": True,  # back-face culling of closed, one-sided surfaces
     # scan-conversion tile side in pixels (a tile is one parallel task); 128 measured 1-3 ms
-    # faster than 64 on a 50 ms 1080p frame (fewer triangle-tile entries and borders)
-    "raster_tile": 128,
+    # faster than 64 on a 50 ms 1080p frame (fewer triangle-tile entries and borders), 256
+    # another 2-3 ms than 128 on the bunny's 1080p view pass, two threads (17.7 -> 15 ms:
+    # fewer tiles to walk each floor piece's rows in; 320 and larger were slower again)
+    "raster_tile": 256,
 }
 
 HIDDEN_SURFACE = ("zbuffer", "painter")

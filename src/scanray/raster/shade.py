@@ -66,8 +66,10 @@ from scanray.tolerances import CHECKER_BIAS
 
 PHONG = 0
 GOURAUD = 1
-#: rows a shading task takes at a time (neighbouring rows share their triangles' data)
-ROW_BLOCK = 4
+#: rows a shading task takes at a time (neighbouring rows share their triangles' data and
+#: shadow-map texels: 16 shaded the bunny's frame 5 % faster than 4, one thread; 68 tasks at
+#: 1080p still give two threads an even share in golden-ratio order)
+ROW_BLOCK = 16
 #: runs of at least this many pixels showing one triangle are shaded in lanes (all of
 #: them; tests set it huge to compare the lanes with the per-pixel path)
 RUN_MIN = 1
