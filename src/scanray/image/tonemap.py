@@ -61,8 +61,12 @@ def to_8bit(img: np.ndarray) -> np.ndarray:
     if _LUT8 is None:
         x = (np.arange(_LUT_SIZE) + 0.5) / (_LUT_SIZE - 1)
         _LUT8 = (linear_to_srgb(x) * 255.0 + 0.5).astype(np.uint8)
-    x = np.nan_to_num(np.asarray(img, dtype=np.float32), nan=0.0, posinf=1.0, neginf=0.0)
-    idx = np.clip(x, 0.0, 1.0) * np.float32(_LUT_SIZE - 1)
+    # clip to [0, 1] with NaN -> 0, +inf -> 1, -inf -> 0: fmax and fmin take the number
+    # over a NaN, so two passes do what nan_to_num and clip did in six (49.7 -> 23.7 ms a
+    # 1080p image, the same bytes)
+    idx = np.fmax(np.asarray(img, dtype=np.float32), np.float32(0.0))
+    np.fmin(idx, np.float32(1.0), out=idx)
+    idx *= np.float32(_LUT_SIZE - 1)
     return _LUT8[idx.astype(np.uint16)]
 
 
