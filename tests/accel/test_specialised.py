@@ -28,7 +28,7 @@ def test_copies_call_their_accelerator_only(packed, name):
     rt = traverse.specialised(kernel.render_tiles, A)
     assert rt is not kernel.render_tiles and rt.py_func.__qualname__ == f"render_tiles__{name}"
     trace = _globals(_globals(rt)["_trace_at"])["trace"]
-    shadow = _globals(trace)["shadow_transmittance"]
+    shadow = _globals(_globals(trace)["direct_light"])["shadow_transmittance"]
     assert trace is not integrator.trace and shadow is not integrator.shadow_transmittance
     mod = MODULES[name]
     for fn in (trace, shadow):

@@ -32,7 +32,7 @@ point = st.tuples(coord, coord, coord)
 @given(pos=point, p=point, falloff=st.booleans())
 def test_point_light_direction_distance_and_falloff(pos, p, falloff):
     d = np.subtract(pos, p)
-    dist = float(np.linalg.norm(d))
+    dist = math.dist(pos, p)  # scaled, so exact where the squares would be subnormal
     ldir, got_dist, atten = light_at(light_row(L.LIGHT_POINT, pos, falloff=falloff), p)
     if dist == 0.0:
         assert ldir == (0.0, 0.0, 0.0) and got_dist == 0.0 and atten == 0.0
@@ -40,7 +40,9 @@ def test_point_light_direction_distance_and_falloff(pos, p, falloff):
     assert math.isclose(got_dist, dist, rel_tol=1e-12)
     np.testing.assert_allclose(ldir, d / dist, rtol=1e-12, atol=1e-15)
     assert math.isclose(np.linalg.norm(ldir), 1.0, rel_tol=1e-12)
-    assert math.isclose(atten, 1.0 / dist**2 if falloff else 1.0, rel_tol=1e-12)
+    square = dist * dist
+    want = (1.0 / square if square > 0 else math.inf) if falloff else 1.0  # inf: underflow
+    assert math.isclose(atten, want, rel_tol=1e-12)
 
 
 def test_directional_light_points_against_its_travel_at_infinity():

@@ -59,7 +59,7 @@ from scanray.raster.shadowmap import (
     visibility,
 )
 from scanray.scene import layout as L
-from scanray.shading.lights import light_at, light_color
+from scanray.shading.lights import light_at, light_color, spot_factor
 from scanray.shading.pattern import surface_color
 from scanray.shading.whitted import finish_terms, opacity
 from scanray.tolerances import CHECKER_BIAS
@@ -499,6 +499,17 @@ def shade_lanes(m, y, B, I, lm, sh, out, eye):
                     if B[_DI + k] != 0.0:
                         B[_AT + k] = 2.0 / (1.0 + (B[_DI + k] / light[L.LIGHT_FADE_DIST])
                                             ** light[L.LIGHT_FADE_POW])
+            if light[L.LIGHT_LOBE] > 0.0 or light[L.LIGHT_SPOT] > 0.0:
+                # an emitter's cosine lobe or a spot's cone (light_at's arithmetic)
+                for k in range(m):
+                    if B[_DI + k] != 0.0:
+                        cos = -((lpx - B[_PX + k]) * light[L.LIGHT_DIR]
+                                + (lpy - B[_PY + k]) * light[L.LIGHT_DIR + 1]
+                                + (lpz - B[_PZ + k]) * light[L.LIGHT_DIR + 2]) / B[_DI + k]
+                        if light[L.LIGHT_LOBE] > 0.0:
+                            B[_AT + k] *= max(cos, 0.0)
+                        else:
+                            B[_AT + k] *= spot_factor(light, cos)
             if shadowed and int(sh.info[li, SI_KIND]) == L.LIGHT_POINT:
                 point_lanes(m, B, I, li, light, sh)
         else:

@@ -24,6 +24,9 @@ from scanray._jit import jit
 from scanray.raytrace.samples import float_key, hash_uniform
 from scanray.scene import layout as L
 
+#: below this a distance's squares lose precision (subnormal): it is measured scaled
+TINY_DIST = 1e-150
+
 
 @jit(inline="always")
 def light_at(light, p):
@@ -81,8 +84,11 @@ def _toward(light, x, y, z, p):
     ly = y - p[1]
     lz = z - p[2]
     dist = math.sqrt(lx * lx + ly * ly + lz * lz)
-    if dist == 0.0:
-        return (0.0, 0.0, 0.0), 0.0, 0.0
+    if dist < TINY_DIST:  # the squares were subnormal (or zero): measure it scaled
+        s = max(abs(lx), abs(ly), abs(lz))
+        if s == 0.0:
+            return (0.0, 0.0, 0.0), 0.0, 0.0
+        dist = s * math.sqrt((lx / s) ** 2 + (ly / s) ** 2 + (lz / s) ** 2)
     if light[L.LIGHT_FALLOFF] > 0.0:
         atten = 1.0 / (dist * dist)
     elif light[L.LIGHT_FADE_DIST] > 0.0:  # POV-Ray's fade (reference 3.4.6.4.1)
