@@ -1,8 +1,11 @@
 """POV-Ray 3.7's sample scenes that scanray reads without an unsupported feature, rendered
 by both and compared by PSNR (the measure of tests/pov/test_references.py):
 
-    python benchmarks/pov_sweep.py /tmp/povscenes              # every .pov under the folder
-    python benchmarks/pov_sweep.py /tmp/povscenes --limit 20 --size 160x120 --out sweep/
+    python benchmarks/pov_sweep.py SCENES              # every .pov under the folder
+    python benchmarks/pov_sweep.py SCENES --limit 20 --size 160x120 --out sweep/
+
+SCENES is POV-Ray 3.7's ``distribution/scenes`` folder (from its source tree), or any
+folders or .pov files.
 
 Each scene is first read by scanray (``load_pov``) with its warnings collected; one with
 an "unsupported POV-Ray feature" warning is outside the supported subset and only listed.
@@ -155,8 +158,9 @@ def main(argv: list[str] | None = None) -> None:
         scanray_one(scene, out, int(w), int(h), render == "1")
         return
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("folders", nargs="*", type=Path, default=[Path("/tmp/povscenes")],
-                    help="folders searched for .pov scenes (recursively), or .pov files")
+    ap.add_argument("folders", nargs="+", type=Path,
+                    help="folders searched for .pov scenes (recursively), or .pov files "
+                         "(e.g. POV-Ray 3.7's distribution/scenes)")
     ap.add_argument("--limit", type=int, default=None, help="at most this many scenes")
     ap.add_argument("--size", default="160x120", help="WxH (default 160x120)")
     ap.add_argument("--timeout", type=float, default=60.0,
