@@ -68,6 +68,32 @@ def test_raster_kept_state(raster):
     assert len(prep.kept) == 2 and not np.array_equal(off.image, first.image)
 
 
+def test_frames_reuse_buffers_only_when_let_go(raster):
+    """A frame the caller keeps is never drawn over; one it lets go lends its memory to a
+    later frame (FrameBuffers), with the pixels that frame should have."""
+    from scanray.renderer import FrameBuffers
+
+    ref = raster.render(camera=MOVED, image_only=True).image.copy()
+    kept = raster.render(image_only=True)
+    before = kept.image.copy()
+    addr = raster.render(camera=MOVED, image_only=True).image.ctypes.data  # let go at once
+    again = raster.render(camera=MOVED, image_only=True)
+    assert again.image.ctypes.data == addr and np.array_equal(again.image, ref)
+    assert np.array_equal(kept.image, before)  # held throughout: untouched
+    view = again.image[::2]  # a view holds its base too
+    del again
+    third = raster.render(image_only=True)
+    assert not np.shares_memory(third.image, view)
+    pool = FrameBuffers()
+    a = pool((4, 4), np.float32)
+    b = pool((4, 4), np.float32)  # a is held here: another array
+    assert a is not b
+    addr = a.ctypes.data
+    del a
+    assert pool((4, 4), np.float32).ctypes.data == addr  # let go: handed out again
+    assert pool((4, 4), np.float64) is not b  # per dtype
+
+
 def test_raster_moving_camera_close_to_a_fresh_render(raster):
     """From another eye only the sphere levels of detail and the shadow maps' depth range
     (made for the scene camera's eye) differ from a render made for that eye."""

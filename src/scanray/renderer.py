@@ -26,9 +26,12 @@ image_only) -> RenderResult``; a new pipeline registers itself there with :func:
 from __future__ import annotations
 
 import dataclasses
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
+
+import numpy as np
 
 from scanray.api import RenderResult
 from scanray.options import ACCEL_OPTIONS, validate
@@ -40,6 +43,31 @@ KINDS: dict[str, Callable[..., RenderResult]] = {}
 
 #: the tessellation's options (a change re-tessellates; the rest are per frame)
 TESSELLATION_KEYS = ("sphere_subdiv", "sphere_lod", "cull")
+
+
+class FrameBuffers:
+    """Arrays for the frames a Renderer returns, handed out again once nothing but this
+    pool refers to them (CPython's reference count says so): a caller that keeps a frame
+    keeps its pixels, one that lets it go -- a viewer or an animation drawing frame after
+    frame -- gets the same memory back. A fresh 1920x1080 image is 24 MB of new pages, and
+    faulting them in (the kernel zeroes each) took 6 % of a bunny frame's CPU."""
+
+    #: buffers kept per shape and dtype: the frame a caller still holds, the one being drawn
+    KEEP = 2
+
+    def __init__(self) -> None:
+        self._kept: dict[tuple, list[np.ndarray]] = {}
+
+    def __call__(self, shape: tuple, dtype: type) -> np.ndarray:
+        kept = self._kept.setdefault((tuple(shape), np.dtype(dtype).str), [])
+        for a in kept:
+            # the list's reference, the loop's and getrefcount's own: nobody else's
+            if sys.getrefcount(a) == 3:
+                return a
+        a = np.empty(shape, dtype)
+        if len(kept) < self.KEEP:
+            kept.append(a)
+        return a
 
 
 def kind(name: str):
@@ -72,6 +100,7 @@ class Renderer:
         self._raster: dict[tuple, Any] = {}
         self._kernels: dict[str, float] = {}
         self._radiosity: dict[tuple, Any] = {}  # radiosity solutions by their settings
+        self.buffers = FrameBuffers()  # the raster frames' images and AOVs
 
     @staticmethod
     def _validated(given: dict) -> dict:
@@ -206,7 +235,7 @@ def _raster(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResult:
     t0 = time.perf_counter()
     prep = r.raster_state(sc.camera, o)  # kept: only the first frame (of a size) pays
     img, aovs, rstats = draw_frame(prep, sc.camera, aovs=not image_only or bool(o["aov"]),
-                                   options=o)
+                                   options=o, alloc=r.buffers)
     secs = time.perf_counter() - t0
     s = {"renderer": "raster", "width": sc.camera.width, "height": sc.camera.height,
          "seconds": secs, "kernel_seconds": kernel_seconds, **rstats, **prep.stats,
@@ -245,4 +274,4 @@ def as_camera_dict(cam: Camera) -> dict:
     return d
 
 
-__all__ = ["KINDS", "Renderer", "as_camera_dict", "kind"]
+__all__ = ["KINDS", "FrameBuffers", "Renderer", "as_camera_dict", "kind"]

@@ -14,6 +14,7 @@ are drawn once, from the prepared eye, and kept in the :class:`Prepared` state
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -158,7 +159,9 @@ def corners(lo_hi: np.ndarray) -> np.ndarray:
 
 def draw_frame(prep: Prepared, camera, aovs: bool = True,
                out: np.ndarray | None = None,
-               options: dict | None = None) -> tuple[np.ndarray, dict, dict]:
+               options: dict | None = None,
+               alloc: Callable[[tuple, type], np.ndarray] = np.empty
+               ) -> tuple[np.ndarray, dict, dict]:
     """Render one frame of the prepared scene from ``camera`` (a scene.model.Camera).
 
     aovs : False leaves out the depth, normal, id and visibility images (the returned dict
@@ -167,9 +170,12 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     out  : (H, W, 3) float32 to draw the image into (a caller's reused frame buffer)
     options : raster options for this frame (default: the prepared ones); the tessellation
            stays the prepared one, the shadow maps are drawn once per shadow setting
+    alloc : ``alloc(shape, dtype)`` makes the image (without ``out``) and the AOVs: new
+           arrays by default; the Renderer hands out its frame buffers again
+           (renderer.FrameBuffers), as a fresh 1080p image costs its page faults
 
-    The image and AOVs are new arrays unless ``out`` is given; the passes' buffers are
-    ``prep.ws``'s, reused by the next frame of the same size."""
+    The image and AOVs are ``alloc``'s arrays unless ``out`` is given; the passes' buffers
+    are ``prep.ws``'s, reused by the next frame of the same size."""
     opts = prep.options if options is None else resolve(options)
     soup = prep.soup
     S = prep.packed.arrays
@@ -202,14 +208,14 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     else:
         G = np.zeros((1, 1, 1, 1), np.float32)
     bias, slope, r = float(opts["shadow_bias"]), float(opts["shadow_slope_bias"]), opts["pcf"] // 2
-    img = np.empty((H, W, 3), np.float32) if out is None else out
+    img = alloc((H, W, 3), np.float32) if out is None else out
     if img.shape != (H, W, 3) or img.dtype != np.float32 or not img.flags.c_contiguous:
         raise ValueError(f"out must be a C-contiguous ({H}, {W}, 3) float32 array")
     ah, aw = (H, W) if aovs else (1, 1)
-    depth = np.empty((ah, aw), np.float32)
-    normal = np.empty((ah, aw, 3), np.float32)
-    ids = np.empty((ah, aw), np.float32)
-    vis = np.empty((ah, aw, nl), np.float32)
+    depth = alloc((ah, aw), np.float32)
+    normal = alloc((ah, aw, 3), np.float32)
+    ids = alloc((ah, aw), np.float32)
+    vis = alloc((ah, aw, nl), np.float32)
     covered = np.empty(H, np.int64)
     blocks = prep.ws.get(("blocks", H))
     if blocks is None:
