@@ -10,8 +10,15 @@ Kept across renders (each keyed by the options it depends on, made on first use)
 - one accelerator per ``accel`` and build options (``accel.traverse.build``);
 - the rasteriser's state (``raster.pipeline.Prepared``): its triangle soup, tessellated for
   the scene camera's eye, and inside it the shadow maps, directional ones and point lights'
-  cube maps, which depend on the lights and the geometry, not on the camera;
-- whether each kind's kernels are loaded (their load is timed once, as ``kernel_seconds``).
+  cube maps, which depend on the lights and the geometry, not on the camera, with their PCF
+  bounds;
+- whether each kind's kernels are loaded (their load is timed once, as ``kernel_seconds``);
+- the raster frames' buffers (:class:`FrameBuffers`), handed out again once let go.
+
+A raster frame from another eye therefore uses the levels of detail, plane squares and
+shadow maps made for the scene camera's eye, and can differ from ``scanray.render`` with
+that camera where those would differ (docs/viewer.md measures it); drawing the maps again
+for each eye would cost far more than a frame.
 
 Per render only the camera's work runs: the ray tracer's camera array, settings and tiles
 (``job.job_for``), or the rasteriser's view pass and shading (``pipeline.draw_frame``). This

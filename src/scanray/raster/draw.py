@@ -67,9 +67,12 @@ def draw(soup, clip_m: np.ndarray, W: int, H: int, persp: bool, active: np.ndarr
     cls = scratch(ws, "cls", (nt,), np.int8)
     to_clip(soup.P, clip_m, planes, active, C, cls)
     t1 = time.perf_counter()
-    is_clip = cls == CLIP
-    n_clip = int(np.count_nonzero(is_clip))
-    extra = nt + EXTRA_SLOTS * (np.cumsum(is_clip) - is_clip)
+    # the i-th clipped triangle's extra slots start at nt + EXTRA_SLOTS i (setup reads
+    # extra only there; a cumulative sum over every triangle took 0.5 ms a 1080p frame)
+    clipped = np.flatnonzero(cls == CLIP)
+    n_clip = len(clipped)
+    extra = scratch(ws, "extra", (nt,), np.int64)
+    extra[clipped] = nt + EXTRA_SLOTS * np.arange(n_clip, dtype=np.int64)
     n = nt + EXTRA_SLOTS * n_clip
     X = scratch(ws, "X", (n, 3), np.int64)
     Y = scratch(ws, "Y", (n, 3), np.int64)
@@ -82,7 +85,7 @@ def draw(soup, clip_m: np.ndarray, W: int, H: int, persp: bool, active: np.ndarr
     clip_v = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 4))
     clip_b = np.empty((max(n_clip, 1), 3, MAX_CLIP_VERTS, 3))
     pix = np.array([[W / 2, 0, W / 2], [0, -H / 2, H / 2], [0, 0, 1]], dtype=np.float64)
-    setup(C, cls, extra.astype(np.int64), planes, soup.CULL, cull, pix, persp, W, H,
+    setup(C, cls, extra, planes, soup.CULL, cull, pix, persp, W, H,
           X, Y, K, SRC, BB, ZP, QP, not depth_only, pieces, clip_v, clip_b)
     t2 = time.perf_counter()
     if hidden_surface == "painter":
