@@ -47,7 +47,10 @@ import types
 from pathlib import Path
 
 import numba
+import numba.core.event
 from numba import njit as _njit
+
+from scanray import _inlining
 
 #: a decorator or call that makes a Numba kernel
 _JITTED = re.compile(rb"^\s*@(?:\w+\.)?(?:jit|njit|vectorize|guvectorize|stencil)\b", re.M)
@@ -115,6 +118,19 @@ def _set_cache_dir() -> None:
 
 
 _set_cache_dir()
+
+class _OnFirstCompile(numba.core.event.Listener):
+    """Installs :func:`scanray._inlining.install` when Numba first compiles something: a
+    process that only loads cached kernels never imports the inliner."""
+
+    def on_start(self, event) -> None:
+        _inlining.install()  # a no-op once installed
+
+    def on_end(self, event) -> None:
+        pass
+
+
+numba.core.event.register("numba:compile", _OnFirstCompile())
 
 OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False, "nogil": True}
 
