@@ -16,7 +16,13 @@ from scanray.accel import traverse
 from scanray.accel.traverse import specialised
 from scanray.camera import pack_camera
 from scanray.options import ACCEL_OPTIONS, validate
-from scanray.raytrace.kernel import AOV_N, empty_aov, render_tiles, tile_buffers
+from scanray.raytrace.kernel import (
+    AOV_N,
+    empty_aov,
+    render_tiles,
+    render_tiles_adaptive,
+    tile_buffers,
+)
 from scanray.raytrace.settings import AA_ADAPTIVE, SET_AA, SET_MAX_DEPTH, pack_settings
 from scanray.scene.load import check_camera, load_scene
 from scanray.scene.model import Scene
@@ -79,12 +85,15 @@ class Job:
         if self.accel is None:
             raise ValueError("a raster job has no accelerator to trace tiles with")
         counters = stats.new(len(tile_rows))
+        adaptive = self.settings[SET_AA] == AA_ADAPTIVE
         scr = tile_buffers(len(tile_rows), self.options["tile_size"],
-                           int(self.settings[SET_MAX_DEPTH]), self.settings[SET_AA] == AA_ADAPTIVE)
+                           int(self.settings[SET_MAX_DEPTH]), adaptive)
         # one tile at a time to whichever thread is free (tiles differ in cost)
         previous = numba.set_parallel_chunksize(1)
         try:
-            kernel = specialised(render_tiles, self.accel)  # this accelerator's code only
+            # this accelerator's code only, and only the anti-aliasing loop the render uses
+            kernel = specialised(render_tiles_adaptive if adaptive else render_tiles,
+                                 self.accel)
             kernel(self.accel, self.packed.arrays, self.cam, self.settings,
                    np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, counters, *scr)
         finally:

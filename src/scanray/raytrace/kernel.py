@@ -11,8 +11,6 @@ from scanray.raytrace.integrator import STACK_PER_DEPTH, trace
 from scanray.raytrace.record import REC_N
 from scanray.raytrace.samples import stratified_offset
 from scanray.raytrace.settings import (
-    AA_ADAPTIVE,
-    SET_AA,
     SET_AA_LEVELS,
     SET_AA_THRESHOLD,
     SET_JITTER,
@@ -145,12 +143,15 @@ def _write_aov(S, aov, y, x, res, tests, nodes):
 def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corners, reg_f,
                  reg_i, norec):
     """Render ``tiles`` ((n, 4) int64: x0, y0, x1, y1, exclusive ends) into ``image``
-    ((H, W, 3) float32 linear RGB) and, when it has rows, ``aov`` ((H, W, AOV_N) float32).
-    ``counters`` ((n, N_COUNTERS) int64) gets one row per tile. The rest is per-tile
-    buffers from :func:`tile_buffers` (kernels cannot allocate, see _jit.py); ``norec`` is an
-    empty (0, REC_N) record buffer: the render records no ray trees."""
+    ((H, W, 3) float32 linear RGB) and, when it has rows, ``aov`` ((H, W, AOV_N) float32),
+    with ``spp`` stratified samples a pixel (settings ``aa`` none or stratified; adaptive
+    supersampling is :func:`render_tiles_adaptive`, a kernel of its own so that a render
+    compiles only the one it uses: the adaptive loop cost ~4 s of the first render's
+    compile whether it ran or not). ``counters`` ((n, N_COUNTERS) int64) gets one row per
+    tile. The rest is per-tile buffers from :func:`tile_buffers` (kernels cannot allocate,
+    see _jit.py), the same for both kernels; ``norec`` is an empty (0, REC_N) record
+    buffer: the render records no ray trees."""
     spp = int(st[SET_SPP])
-    aa = int(st[SET_AA])
     jitter = st[SET_JITTER] > 0.0
     seed = int(st[SET_SEED])
     want_aov = aov.shape[0] > 0
@@ -163,38 +164,6 @@ def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corne
         stk_f = scr_f[ti]
         stk_i = scr_i[ti]
         rec = norec
-        if aa == AA_ADAPTIVE:
-            # corner colours shared between neighbouring pixels of the tile
-            tw = x1 - x0
-            th = y1 - y0
-            cn = corners[ti]
-            for j in range(th + 1):
-                for i in range(tw + 1):
-                    res = _trace_at(A, S, cam, st, float(x0 + i), float(y0 + j), stk_f, stk_i,
-                                    rec, cnt)
-                    for k in range(3):
-                        cn[j, i, k] = res[0][k]
-            for py in range(y0, y1):
-                for px in range(x0, x1):
-                    j = py - y0
-                    i = px - x0
-                    t0 = cnt[stats.TESTS]
-                    n0 = cnt[stats.NODES]
-                    c00 = (cn[j, i, 0], cn[j, i, 1], cn[j, i, 2])
-                    c10 = (cn[j, i + 1, 0], cn[j, i + 1, 1], cn[j, i + 1, 2])
-                    c01 = (cn[j + 1, i, 0], cn[j + 1, i, 1], cn[j + 1, i, 2])
-                    c11 = (cn[j + 1, i + 1, 0], cn[j + 1, i + 1, 1], cn[j + 1, i + 1, 2])
-                    r, g, b = _adaptive_pixel(A, S, cam, st, px, py, c00, c10, c01, c11,
-                                              stk_f, stk_i, rec, cnt, reg_f[ti], reg_i[ti])
-                    image[py, px, 0] = r
-                    image[py, px, 1] = g
-                    image[py, px, 2] = b
-                    if want_aov:
-                        res = _trace_at(A, S, cam, st, px + 0.5, py + 0.5, stk_f, stk_i, rec,
-                                        cnt)
-                        _write_aov(S, aov, py, px, res, cnt[stats.TESTS] - t0,
-                                   cnt[stats.NODES] - n0)
-            continue
         for py in range(y0, y1):
             for px in range(x0, x1):
                 t0 = cnt[stats.TESTS]
@@ -214,6 +183,54 @@ def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corne
                 image[py, px, 2] = b * inv
                 if want_aov:
                     _write_aov(S, aov, py, px, first, cnt[stats.TESTS] - t0,
+                               cnt[stats.NODES] - n0)
+
+
+@jit(parallel=True)
+def render_tiles_adaptive(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corners,
+                          reg_f, reg_i, norec):
+    """:func:`render_tiles` with adaptive supersampling (settings ``aa`` adaptive): rays at
+    the pixel corners, shared between neighbouring pixels of a tile, and pixels whose
+    corners differ subdivided (:func:`_adaptive_pixel`). Same arguments."""
+    want_aov = aov.shape[0] > 0
+    for ti in prange(tiles.shape[0]):
+        x0 = tiles[ti, 0]
+        y0 = tiles[ti, 1]
+        x1 = tiles[ti, 2]
+        y1 = tiles[ti, 3]
+        cnt = counters[ti]
+        stk_f = scr_f[ti]
+        stk_i = scr_i[ti]
+        rec = norec
+        # corner colours shared between neighbouring pixels of the tile
+        tw = x1 - x0
+        th = y1 - y0
+        cn = corners[ti]
+        for j in range(th + 1):
+            for i in range(tw + 1):
+                res = _trace_at(A, S, cam, st, float(x0 + i), float(y0 + j), stk_f, stk_i,
+                                rec, cnt)
+                for k in range(3):
+                    cn[j, i, k] = res[0][k]
+        for py in range(y0, y1):
+            for px in range(x0, x1):
+                j = py - y0
+                i = px - x0
+                t0 = cnt[stats.TESTS]
+                n0 = cnt[stats.NODES]
+                c00 = (cn[j, i, 0], cn[j, i, 1], cn[j, i, 2])
+                c10 = (cn[j, i + 1, 0], cn[j, i + 1, 1], cn[j, i + 1, 2])
+                c01 = (cn[j + 1, i, 0], cn[j + 1, i, 1], cn[j + 1, i, 2])
+                c11 = (cn[j + 1, i + 1, 0], cn[j + 1, i + 1, 1], cn[j + 1, i + 1, 2])
+                r, g, b = _adaptive_pixel(A, S, cam, st, px, py, c00, c10, c01, c11,
+                                          stk_f, stk_i, rec, cnt, reg_f[ti], reg_i[ti])
+                image[py, px, 0] = r
+                image[py, px, 1] = g
+                image[py, px, 2] = b
+                if want_aov:
+                    res = _trace_at(A, S, cam, st, px + 0.5, py + 0.5, stk_f, stk_i, rec,
+                                    cnt)
+                    _write_aov(S, aov, py, px, res, cnt[stats.TESTS] - t0,
                                cnt[stats.NODES] - n0)
 
 
