@@ -139,6 +139,13 @@ def _write_aov(S, aov, y, x, res, tests, nodes):
     aov[y, x, AOV_TREE_DEPTH] = depth
 
 
+@jit(inline="always")
+def _tile(tiles, counters, scr_f, scr_i, ti):
+    """Tile ``ti``'s bounds (x0, y0, x1, y1), counter row and ray stacks."""
+    return (tiles[ti, 0], tiles[ti, 1], tiles[ti, 2], tiles[ti, 3], counters[ti], scr_f[ti],
+            scr_i[ti])
+
+
 @jit(parallel=True)
 def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corners, reg_f,
                  reg_i, norec):
@@ -156,13 +163,7 @@ def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corne
     seed = int(st[SET_SEED])
     want_aov = aov.shape[0] > 0
     for ti in prange(tiles.shape[0]):
-        x0 = tiles[ti, 0]
-        y0 = tiles[ti, 1]
-        x1 = tiles[ti, 2]
-        y1 = tiles[ti, 3]
-        cnt = counters[ti]
-        stk_f = scr_f[ti]
-        stk_i = scr_i[ti]
+        x0, y0, x1, y1, cnt, stk_f, stk_i = _tile(tiles, counters, scr_f, scr_i, ti)
         rec = norec
         for py in range(y0, y1):
             for px in range(x0, x1):
@@ -194,13 +195,7 @@ def render_tiles_adaptive(A, S, cam, st, tiles, image, aov, counters, scr_f, scr
     corners differ subdivided (:func:`_adaptive_pixel`). Same arguments."""
     want_aov = aov.shape[0] > 0
     for ti in prange(tiles.shape[0]):
-        x0 = tiles[ti, 0]
-        y0 = tiles[ti, 1]
-        x1 = tiles[ti, 2]
-        y1 = tiles[ti, 3]
-        cnt = counters[ti]
-        stk_f = scr_f[ti]
-        stk_i = scr_i[ti]
+        x0, y0, x1, y1, cnt, stk_f, stk_i = _tile(tiles, counters, scr_f, scr_i, ti)
         rec = norec
         # corner colours shared between neighbouring pixels of the tile
         tw = x1 - x0
