@@ -16,8 +16,16 @@ from scanray.accel import traverse
 from scanray.accel.traverse import specialised
 from scanray.camera import pack_camera
 from scanray.options import ACCEL_OPTIONS, validate
-from scanray.raytrace.kernel import AOV_N, empty_aov, render_tiles, tile_buffers
-from scanray.raytrace.settings import AA_ADAPTIVE, SET_AA, SET_MAX_DEPTH, pack_settings
+from scanray.raytrace.kernel import AOV_N, empty_acc, empty_aov, render_tiles, tile_buffers
+from scanray.raytrace.settings import (
+    AA_ADAPTIVE,
+    SET_AA,
+    SET_MAX_DEPTH,
+    SET_SAMPLE_BEGIN,
+    SET_SAMPLE_END,
+    SET_SPP,
+    pack_settings,
+)
 from scanray.scene.load import check_camera, load_scene
 from scanray.scene.model import Scene
 from scanray.scene.pack import PackedScene, pack
@@ -73,11 +81,39 @@ class Job:
         self.info["kernel_seconds"] = time.perf_counter() - t0
         return self.info["kernel_seconds"]
 
-    def run_tiles(self, tile_rows: np.ndarray, image: np.ndarray, aov: np.ndarray) -> np.ndarray:
+    @property
+    def spp(self) -> int:
+        return int(self.settings[SET_SPP])
+
+    def run_tiles(self, tile_rows: np.ndarray, image: np.ndarray, aov: np.ndarray, *,
+                  samples: tuple[int, int] | None = None,
+                  acc: np.ndarray | None = None) -> np.ndarray:
         """Trace the tiles ``tile_rows`` ((n, 4)) into ``image`` / ``aov``; returns their
-        (n, N_COUNTERS) counters."""
+        (n, N_COUNTERS) counters.
+
+        A progressive render traces the spp-sample pattern in pieces: ``samples`` = (begin,
+        end) traces the sample indices [begin, end) only, ``acc`` ((H, W, 3) float64)
+        holding each pixel's sum of the samples before ``begin`` and getting the sum through
+        ``end``; ``image`` gets the mean of samples [0, end). Pieces [0, k1), [k1, k2), ...,
+        [., spp) leave ``image`` bit for bit what one call with all samples leaves
+        (stratified sampling; an adaptive job traces whole pixels each call)."""
         if self.accel is None:
             raise ValueError("a raster job has no accelerator to trace tiles with")
+        st = self.settings
+        if samples is not None:
+            begin, end = samples
+            if not 0 <= begin < end <= self.spp:
+                raise ValueError(f"samples: expected 0 <= begin < end <= {self.spp}, got "
+                                 f"{samples}")
+            if begin > 0 and acc is None:
+                raise ValueError("samples after the first need acc, the sums before them")
+            st = st.copy()
+            st[SET_SAMPLE_BEGIN], st[SET_SAMPLE_END] = begin, end
+        if acc is None:
+            acc = empty_acc()
+        elif acc.shape != image.shape or acc.dtype != np.float64:
+            raise ValueError(f"acc: expected {image.shape} float64, got {acc.shape} "
+                             f"{acc.dtype}")
         counters = stats.new(len(tile_rows))
         scr = tile_buffers(len(tile_rows), self.options["tile_size"],
                            int(self.settings[SET_MAX_DEPTH]), self.settings[SET_AA] == AA_ADAPTIVE)
@@ -85,8 +121,9 @@ class Job:
         previous = numba.set_parallel_chunksize(1)
         try:
             kernel = specialised(render_tiles, self.accel)  # this accelerator's code only
-            kernel(self.accel, self.packed.arrays, self.cam, self.settings,
-                   np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, counters, *scr)
+            kernel(self.accel, self.packed.arrays, self.cam, st,
+                   np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, acc, counters,
+                   *scr)
         finally:
             numba.set_parallel_chunksize(previous)
         return counters

@@ -17,6 +17,8 @@ from scanray.raytrace.settings import (
     SET_AA_THRESHOLD,
     SET_JITTER,
     SET_MAX_DEPTH,
+    SET_SAMPLE_BEGIN,
+    SET_SAMPLE_END,
     SET_SEED,
     SET_SPP,
 )
@@ -142,14 +144,25 @@ def _write_aov(S, aov, y, x, res, tests, nodes):
 
 
 @jit(parallel=True)
-def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corners, reg_f,
-                 reg_i, norec):
+def render_tiles(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i, corners,
+                 reg_f, reg_i, norec):
     """Render ``tiles`` ((n, 4) int64: x0, y0, x1, y1, exclusive ends) into ``image``
     ((H, W, 3) float32 linear RGB) and, when it has rows, ``aov`` ((H, W, AOV_N) float32).
     ``counters`` ((n, N_COUNTERS) int64) gets one row per tile. The rest is per-tile
     buffers from :func:`tile_buffers` (kernels cannot allocate, see _jit.py); ``norec`` is an
-    empty (0, REC_N) record buffer: the render records no ray trees."""
+    empty (0, REC_N) record buffer: the render records no ray trees.
+
+    Stratified sampling traces the samples [st[SET_SAMPLE_BEGIN], st[SET_SAMPLE_END]) of
+    the spp-sample pattern (all of them unless a progressive render says otherwise). ``acc``
+    ((H, W, 3) float64, or no rows) holds each pixel's sum of the samples before the range
+    and gets the sum through its end; ``image`` gets that sum over the end, the mean so far.
+    The sum is taken in sample order in float64 whichever ranges it is traced in, so the
+    last range's image is bit for bit the whole render's. AOVs are the range's first
+    sample's. Adaptive sampling has no sample indices and ignores the range."""
     spp = int(st[SET_SPP])
+    s_begin = int(st[SET_SAMPLE_BEGIN])
+    s_end = int(st[SET_SAMPLE_END])
+    want_acc = acc.shape[0] > 0
     aa = int(st[SET_AA])
     jitter = st[SET_JITTER] > 0.0
     seed = int(st[SET_SEED])
@@ -199,16 +212,25 @@ def render_tiles(A, S, cam, st, tiles, image, aov, counters, scr_f, scr_i, corne
             for px in range(x0, x1):
                 t0 = cnt[stats.TESTS]
                 n0 = cnt[stats.NODES]
-                ox, oy = stratified_offset(px, py, 0, spp, jitter, seed)
+                ox, oy = stratified_offset(px, py, s_begin, spp, jitter, seed)
                 first = _trace_at(A, S, cam, st, px + ox, py + oy, stk_f, stk_i, rec, cnt)
                 r, g, b = first[0]
-                for si in range(1, spp):
+                if s_begin > 0:
+                    # the same additions, in the same order, as one render of all samples
+                    r = acc[py, px, 0] + r
+                    g = acc[py, px, 1] + g
+                    b = acc[py, px, 2] + b
+                for si in range(s_begin + 1, s_end):
                     ox, oy = stratified_offset(px, py, si, spp, jitter, seed)
                     res = _trace_at(A, S, cam, st, px + ox, py + oy, stk_f, stk_i, rec, cnt)
                     r += res[0][0]
                     g += res[0][1]
                     b += res[0][2]
-                inv = 1.0 / spp
+                if want_acc:
+                    acc[py, px, 0] = r
+                    acc[py, px, 1] = g
+                    acc[py, px, 2] = b
+                inv = 1.0 / s_end
                 image[py, px, 0] = r * inv
                 image[py, px, 1] = g * inv
                 image[py, px, 2] = b * inv
@@ -247,4 +269,9 @@ def trace_sample(A, S, cam, st, px, py, si, rec):
 
 def empty_aov() -> np.ndarray:
     return np.zeros((0, 0, AOV_N), np.float32)
+
+
+def empty_acc() -> np.ndarray:
+    """No sample sums: the render is not progressive."""
+    return np.zeros((0, 0, 3))
 

@@ -20,7 +20,11 @@ SET_JITTER = 13
 SET_AA_LEVELS = 14  # adaptive: maximum subdivision levels per pixel
 SET_SEED = 15
 SET_LIGHT_SAMPLES = 16  # shadow rays per emitter per shading point (shading/emitters.py)
-SET_N = 17
+# the camera samples a render traces: indices [begin, end) of the spp-sample pattern (a
+# progressive render traces the pattern in pieces and sums them, raytrace/kernel.py)
+SET_SAMPLE_BEGIN = 17
+SET_SAMPLE_END = 18
+SET_N = 19
 
 AA_NONE = 0
 AA_STRATIFIED = 1
@@ -48,4 +52,6 @@ def pack_settings(render, packed, *, max_depth: int, spp: int, aa: str, cull: bo
     st[SET_AA_LEVELS] = aa_levels
     st[SET_SEED] = seed
     st[SET_LIGHT_SAMPLES] = render.light_samples
+    st[SET_SAMPLE_BEGIN] = 0
+    st[SET_SAMPLE_END] = spp
     return st
