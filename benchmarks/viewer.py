@@ -17,7 +17,8 @@
                                 [--screenshot docs/images/viewer.png]
 
 Figures on a shared machine swing with the other jobs: each section prints the machine's
-load average beside its numbers.
+load average beside its numbers, and the orbit the CPU a frame drawn took in this process
+(server: render, encoding, event loop) and in Chromium's processes.
 """
 
 from __future__ import annotations
@@ -37,6 +38,21 @@ BUNNY = ROOT / "examples" / "bunny.toml"
 
 def load() -> str:
     return "load average {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
+
+
+def browser_cpu() -> float:
+    """CPU seconds used so far by the Chromium processes (Linux /proc; 0 elsewhere)."""
+    total = 0.0
+    for pid in os.listdir("/proc") if os.path.isdir("/proc") else []:
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                st = f.read()
+        except (OSError, ValueError):
+            continue
+        if "chrom" in st[st.find("(") + 1:st.rfind(")")]:
+            fields = st[st.rfind(")") + 2:].split()
+            total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    return total
 
 
 def orbit_cameras(scene, n: int, degrees: float = 90.0) -> list[dict]:
@@ -147,14 +163,18 @@ def browser_fps(seconds: float) -> None:
         wait_for(d, "window.scanray && window.scanray.frames > 0", 300)
         # warm until frames flow: kernels, the tessellation for this size, the cube map
         d.execute_async_script(ORBIT_JS, 1.0, 0.02, 3)
+        c0, b0 = os.times(), browser_cpu()
         r = d.execute_async_script(ORBIT_JS, seconds, 0.02, 0)
+        c1, b1 = os.times(), browser_cpu()
     finally:
         d.quit()
         srv.stop_thread()
     lat = sorted(r["latencies"])
     fps = (r["frames"] - 1) / r["span"] if r["span"] else 0.0
     print(f"## Browser: orbiting the bunny at 960x540 with shadows, raster frames ({load()})")
-    print(f"{fps:.1f} fps ({r['frames']} frames in {r['span']:.1f} s)")
+    server = c1.user + c1.system - c0.user - c0.system
+    print(f"{fps:.1f} fps ({r['frames']} frames in {r['span']:.1f} s); CPU a frame: server "
+          f"{server / r['frames'] * 1e3:.0f} ms, Chromium {(b1 - b0) / r['frames'] * 1e3:.0f} ms")
     if lat:
         p95 = lat[min(len(lat) - 1, int(0.95 * len(lat)))]
         print(f"move event -> its frame drawn: median {statistics.median(lat):.0f} ms, "
@@ -202,8 +222,14 @@ def main() -> int:
     a = ap.parse_args()
     import numba
 
+    from scanray.view.server import passive_threads
+
+    # what scanray view does before its first kernel: here before the Renderer's section
+    # too, since the setting is read once, when the first parallel kernel starts the threads
+    passive_threads()
+
     print(f"# benchmarks/viewer.py: {os.cpu_count()} CPUs, numba threads "
-          f"{numba.get_num_threads()}")
+          f"{numba.get_num_threads()}, OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}")
     if not a.skip_renderer:
         renderer_target(a.frames, a.peer_frames)
     if not a.skip_browser:

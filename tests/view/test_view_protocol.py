@@ -48,6 +48,34 @@ def test_refined_frame_equals_render(server):
     assert np.array_equal(img, ref)
 
 
+def test_refinement_passes_add_up_to_render_and_frame_png(server):
+    """Passes at 1, 4 and 16 spp trace samples 0, 1-3 and 4-15 of the one 16-sample pattern
+    (no sample twice) and the final frame is scanray.render's and /frame.png's, exactly."""
+    async def go():
+        async with aiohttp.ClientSession() as s:
+            c = await connect(s, server)
+            await _hello(c)
+            await c.send({"type": "options", "spp": 16})
+            msgs = await c.until(final)
+            async with s.get(f"http://127.0.0.1:{server.port}/frame.png?token={server.token}"
+                             f"&spp=16") as r:
+                png = await r.read()
+            return msgs, png
+
+    msgs, png = run(go())
+    seq = msgs[-1][1]["seq"]
+    stats = {m[1]["pass"]: m[1] for m in msgs if m[0] == "text" and m[1]["type"] == "stats"}
+    n = SIZE["width"] * SIZE["height"]
+    assert stats["1 spp"]["rays_primary"] == n
+    assert stats["4 spp"]["rays_primary"] == 3 * n
+    assert stats["16 spp (final)"]["rays_primary"] == 12 * n
+    tiles = [m for m in msgs if m[0] == "frame" and m[1]["seq"] == seq and m[1]["kind"] == "tile"]
+    assert {m[1]["pass"] for m in tiles} == {"1 spp", "4 spp", "16 spp"}
+    img = decode(msgs[-1][2])
+    ref = to_8bit(scanray.render(spp=16, **SIZE).image)
+    assert np.array_equal(img, ref) and np.array_equal(decode(png), ref)
+
+
 def test_motion_cancels_refinement(server):
     async def go():
         async with aiohttp.ClientSession() as s:
@@ -72,6 +100,32 @@ def test_motion_cancels_refinement(server):
     assert h["seq"] > old and h["ack"] == 7 and h["moving"] and h["format"] == "jpeg"
     old_passes = {m[1]["pass"] for m in moved + later if m[0] == "frame" and m[1]["seq"] == old}
     assert "final" not in old_passes and "64 spp" not in old_passes
+
+
+def test_moving_frames_come_in_order_and_end_at_the_last_move(server):
+    """Moving frames are pipelined (one renders while the last is encoded and sent): they
+    still arrive in order, each showing a later move, and the last shows the last move."""
+    async def go():
+        async with aiohttp.ClientSession() as s:
+            c = await connect(s, server)
+            await _hello(c)
+            await c.send({"type": "options", "renderer": "raster", "view": "color"})
+            await c.until(final)
+            for i in range(1, 21):
+                await c.send({"type": "move", "orbit": [0.01, 0.0], "id": i})
+            got = await c.until(lambda m: m[0] == "frame" and m[1]["ack"] == 20)
+            await c.send({"type": "rest"})
+            got += await c.until(final)
+            await c.send({"type": "camera", "camera": None})
+            return got
+
+    msgs = run(go())
+    moving = [m[1] for m in msgs if m[0] == "frame" and m[1]["moving"]]
+    acks = [h["ack"] for h in moving]
+    assert acks == sorted(set(acks)) and acks[-1] == 20, acks
+    assert all(h["format"] == "jpeg" and h["pass"] == "raster" for h in moving)
+    # the refinement's final frame comes after the last moving frame
+    assert msgs[-1][1]["pass"] == "final" and not msgs[-1][1]["moving"]
 
 
 def test_pick_tree_sums_to_the_pixel(server):

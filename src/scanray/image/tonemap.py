@@ -52,22 +52,29 @@ _LUT_SIZE = 1 << 16
 _LUT8: np.ndarray | None = None
 
 
-def to_8bit(img: np.ndarray) -> np.ndarray:
-    """Linear float RGB to sRGB uint8, through a 65536-entry table of the exact transfer
-    function (one table step is 1/20 of an 8-bit step even in the darkest, linear part:
-    the result equals the direct formula's except where a value lies within 1/65535 of a
-    rounding boundary)."""
+def lut8() -> np.ndarray:
+    """(65536,) uint8: the sRGB byte of each table step (made on first use)."""
     global _LUT8
     if _LUT8 is None:
         x = (np.arange(_LUT_SIZE) + 0.5) / (_LUT_SIZE - 1)
         _LUT8 = (linear_to_srgb(x) * 255.0 + 0.5).astype(np.uint8)
+    return _LUT8
+
+
+def to_8bit(img: np.ndarray) -> np.ndarray:
+    """Linear float RGB to sRGB uint8, through a 65536-entry table of the exact transfer
+    function (one table step is 1/20 of an 8-bit step even in the darkest, linear part:
+    the result equals the direct formula's except where a value lies within 1/65535 of a
+    rounding boundary). The viewer's frames use a one-pass kernel of the same steps
+    (``view/srgb.py``)."""
+    lut = lut8()
     # clip to [0, 1] with NaN -> 0, +inf -> 1, -inf -> 0: fmax and fmin take the number
     # over a NaN, so two passes do what nan_to_num and clip did in six (49.7 -> 23.7 ms a
     # 1080p image, the same bytes)
     idx = np.fmax(np.asarray(img, dtype=np.float32), np.float32(0.0))
     np.fmin(idx, np.float32(1.0), out=idx)
     idx *= np.float32(_LUT_SIZE - 1)
-    return _LUT8[idx.astype(np.uint16)]
+    return lut[idx.astype(np.uint16)]
 
 
 def to_16bit(img: np.ndarray) -> np.ndarray:

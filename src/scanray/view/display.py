@@ -1,7 +1,7 @@
 """What a frame shows, as 8-bit sRGB: the colour, an AOV or a heat map, and the split and
 difference views of the two pipelines; and the encodings frames travel in.
 
-Moving frames go as JPEG (a 960x540 frame is ~60 KB and encodes in a few ms), refined ones
+Moving frames go as JPEG (a 960x540 bunny frame is ~80 KB and encodes in ~3 ms of CPU), refined ones
 as PNG (lossless: the page then shows exactly what ``scanray render`` writes).
 """
 
@@ -11,8 +11,8 @@ import io
 
 import numpy as np
 
-from scanray.image.tonemap import to_8bit
 from scanray.inspect.heatmap import false_colour
+from scanray.view.srgb import to_8bit
 
 #: what the page can show: the colour, or one AOV / cost map
 VIEWS = ("color", "depth", "normal", "albedo", "id", "tests", "nodes", "tree_depth")

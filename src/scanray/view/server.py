@@ -13,8 +13,18 @@ A local server is still a server (the guards follow Jupyter's):
 - a message is parsed with limits (protocol.py) and a bad one gets an error reply; frame
   sizes and the number of clients are capped.
 
-Rendering runs on one worker thread (the kernels release the GIL and are parallel inside),
-so the event loop stays free to receive moves while a frame is drawn.
+Rendering runs on one worker thread (the kernels are compiled ``nogil`` and are parallel
+inside), so the event loop stays free to receive moves while a frame is drawn. Frames are
+converted to 8-bit sRGB and encoded on a second thread (NumPy's loops and Pillow's JPEG and
+PNG encoders release the GIL too), so a moving frame is encoded and sent while the next one
+renders. The WebSocket does not compress (permessage-deflate): the frames are JPEG or PNG
+already, and deflating them again cost CPU on both ends for nothing.
+
+The kernels' OpenMP threads are made to sleep, not spin, between parallel regions
+(:func:`passive_threads`): a raster frame is a dozen short regions with Python between
+them, and GNU OpenMP's default spinning burnt about half of a moving frame's CPU (on the
+2-core development machine 75-94 ms of CPU a 960x540 bunny frame spinning, 41 ms
+sleeping), CPU which the encoding thread and the browser on the same machine needed.
 """
 
 from __future__ import annotations
@@ -23,6 +33,7 @@ import asyncio
 import hmac
 import json
 import logging
+import os
 import secrets
 import socket
 import threading
@@ -50,6 +61,18 @@ STATIC = {"index.html": "text/html", "app.js": "text/javascript", "style.css": "
 LOOPBACK = ("127.0.0.1", "localhost", "[::1]")
 
 
+def passive_threads() -> bool:
+    """Ask OpenMP (Numba's ``omp`` threading layer) to put idle threads to sleep at once,
+    unless ``OMP_WAIT_POLICY`` is already set. It is read when the threads start, that is,
+    at the first parallel kernel of the process: True if that is still to come."""
+    from numba.np.ufunc import parallel
+
+    if parallel._is_initialized:
+        return os.environ.get("OMP_WAIT_POLICY", "").upper() == "PASSIVE"
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    return True
+
+
 def _static_files() -> dict[str, tuple[bytes, str]]:
     root = resources.files("scanray.view") / "static"
     return {name: ((root / name).read_bytes(), ctype) for name, ctype in STATIC.items()}
@@ -70,7 +93,9 @@ class ViewServer:
         self.host, self.port = host, port
         self.watch_path = Path(watch).resolve() if watch else None
         self.token = secrets.token_urlsafe(24)
+        passive_threads()  # before the Renderer runs its first parallel kernel
         self.pool = ThreadPoolExecutor(1, thread_name_prefix="scanray-render")
+        self.encoder = ThreadPoolExecutor(1, thread_name_prefix="scanray-encode")
         self.renderer = self.make_renderer()  # a bad scene fails here, before serving
         self.camera: dict = self.scene_camera()
         self.moved = False
@@ -103,6 +128,10 @@ class ViewServer:
     async def run(self, fn, *args):
         """``fn(*args)`` on the render thread."""
         return await asyncio.get_running_loop().run_in_executor(self.pool, fn, *args)
+
+    async def encode(self, fn, *args):
+        """``fn(*args)`` on the encoding thread (beside the render thread)."""
+        return await asyncio.get_running_loop().run_in_executor(self.encoder, fn, *args)
 
     @property
     def url(self) -> str:
@@ -181,7 +210,8 @@ class ViewServer:
         if len(self.sessions) >= MAX_CLIENTS:
             return web.Response(status=503, text=f"scanray view: {MAX_CLIENTS} clients "
                                                  f"already connected\n")
-        ws = web.WebSocketResponse(max_msg_size=TRANSPORT_MAX_BYTES, heartbeat=30.0)
+        ws = web.WebSocketResponse(max_msg_size=TRANSPORT_MAX_BYTES, heartbeat=30.0,
+                                   compress=False)
         await ws.prepare(request)
         lock = asyncio.Lock()
 
@@ -217,7 +247,7 @@ class ViewServer:
             pass
         finally:
             self.sessions.discard(s)
-            for t in [s.task, *picks]:
+            for t in [s.task, s.sending, *picks]:
                 if t is not None:
                     t.cancel()
         return ws
@@ -302,6 +332,7 @@ class ViewServer:
         if self.runner is not None:
             await self.runner.cleanup()
         self.pool.shutdown(wait=False, cancel_futures=True)
+        self.encoder.shutdown(wait=False, cancel_futures=True)
 
     async def serve_forever(self, on_start: Callable[[ViewServer], None] | None = None) -> None:
         await self.start()

@@ -2,14 +2,21 @@
 
 While the camera moves, every frame comes from the rasteriser (with its kept shadow maps),
 at the client's frame size, JPEG-encoded; moves that arrive during a frame are merged into
-the next (the painter always draws the latest camera). When the camera stops the ray tracer
+the next (the painter always draws the latest camera). Moving frames are pipelined: frame
+n + 1 renders on the render thread while frame n is converted, encoded (the server's
+encoding thread) and sent; at most one frame waits to be sent, so none queues behind a
+stale one. When the camera stops the ray tracer
 refines progressively (ray-traced views):
 
     1. a coarse pass at 1/COARSE of the size, 1 sample a pixel, shown scaled up;
     2. the full size at 1 sample a pixel, band by band of tiles, each band sent as it ends;
-    3. passes at 4, 16, ... samples a pixel up to the chosen spp (stratified), each band
-       replacing the last pass's; the last pass is ``scanray render`` with the same options,
-       and is sent once more as a PNG (lossless).
+    3. passes up to 4, 16, ... samples a pixel and then the chosen spp. All passes trace
+       pieces of the one stratified spp-sample pattern: the 1-spp pass its sample 0, the
+       next samples 1-3, then 4-15, ...; each adds its samples to running sums (float64, in
+       sample order) and shows their mean so far, so no sample is traced twice and the
+       last pass's image is bit for bit ``scanray render``'s with the same options. It is
+       sent once more as a PNG (lossless). (An adaptive-AA scene has no sample indices:
+       one full pass.)
 
 Any move, option or scene change bumps the session's generation; a refinement checks it
 between bands and stops at once. The renderer is the server's one :class:`scanray.Renderer`
@@ -22,14 +29,16 @@ from __future__ import annotations
 import asyncio
 import logging
 import time
+from functools import partial
 from typing import Any
 
 import numpy as np
 
 from scanray.errors import SceneError
-from scanray.image.tonemap import to_8bit
+from scanray.raytrace.settings import AA_ADAPTIVE, SET_AA
 from scanray.view import display, orbit
 from scanray.view.protocol import ProtocolError, check_size, pack_frame
+from scanray.view.srgb import to_8bit
 
 log = logging.getLogger("scanray.view")
 
@@ -74,6 +83,7 @@ class Session:
         self.last_rgb: np.ndarray | None = None  # the last ray-traced colour, for picking
         self.last_gen = -1
         self.task: asyncio.Task | None = None
+        self.sending: asyncio.Task | None = None  # the moving frame being encoded and sent
 
     # -- messages -------------------------------------------------------------------------
 
@@ -146,6 +156,7 @@ class Session:
                 if self.moving:
                     await self.raster_frame(gen, final=False)
                 else:
+                    await self.flush()  # the last moving frame goes before the refinement
                     await self.refine(gen)
             except asyncio.CancelledError:
                 raise
@@ -157,17 +168,28 @@ class Session:
                 log.exception("frame failed")
                 await self.error(f"scanray view: frame failed: {type(e).__name__}: {e}")
 
-    async def send_frame(self, rgb8: np.ndarray, fmt: str, gen: int, pass_: str, kind="frame",
+    async def send_frame(self, pixels, fmt: str, gen: int, pass_: str, kind="frame",
                          x=0, y=0, W=None, H=None, moving=False, ack=None) -> None:
-        """``moving``: a frame drawn for a camera in motion (not a refinement's); ``ack``: the
-        last move it shows (default: the last received)."""
-        h, w = rgb8.shape[:2]
+        """Send ``pixels``, (H, W, 3) uint8 or a function returning them (run on the
+        encoding thread with the encoding: to_8bit of a frame is work too). ``moving``: a
+        frame drawn for a camera in motion (not a refinement's); ``ack``: the last move it
+        shows (default: the last received)."""
+        ack = self.ack if ack is None else ack
+
+        def encode():
+            rgb8 = pixels() if callable(pixels) else pixels
+            return rgb8.shape, display.encode(rgb8, fmt)
+
+        (h, w, _), payload = await self.server.encode(encode)
         header = {"kind": kind, "x": x, "y": y, "w": w, "h": h, "W": W or w, "H": H or h,
-                  "format": fmt, "pass": pass_, "seq": gen,
-                  "ack": self.ack if ack is None else ack,
-                  "moving": moving}
-        payload = await self.server.run(display.encode, rgb8, fmt)
+                  "format": fmt, "pass": pass_, "seq": gen, "ack": ack, "moving": moving}
         await self.send(pack_frame(header, payload))
+
+    async def flush(self) -> None:
+        """Wait for the moving frame being sent, if any (its errors are raised here)."""
+        if self.sending is not None:
+            t, self.sending = self.sending, None
+            await t
 
     async def send_stats(self, stats: dict, pass_: str, seconds: float) -> None:
         s = {k: stats[k] for k in STATS_KEYS if k in stats}
@@ -180,16 +202,27 @@ class Session:
         return await self.server.run(lambda: r.render(camera, **overrides))
 
     async def raster_frame(self, gen: int, final: bool) -> None:
+        """A raster frame; a moving one (not ``final``) is handed to :attr:`sending` and
+        this returns once it is rendered, so the next can render while it is sent."""
         t0 = time.perf_counter()
         ack = self.ack  # the moves this frame's camera includes
         view = self.options["view"]
         view = view if view in display.RASTER_VIEWS else "color"
         res = await self.render(self.frame_camera(), image_only=view == "color",
                                 **self.render_options("raster"))
-        rgb8 = display.view_rgb8(view, res.image, res.aovs)
-        await self.send_frame(rgb8, "png" if final else "jpeg", gen,
-                              "final" if final else "raster", moving=not final, ack=ack)
-        await self.send_stats(res.stats, "raster", time.perf_counter() - t0)
+
+        async def deliver():
+            # the Renderer's frame buffers are reused only once nothing else holds them:
+            # res keeps this image from being drawn over while it is encoded
+            await self.send_frame(lambda: display.view_rgb8(view, res.image, res.aovs),
+                                  "png" if final else "jpeg", gen,
+                                  "final" if final else "raster", moving=not final, ack=ack)
+            await self.send_stats(res.stats, "raster", time.perf_counter() - t0)
+
+        await self.flush()  # frames go in order, one waiting at most
+        if final:
+            return await deliver()
+        self.sending = asyncio.get_running_loop().create_task(deliver())
 
     async def refine(self, gen: int) -> None:
         renderer, view = self.options["renderer"], self.options["view"]
@@ -206,59 +239,81 @@ class Session:
             img = (display.split(ra.image, rt.image) if renderer == "split"
                    else display.difference(ra.image, rt.image))
             self.keep(rt.image, gen)
-            await self.send_frame(to_8bit(img), "png", gen, renderer)
+            await self.send_frame(lambda: to_8bit(img), "png", gen, renderer)
             return await self.send_stats(rt.stats, renderer, time.perf_counter() - t0)
         if view != "color":
             res = await self.render(cam, spp=1, aov=display.aov_name(view), **opts)
             if gen != self.gen:
                 return
             self.keep(res.image, gen)
-            await self.send_frame(display.view_rgb8(view, res.image, res.aovs), "png", gen,
-                                  view)
+            await self.send_frame(lambda: display.view_rgb8(view, res.image, res.aovs), "png",
+                                  gen, view)
             return await self.send_stats(res.stats, view, time.perf_counter() - t0)
         W, H = self.size
         coarse = {**cam, "width": max(1, W // COARSE), "height": max(1, H // COARSE)}
         res = await self.render(coarse, spp=1, **opts)
         if gen != self.gen:
             return
-        await self.send_frame(to_8bit(res.image), "jpeg", gen, "coarse")
-        ladder = spp_ladder(int(self.options.get("spp") or 1))
-        for spp in ladder:
-            last = spp == ladder[-1]
-            img = await self.traced_pass(gen, cam, opts, spp, t0, last)
+        await self.send_frame(lambda: to_8bit(res.image), "jpeg", gen, "coarse")
+        spp = int(self.options.get("spp") or 1)
+        job = await self.server.run(lambda: self.server.renderer.job(
+            cam, spp=spp, tile_size=REFINE_TILE, **opts))
+        # the passes trace pieces of the one spp-sample pattern and add them up
+        ladder = [spp] if job.settings[SET_AA] == AA_ADAPTIVE else spp_ladder(spp)
+        acc = np.zeros((job.height, job.width, 3))
+        begin = 0
+        for end in ladder:
+            last = end == ladder[-1]
+            img = await self.traced_pass(gen, job, acc, (begin, end), t0, last)
             if img is None:
                 return
+            begin = end
             self.keep(img, gen)
             if last:
-                await self.send_frame(to_8bit(img), "png", gen, "final")
+                await self.send_frame(partial(to_8bit, img), "png", gen, "final")
 
     def keep(self, rgb: np.ndarray, gen: int) -> None:
         self.last_rgb, self.last_gen = rgb, gen
 
-    async def traced_pass(self, gen, cam, opts, spp, t0, last) -> np.ndarray | None:
-        """One full-size pass at ``spp``, band by band; None if cancelled."""
+    async def traced_pass(self, gen, job, acc, samples, t0, last) -> np.ndarray | None:
+        """One full-size pass tracing the sample indices ``samples`` = [begin, end) of
+        ``job``'s pattern into the sums ``acc``, band by band; the mean of samples [0, end)
+        (a new image), or None if cancelled. A band is encoded and sent while the next one
+        traces."""
         from scanray import stats as st
         from scanray.api import summarize
 
-        job = await self.server.run(lambda: self.server.renderer.job(
-            cam, spp=spp, tile_size=REFINE_TILE, **opts))
+        end = samples[1]
         img, aov = job.new_buffers()
         counters = []
         ts = time.perf_counter()
         tiles = job.tiles
-        for y0 in np.unique(tiles[:, 1]):
-            if gen != self.gen:
-                return None
-            rows = tiles[tiles[:, 1] == y0]
-            counters.append(await self.server.run(job.run_tiles, rows, img, aov))
-            y1 = int(rows[:, 3].max())
-            band = to_8bit(img[int(y0):y1])
-            await self.send_frame(band, "jpeg", gen, f"{spp} spp", kind="tile", x=0, y=int(y0),
-                                  W=job.width, H=job.height)
+        sending = None
+        try:
+            for y0 in np.unique(tiles[:, 1]):
+                if gen != self.gen:
+                    break
+                rows = tiles[tiles[:, 1] == y0]
+                counters.append(await self.server.run(
+                    partial(job.run_tiles, rows, img, aov, samples=samples, acc=acc)))
+                if sending is not None:
+                    await sending
+                y1 = int(rows[:, 3].max())
+                sending = asyncio.get_running_loop().create_task(self.send_frame(
+                    partial(to_8bit, img[int(y0):y1]), "jpeg", gen, f"{end} spp", kind="tile",
+                    x=0, y=int(y0), W=job.width, H=job.height))
+            if sending is not None:
+                t, sending = sending, None
+                await t
+        finally:
+            if sending is not None:
+                sending.cancel()
+        if gen != self.gen:
+            return None
         s = summarize(np.concatenate(counters) if counters else st.new(0),
                       time.perf_counter() - ts, job)
         s["renderer"] = "raytrace"
-        await self.send_stats(s, f"{spp} spp" + (" (final)" if last else ""),
+        await self.send_stats(s, f"{end} spp" + (" (final)" if last else ""),
                               time.perf_counter() - t0)
         return img
 

@@ -39,18 +39,26 @@ function connect() {
 
 // ---- frames -------------------------------------------------------------------------
 
+// createImageBitmap decodes off the main thread; a moving frame that is overtaken by a
+// later one before its turn to draw is dropped, not drawn (the latest camera is what counts)
 let queue = Promise.resolve(); // decoded in parallel, drawn in arrival order
+let movingIn = 0; // moving frames received
 function onFrame(buf) {
+  const recv = performance.now();
   const n = new DataView(buf).getUint32(4, true);
   const header = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 8, n)));
+  if (header.moving) header.nth = ++movingIn;
   const blob = new Blob([new Uint8Array(buf, 8 + n)], { type: "image/" + header.format });
   const decoded = createImageBitmap(blob);
+  decoded.then(() => { header.decoded = performance.now(); });
+  header.recv = recv;
   queue = queue.then(() => decoded).then((bmp) => drawFrame(header, bmp))
     .catch((e) => showError("could not draw a frame: " + e));
 }
 
 function drawFrame(h, bmp) {
   if (h.seq < state.seq) { bmp.close(); return; } // a cancelled refinement's late tile
+  if (h.moving && h.nth < movingIn) { bmp.close(); state.dropped = (state.dropped || 0) + 1; return; }
   state.seq = h.seq;
   if (h.kind === "frame" && (h.W !== view.width || h.H !== view.height) && h.pass !== "coarse") {
     view.width = rays.width = h.W;
@@ -64,7 +72,7 @@ function drawFrame(h, bmp) {
   state.frames += 1;
   const now = performance.now();
   state.drawn.push({ t: now, pass: h.pass, kind: h.kind, seq: h.seq, moving: h.moving,
-                    bottom: h.y + h.h >= h.H });
+                    bottom: h.y + h.h >= h.H, recv: h.recv, decoded: h.decoded });
   if (state.drawn.length > 2000) state.drawn.splice(0, 1000);
   if (h.ack && state.sent.has(h.ack)) {
     state.latencies.push(now - state.sent.get(h.ack));
@@ -132,8 +140,19 @@ const STAT_ROWS = [
   ["tessellate s", (s) => s.t_tessellate?.toFixed(3)], ["shadow maps", (s) => s.shadow_maps],
   ["scene setup s", (s) => s.renderer_setup_seconds?.toFixed(3)],
 ];
+// the table is rebuilt at most STATS_MS apart: rebuilding it for every moving frame cost
+// the page a style, layout and paint pass a frame
+const STATS_MS = 250;
+let statsTimer = null, statsAt = 0;
 function showStats(s) {
   state.stats = s;
+  if (statsTimer !== null) return;
+  const wait = Math.max(0, statsAt + STATS_MS - performance.now());
+  statsTimer = setTimeout(() => { statsTimer = null; statsAt = performance.now(); drawStats(); },
+                          wait);
+}
+function drawStats() {
+  const s = state.stats;
   const t = $("stats");
   t.innerHTML = "";
   for (const [name, f] of STAT_ROWS) {
