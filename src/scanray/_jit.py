@@ -1,6 +1,7 @@
 """The one place Numba options live.
 
-``cache=True`` so a second process loads compiled kernels from disk instead of compiling;
+An on-disk cache (:class:`_LazyCache`) so a second process loads compiled kernels from
+disk instead of compiling;
 ``error_model="numpy"`` so that ``1/0`` in the slab test gives inf instead of raising;
 ``fastmath`` stays off: the accelerators must reproduce brute force bit for bit, and
 reassociation would let the same intersection give different t on different code paths.
@@ -33,9 +34,10 @@ Loading a kernel from that cache does not need Numba's typing and lowering regis
 Numba's ``FunctionCache.load_overload`` nevertheless refreshes the target context first,
 which imports and installs every registry (``numba.cpython.*``, ``numba.np.*``, typed
 containers, ...): ~0.16 s of CPU, a quarter of a warm ``scanray render``. Our dispatchers
-load without it (:func:`_load_without_refresh`), after initialising only Numba's runtime
-(NRT), which the loaded code links against. A cache miss still compiles as before: Numba's
-compiler refreshes the context itself before typing anything.
+load without it (:class:`_LazyCache`), after telling LLVM only where the C functions of
+Numba's runtime (NRT) are, which the loaded code calls (:func:`_runtime_symbols`), and
+without Numba's scan for extensions. A cache miss still compiles as before: Numba's
+compiler refreshes the context, runtime and extensions included, before typing anything.
 """
 
 import hashlib
@@ -48,6 +50,8 @@ from pathlib import Path
 
 import numba
 from numba import njit as _njit
+from numba.core import entrypoints
+from numba.core.caching import FunctionCache
 
 #: a decorator or call that makes a Numba kernel
 _JITTED = re.compile(rb"^\s*@(?:\w+\.)?(?:jit|njit|vectorize|guvectorize|stencil)\b", re.M)
@@ -116,27 +120,81 @@ def _set_cache_dir() -> None:
 
 _set_cache_dir()
 
-OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False, "nogil": True}
+OPTIONS = {"error_model": "numpy", "fastmath": False, "nogil": True}
 
 
-def _load_without_refresh(dispatcher):
-    """Make ``dispatcher`` load its cached code without refreshing the target context (see
-    the module doc). Uses ``FunctionCache`` internals of Numba 0.59-0.68 (pyproject bounds
-    the version); where they are missing, Numba's own loading is kept."""
-    cache = getattr(dispatcher, "_cache", None)
-    load = getattr(cache, "_load_overload", None)
-    guard = getattr(cache, "_guard_against_spurious_io_errors", None)
-    if load is None or guard is None:
+class _LazyCache:
+    """A dispatcher's on-disk cache (Numba's ``FunctionCache``), made on first use, that
+    loads cached code the short way (see the module doc).
+
+    Making a ``FunctionCache`` checks that its folder is writable by creating a temporary
+    file in it: ~0.2 ms each for the ~130 jitted functions imported, while a warm render
+    loads only the few it calls from Python (the others are inlined into those). The
+    folder is named by a hash of the kernel sources read at import (:func:`_set_cache_dir`),
+    so a cache made later still files code under the sources it was compiled from.
+
+    Uses ``FunctionCache`` internals of Numba 0.59-0.68 (pyproject bounds the version)."""
+
+    def __init__(self, py_func):
+        self._py_func = py_func
+        self._cache = None
+
+    def _real(self):
+        if self._cache is None:
+            self._cache = FunctionCache(self._py_func)
+        return self._cache
+
+    def load_overload(self, sig, target_context):
+        cache = self._real()
+        if not hasattr(cache, "_load_overload"):  # not the internals this was written for
+            return cache.load_overload(sig, target_context)
+        _runtime_symbols()
+        with cache._guard_against_spurious_io_errors():
+            cres = cache._load_overload(sig, target_context)
+        if cres is None:  # a miss: compile as Numba would, its extensions loaded first
+            entrypoints.init_all()
+        return cres
+
+    def __getattr__(self, name):  # save_overload, flush, cache_path, ...
+        return getattr(self._real(), name)
+
+
+_runtime_ready = False
+
+
+def _runtime_symbols() -> None:
+    """Tell LLVM where the C functions of Numba's runtime are (``NRT_Allocate``,
+    ``NRT_MemInfo_alloc_aligned``, ...), which loaded object code may call: the part of
+    ``rtsys.initialize`` a load needs. The rest of it compiles the runtime's own LLVM module
+    (``NRT_incref``, ``NRT_decref``, ...; ~20 ms): compiled code carries its own copies of
+    those (Numba links that module into every library it compiles), and the compiler still
+    initialises the runtime in full before it compiles anything."""
+    global _runtime_ready
+    if _runtime_ready:
+        return
+    from llvmlite import binding as ll
+    from numba.core.runtime import _nrt_python as nrt
+
+    if numba.config.NRT_STATS:
+        nrt.memsys_enable_stats()
+    for name, address in nrt.c_helpers.items():
+        ll.add_symbol(name if name.startswith("_") else "NRT_" + name, address)
+    _runtime_ready = True
+
+
+def _no_entry_points() -> None:
+    """Numba loads its extensions (``entrypoints.init_all``, a scan of every installed
+    package's entry points) before each first call; a load from the cache needs none:
+    :class:`_LazyCache` loads them before a miss compiles."""
+
+
+def _cached(dispatcher):
+    """``dispatcher`` with a :class:`_LazyCache` (it was made without ``cache=True``); a
+    plain function (``NUMBA_DISABLE_JIT=1``) as it is."""
+    if not hasattr(dispatcher, "py_func"):
         return dispatcher
-
-    def load_overload(sig, target_context):
-        from numba.core.runtime import rtsys
-
-        rtsys.initialize(target_context)  # NRT symbols the loaded object code may call
-        with guard():
-            return load(sig, target_context)
-
-    cache.load_overload = load_overload
+    dispatcher._cache = _LazyCache(dispatcher.py_func)
+    dispatcher._compilation_chain_init_hook = _no_entry_points
     return dispatcher
 
 
@@ -156,7 +214,7 @@ def with_globals(fn, replace: dict, suffix: str):
     new.__qualname__ = f"{py.__qualname__}__{suffix}"
     new.__module__, new.__doc__ = py.__module__, py.__doc__
     opts = {k: v for k, v in fn.targetoptions.items() if k != "nopython"}
-    return _load_without_refresh(_njit(cache=True, **opts)(new))
+    return _cached(_njit(**opts)(new))
 
 
 def jit(fn=None, *, nrt: bool = False, **extra):
@@ -164,5 +222,5 @@ def jit(fn=None, *, nrt: bool = False, **extra):
     project's options; ``nrt=True`` for kernels that allocate arrays."""
     opts = dict(OPTIONS, _nrt=nrt, **extra)
     if fn is None:
-        return lambda f: _load_without_refresh(_njit(**opts)(f))
-    return _load_without_refresh(_njit(**opts)(fn))
+        return lambda f: _cached(_njit(**opts)(f))
+    return _cached(_njit(**opts)(fn))
