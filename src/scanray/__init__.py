@@ -4,30 +4,27 @@
     >>> result = scanray.render(width=64, height=48)   # the built-in Whitted scene
     >>> result.image.shape
     (48, 64, 3)
+
+The names below are imported on first use (PEP 562): ``import scanray`` alone, or the
+command line's ``scanray --help``, does not load NumPy, Numba and the kernels' modules.
 """
 
-from scanray.api import RenderResult, render
-from scanray.errors import SceneError
-from scanray.renderer import Renderer
-from scanray.scene.load import load_scene
-from scanray.scene.model import (
-    Box,
-    Camera,
-    Cone,
-    Cylinder,
-    Disc,
-    Light,
-    Material,
-    Mesh,
-    Plane,
-    Polygon,
-    RenderSettings,
-    Scene,
-    Sphere,
-    Transform,
-)
+import importlib
 
 __version__ = "0.1.0"
+
+#: public name -> the module defining it, imported when the name is first read
+_HOMES = {
+    "RenderResult": "scanray.api", "render": "scanray.api",
+    "SceneError": "scanray.errors",
+    "Renderer": "scanray.renderer",
+    "load_scene": "scanray.scene.load",
+    **{name: "scanray.scene.model" for name in (
+        "Box", "Camera", "Cone", "Cylinder", "Disc", "Light", "Material", "Mesh", "Plane",
+        "Polygon", "RenderSettings", "Scene", "Sphere", "Transform")},
+    # not in __all__: RayCaster pulls in the accelerators' build code
+    "RayCaster": "scanray.raycaster",
+}
 
 __all__ = [
     "Box", "Camera", "Cone", "Cylinder", "Disc", "Light", "Material", "Mesh", "Plane", "Polygon",
@@ -37,13 +34,15 @@ __all__ = [
 
 
 def __getattr__(name):
-    # RayCaster pulls in the accelerators' build code: import it on first use
-    if name == "RayCaster":
-        from scanray.raycaster import RayCaster
-
-        return RayCaster
+    home = _HOMES.get(name)
+    if home is not None:
+        value = getattr(importlib.import_module(home), name)
+        globals()[name] = value  # later reads are plain attribute reads
+        return value
     if name == "view":  # the live viewer (a callable package): imported on first use
-        import scanray.view
-
-        return scanray.view
+        return importlib.import_module("scanray.view")
     raise AttributeError(f"module 'scanray' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_HOMES) | {"view"})
