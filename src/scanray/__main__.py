@@ -2,6 +2,6 @@
 
 import sys
 
-from scanray.cli import main
+from scanray.cli import entry
 
-sys.exit(main())
+sys.exit(entry())

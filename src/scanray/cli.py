@@ -7,6 +7,7 @@ Ctrl-C exits with 130.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import sys
 import warnings
@@ -52,12 +53,49 @@ def _one_line(show):
     return showwarning
 
 
+#: True while :func:`entry` holds the cyclic garbage collector back (see there)
+_collector_held = False
+
+
+def entry() -> int:
+    """The ``scanray`` command (console script and ``python -m scanray``): :func:`main`
+    with the cyclic garbage collector held back during the command's start-up.
+
+    A render's start-up makes some 400,000 objects that live until the process ends
+    (modules, functions, Numba's types, the loaded kernels); each collection while they
+    are made walks them and frees nothing, and the last one, at exit, walks them all again:
+    together ~0.1 s of a warm 0.6 s render. So the collector stays off until the command
+    calls :func:`started` (the ``render`` command: once its modules are imported), which
+    freezes what exists by then (``gc.freeze``: kept for good, never walked again) and
+    turns the collector back on for the rest, a long animation or server included.
+    Commands that do not call it get it before they run."""
+    global _collector_held
+    _collector_held = gc.isenabled()
+    gc.disable()
+    try:
+        return main()
+    finally:
+        started()
+
+
+def started() -> None:
+    """End of a command's start-up (see :func:`entry`); does nothing when the collector is
+    not held back (``main`` called from Python, started again)."""
+    global _collector_held
+    if _collector_held:
+        _collector_held = False
+        gc.freeze()
+        gc.enable()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return 2
+    if not getattr(args, "starts_later", False):
+        started()
     try:
         with warnings.catch_warnings():  # restores showwarning when the command is done
             warnings.showwarning = _one_line(warnings.showwarning)
@@ -71,4 +109,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(entry())

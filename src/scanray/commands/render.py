@@ -150,7 +150,7 @@ def add_parser(sub) -> None:
     from scanray.commands.render_tiled import add_arguments as add_tiled_arguments
 
     add_tiled_arguments(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, starts_later=True)  # calls cli.started itself
 
 
 #: a kernel load slower than this was a compile: say so in the summary line
@@ -212,6 +212,13 @@ def run(args: argparse.Namespace) -> int:
     if not math.isfinite(args.exposure) or abs(args.exposure) > 64:
         raise SceneError(f"expected a finite number of stops in -64..64, got {args.exposure}",
                          "options", "exposure")
+    # what a render runs (NumPy, Numba, the kernels' modules), imported while the collector
+    # is held back (cli.entry); then the collector runs again, for the render and after
+    import scanray.api  # noqa: F401
+    import scanray.renderer  # noqa: F401
+    from scanray.cli import started
+
+    started()
     opts = options_from_args(args)
     from scanray.commands import render_tiled as tiled
     from scanray.inspect.heatmap import requested
