@@ -44,14 +44,17 @@ import hashlib
 import os
 import re
 import shutil
+import struct
 import time
 import types
 from pathlib import Path
 
 import numba
+from llvmlite import binding as ll
 from numba import njit as _njit
 from numba.core import entrypoints
 from numba.core.caching import FunctionCache
+from numba.core.codegen import JITCodeLibrary
 
 #: a decorator or call that makes a Numba kernel
 _JITTED = re.compile(rb"^\s*@(?:\w+\.)?(?:jit|njit|vectorize|guvectorize|stencil)\b", re.M)
@@ -101,18 +104,49 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
+def _remembered_source_hash(base: Path) -> str:
+    """:func:`_source_hash`, remembered in ``base`` under a stamp of the package's files
+    (name, size, modification time: what Numba itself checks a cached function's file by).
+    Reading and scanning the ~140 files takes ~20 ms of every start-up; their stat ~2 ms."""
+    root = Path(__file__).resolve().parent
+    stamp = hashlib.sha1(f"{numba.__version__}\0{root}".encode())
+    for p in sorted(root.rglob("*.py")):
+        st = p.stat()
+        stamp.update(f"\0{p.relative_to(root).as_posix()}\0{st.st_size}\0{st.st_mtime_ns}"
+                     .encode())
+    memo = base / f"sources-{stamp.hexdigest()[:16]}"
+    try:
+        known = memo.read_text()
+        if re.fullmatch(r"[0-9a-f]{16}", known):
+            return known
+    except OSError:
+        pass
+    value = _source_hash()
+    try:
+        part = memo.with_name(f"{memo.name}.{os.getpid()}")
+        part.write_text(value)
+        os.replace(part, memo)
+    except OSError:
+        pass  # unwritable: computed again next time
+    return value
+
+
 def _set_cache_dir() -> None:
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
     base = Path(os.environ.get("SCANRAY_CACHE_DIR") or Path.home() / ".cache" / "scanray")
-    folder = base / f"numba-{_source_hash()}"
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        base.mkdir(parents=True, exist_ok=True)
+        folder = base / f"numba-{_remembered_source_hash(base)}"
+        folder.mkdir(exist_ok=True)
         os.utime(folder)  # mark as used
         now = time.time()
-        for old in base.glob("numba-*"):
+        for old in [*base.glob("numba-*"), *base.glob("sources-*")]:
             if old != folder and now - old.stat().st_mtime > STALE_SECONDS:
-                shutil.rmtree(old, ignore_errors=True)
+                if old.is_dir():
+                    shutil.rmtree(old, ignore_errors=True)
+                else:
+                    old.unlink(missing_ok=True)
     except OSError:
         return  # unwritable home: Numba's default (beside the sources) still works
     numba.config.CACHE_DIR = str(folder)
@@ -149,14 +183,87 @@ class _LazyCache:
         if not hasattr(cache, "_load_overload"):  # not the internals this was written for
             return cache.load_overload(sig, target_context)
         _runtime_symbols()
-        with cache._guard_against_spurious_io_errors():
-            cres = cache._load_overload(sig, target_context)
+        codegen = target_context.codegen()
+        lazy = type(codegen)._library_class is JITCodeLibrary
+        if lazy:  # this load only; under Numba's compiler lock (Dispatcher.compile)
+            codegen.unserialize_library = lambda state: _unserialize(codegen, state)
+        try:
+            with cache._guard_against_spurious_io_errors():
+                cres = cache._load_overload(sig, target_context)
+        finally:
+            if lazy:
+                del codegen.unserialize_library
         if cres is None:  # a miss: compile as Numba would, its extensions loaded first
             entrypoints.init_all()
         return cres
 
     def __getattr__(self, name):  # save_overload, flush, cache_path, ...
         return getattr(self._real(), name)
+
+
+class _LazyBitcodeLibrary(JITCodeLibrary):
+    """A code library loaded from the cache that parses its bitcode only if asked for it.
+
+    A cached library is its machine code (an object file) and its LLVM bitcode; Numba
+    parses the bitcode on load (``ll.parse_bitcode``, 40 ms of the render kernel's ~60 ms
+    load) to list the symbols it defines, and keeps the module to link into a later
+    compile that calls this library. Here the symbols come from the object file's symbol
+    table (:func:`_elf_symbols`) and the bitcode is parsed when a compile links it in."""
+
+    _bitcode = None
+    _parsed = None
+
+    @property
+    def _shared_module(self):
+        if self._parsed is None and self._bitcode is not None:
+            self._parsed, self._bitcode = ll.parse_bitcode(self._bitcode), None
+        return self._parsed
+
+    @_shared_module.setter
+    def _shared_module(self, module):
+        self._parsed, self._bitcode = module, None
+
+
+def _unserialize(codegen, state):
+    """``codegen.unserialize_library(state)`` for a library Numba cached as object code
+    (``JITCodeLibrary._unserialize``), as a :class:`_LazyBitcodeLibrary`; other kinds,
+    and object files that are not 64-bit little-endian ELF, Numba's way."""
+    name, kind, data = state
+    symbols = _elf_symbols(data[0]) if kind == "object" else None
+    if symbols is None:
+        return type(codegen).unserialize_library(codegen, state)
+    lib = _LazyBitcodeLibrary(codegen, name)
+    lib.enable_object_caching()
+    lib._set_compiled_object(data[0])
+    lib._bitcode = data[1]
+    lib._finalize_final_module()  # hands the object code to the JIT, as Numba does
+    codegen._engine._defined_symbols |= symbols
+    return lib
+
+
+def _elf_symbols(obj: bytes) -> set[str] | None:
+    """Names of the functions and data an object file defines (its symbol table), or None
+    if it is not a 64-bit little-endian ELF file. These are the names of the library's
+    bitcode that are not declarations, less its private ones (never linked against)."""
+    if obj[:6] != b"\x7fELF\x02\x01":
+        return None
+    shoff, = struct.unpack_from("<Q", obj, 0x28)
+    shentsize, shnum = struct.unpack_from("<HH", obj, 0x3A)
+    # section header: name, type, flags, addr, offset, size, link, info, align, entsize
+    sections = [struct.unpack_from("<IIQQQQIIQQ", obj, shoff + i * shentsize)
+                for i in range(shnum)]
+    names = set()
+    for sec in sections:
+        if sec[1] != 2:  # SHT_SYMTAB
+            continue
+        strings = sections[sec[6]][4]  # offset of its string table
+        table = obj[sec[4]:sec[4] + sec[5]]
+        # symbol: name, info, other, section index, value, size
+        for name, info, _, section, _, _ in struct.iter_unpack("<IBBHQQ", table):
+            if section != 0 and info & 0xF in (1, 2):  # defined; STT_OBJECT or STT_FUNC
+                end = obj.index(b"\0", strings + name)
+                names.add(obj[strings + name:end].decode())
+    return names
 
 
 _runtime_ready = False
@@ -172,7 +279,6 @@ def _runtime_symbols() -> None:
     global _runtime_ready
     if _runtime_ready:
         return
-    from llvmlite import binding as ll
     from numba.core.runtime import _nrt_python as nrt
 
     if numba.config.NRT_STATS:
