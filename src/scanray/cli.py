@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import gc
 import importlib
+import os
 import sys
 import warnings
 
@@ -73,9 +74,28 @@ def entry() -> int:
     _collector_held = gc.isenabled()
     gc.disable()
     try:
+        _import_numpy_single_blas()
         return main()
     finally:
         started()
+
+
+def _import_numpy_single_blas() -> None:
+    """Import NumPy with its OpenBLAS on one thread, unless OPENBLAS_NUM_THREADS is set.
+
+    OpenBLAS starts a thread per core as NumPy loads (~45 ms of CPU on this 2-core
+    machine, more with more cores) for matrix products scanray does not make: its largest
+    are (n, 3) @ (3, 3) vertex transforms, memory-bound and no faster on more threads
+    (3M vertices: 59 ms on 1 thread, 62 ms on 2); the render's threads are Numba's. The
+    variable is removed again at once, so child processes (``scanray bench``, Dask
+    workers) see the environment as it was."""
+    if "OPENBLAS_NUM_THREADS" in os.environ or "numpy" in sys.modules:
+        return
+    os.environ["OPENBLAS_NUM_THREADS"] = "1"
+    try:
+        import numpy  # noqa: F401
+    finally:
+        del os.environ["OPENBLAS_NUM_THREADS"]
 
 
 def started() -> None:
