@@ -62,13 +62,14 @@ def entry() -> int:
     """The ``scanray`` command (console script and ``python -m scanray``): :func:`main`
     with the cyclic garbage collector held back during the command's start-up.
 
-    A render's start-up makes some 400,000 objects that live until the process ends
-    (modules, functions, Numba's types, the loaded kernels); each collection while they
-    are made walks them and frees nothing, and the last one, at exit, walks them all again:
-    together ~0.1 s of a warm 0.6 s render. So the collector stays off until the command
-    calls :func:`started` (the ``render`` command: once its modules are imported), which
-    freezes what exists by then (``gc.freeze``: kept for good, never walked again) and
-    turns the collector back on for the rest, a long animation or server included.
+    A render's start-up makes ~90,000 objects the collector tracks that live until the
+    process ends (modules, functions, classes, Numba's types); each collection while they
+    are made walks them and frees nothing, and the last one, at exit, walks them all
+    again: ~0.15 s of CPU of a warm render on the 2-core machine (before: 0.9 s). So the
+    collector stays off until the command calls :func:`started` (the ``render`` command:
+    once its modules are imported), which freezes what exists by then (``gc.freeze``:
+    kept for good, never walked again) and turns the collector back on for the rest, a
+    long animation or server included.
     Commands that do not call it get it before they run."""
     global _collector_held
     _collector_held = gc.isenabled()
@@ -78,6 +79,11 @@ def entry() -> int:
         return main()
     finally:
         started()
+        # The interpreter's last collection, at exit, would walk all the command made since
+        # (the kernels it loaded, its arrays) to free memory the process hands back anyway:
+        # ~20 ms after a render. The outputs are written and closed by now, and what needs
+        # a finaliser at exit (weakref.finalize, atexit) still gets it.
+        gc.freeze()
 
 
 def _import_numpy_single_blas() -> None:
