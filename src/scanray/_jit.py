@@ -198,6 +198,8 @@ class _LazyCache:
         return cres
 
     def __getattr__(self, name):  # save_overload, flush, cache_path, ...
+        if name in ("_py_func", "_cache"):  # not set yet (a copy made without __init__)
+            raise AttributeError(name)
         return getattr(self._real(), name)
 
 
