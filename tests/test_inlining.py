@@ -3,11 +3,11 @@
 import copy
 
 import numpy as np
+from numba import njit
 from numba.core import ir
 from numba.core.compiler import run_frontend
 
 from scanray import _inlining
-from scanray._jit import jit
 
 
 def _sample(a, b):
@@ -76,12 +76,12 @@ def test_block_copies_share_one_scope_per_copy_of_an_ir():
         assert _dump(a) == _dump(b) == _dump(o)
 
 
-@jit(inline="always")
+@njit(inline="always")
 def _inlined_twice(x):
     return x * 2.0 + 1.0
 
 
-@jit(cache=False)
+@njit  # not cached: each run compiles it through the installed inliner
 def _uses_inlined(x):
     return _inlined_twice(x) + _inlined_twice(x + 1.0)
 

@@ -1,6 +1,7 @@
 """The one place Numba options live.
 
-``cache=True`` so a second process loads compiled kernels from disk instead of compiling;
+An on-disk cache (:class:`_LazyCache`) so a second process loads compiled kernels from
+disk instead of compiling;
 ``error_model="numpy"`` so that ``1/0`` in the slab test gives inf instead of raising;
 ``fastmath`` stays off: the accelerators must reproduce brute force bit for bit, and
 reassociation would let the same intersection give different t on different code paths.
@@ -33,22 +34,28 @@ Loading a kernel from that cache does not need Numba's typing and lowering regis
 Numba's ``FunctionCache.load_overload`` nevertheless refreshes the target context first,
 which imports and installs every registry (``numba.cpython.*``, ``numba.np.*``, typed
 containers, ...): ~0.16 s of CPU, a quarter of a warm ``scanray render``. Our dispatchers
-load without it (:func:`_load_without_refresh`), after initialising only Numba's runtime
-(NRT), which the loaded code links against. A cache miss still compiles as before: Numba's
-compiler refreshes the context itself before typing anything.
+load without it (:class:`_LazyCache`), after telling LLVM only where the C functions of
+Numba's runtime (NRT) are, which the loaded code calls (:func:`_runtime_symbols`), and
+without Numba's scan for extensions. A cache miss still compiles as before: Numba's
+compiler refreshes the context, runtime and extensions included, before typing anything.
 """
 
 import hashlib
 import os
 import re
 import shutil
+import struct
 import time
 import types
 from pathlib import Path
 
 import numba
 import numba.core.event
+from llvmlite import binding as ll
 from numba import njit as _njit
+from numba.core import entrypoints
+from numba.core.caching import FunctionCache
+from numba.core.codegen import JITCodeLibrary
 
 from scanray import _inlining
 
@@ -100,24 +107,56 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
+def _remembered_source_hash(base: Path) -> str:
+    """:func:`_source_hash`, remembered in ``base`` under a stamp of the package's files
+    (name, size, modification time: what Numba itself checks a cached function's file by).
+    Reading and scanning the ~140 files takes ~20 ms of every start-up; their stat ~2 ms."""
+    root = Path(__file__).resolve().parent
+    stamp = hashlib.sha1(f"{numba.__version__}\0{root}".encode())
+    for p in sorted(root.rglob("*.py")):
+        st = p.stat()
+        stamp.update(f"\0{p.relative_to(root).as_posix()}\0{st.st_size}\0{st.st_mtime_ns}"
+                     .encode())
+    memo = base / f"sources-{stamp.hexdigest()[:16]}"
+    try:
+        known = memo.read_text()
+        if re.fullmatch(r"[0-9a-f]{16}", known):
+            return known
+    except OSError:
+        pass
+    value = _source_hash()
+    try:
+        part = memo.with_name(f"{memo.name}.{os.getpid()}")
+        part.write_text(value)
+        os.replace(part, memo)
+    except OSError:
+        pass  # unwritable: computed again next time
+    return value
+
+
 def _set_cache_dir() -> None:
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
     base = Path(os.environ.get("SCANRAY_CACHE_DIR") or Path.home() / ".cache" / "scanray")
-    folder = base / f"numba-{_source_hash()}"
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        base.mkdir(parents=True, exist_ok=True)
+        folder = base / f"numba-{_remembered_source_hash(base)}"
+        folder.mkdir(exist_ok=True)
         os.utime(folder)  # mark as used
         now = time.time()
-        for old in base.glob("numba-*"):
+        for old in [*base.glob("numba-*"), *base.glob("sources-*")]:
             if old != folder and now - old.stat().st_mtime > STALE_SECONDS:
-                shutil.rmtree(old, ignore_errors=True)
+                if old.is_dir():
+                    shutil.rmtree(old, ignore_errors=True)
+                else:
+                    old.unlink(missing_ok=True)
     except OSError:
         return  # unwritable home: Numba's default (beside the sources) still works
     numba.config.CACHE_DIR = str(folder)
 
 
 _set_cache_dir()
+
 
 class _OnFirstCompile(numba.core.event.Listener):
     """Installs :func:`scanray._inlining.install` when Numba first compiles something: a
@@ -132,27 +171,155 @@ class _OnFirstCompile(numba.core.event.Listener):
 
 numba.core.event.register("numba:compile", _OnFirstCompile())
 
-OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False, "nogil": True}
+OPTIONS = {"error_model": "numpy", "fastmath": False, "nogil": True}
 
 
-def _load_without_refresh(dispatcher):
-    """Make ``dispatcher`` load its cached code without refreshing the target context (see
-    the module doc). Uses ``FunctionCache`` internals of Numba 0.59-0.68 (pyproject bounds
-    the version); where they are missing, Numba's own loading is kept."""
-    cache = getattr(dispatcher, "_cache", None)
-    load = getattr(cache, "_load_overload", None)
-    guard = getattr(cache, "_guard_against_spurious_io_errors", None)
-    if load is None or guard is None:
+class _LazyCache:
+    """A dispatcher's on-disk cache (Numba's ``FunctionCache``), made on first use, that
+    loads cached code the short way (see the module doc).
+
+    Making a ``FunctionCache`` checks that its folder is writable by creating a temporary
+    file in it: ~0.2 ms each for the ~130 jitted functions imported, while a warm render
+    loads only the few it calls from Python (the others are inlined into those). The
+    folder is named by a hash of the kernel sources read at import (:func:`_set_cache_dir`),
+    so a cache made later still files code under the sources it was compiled from.
+
+    Uses ``FunctionCache`` internals of Numba 0.59-0.68 (pyproject bounds the version)."""
+
+    def __init__(self, py_func):
+        self._py_func = py_func
+        self._cache = None
+
+    def _real(self):
+        if self._cache is None:
+            self._cache = FunctionCache(self._py_func)
+        return self._cache
+
+    def load_overload(self, sig, target_context):
+        cache = self._real()
+        if not hasattr(cache, "_load_overload"):  # not the internals this was written for
+            return cache.load_overload(sig, target_context)
+        _runtime_symbols()
+        codegen = target_context.codegen()
+        lazy = type(codegen)._library_class is JITCodeLibrary
+        if lazy:  # this load only; under Numba's compiler lock (Dispatcher.compile)
+            codegen.unserialize_library = lambda state: _unserialize(codegen, state)
+        try:
+            with cache._guard_against_spurious_io_errors():
+                cres = cache._load_overload(sig, target_context)
+        finally:
+            if lazy:
+                del codegen.unserialize_library
+        if cres is None:  # a miss: compile as Numba would, its extensions loaded first
+            entrypoints.init_all()
+        return cres
+
+    def __getattr__(self, name):  # save_overload, flush, cache_path, ...
+        if name in ("_py_func", "_cache"):  # not set yet (a copy made without __init__)
+            raise AttributeError(name)
+        return getattr(self._real(), name)
+
+
+class _LazyBitcodeLibrary(JITCodeLibrary):
+    """A code library loaded from the cache that parses its bitcode only if asked for it.
+
+    A cached library is its machine code (an object file) and its LLVM bitcode; Numba
+    parses the bitcode on load (``ll.parse_bitcode``, 40 ms of the render kernel's ~60 ms
+    load) to list the symbols it defines, and keeps the module to link into a later
+    compile that calls this library. Here the symbols come from the object file's symbol
+    table (:func:`_elf_symbols`) and the bitcode is parsed when a compile links it in."""
+
+    _bitcode = None
+    _parsed = None
+
+    @property
+    def _shared_module(self):
+        if self._parsed is None and self._bitcode is not None:
+            self._parsed, self._bitcode = ll.parse_bitcode(self._bitcode), None
+        return self._parsed
+
+    @_shared_module.setter
+    def _shared_module(self, module):
+        self._parsed, self._bitcode = module, None
+
+
+def _unserialize(codegen, state):
+    """``codegen.unserialize_library(state)`` for a library Numba cached as object code
+    (``JITCodeLibrary._unserialize``), as a :class:`_LazyBitcodeLibrary`; other kinds,
+    and object files that are not 64-bit little-endian ELF, Numba's way."""
+    name, kind, data = state
+    symbols = _elf_symbols(data[0]) if kind == "object" else None
+    if symbols is None:
+        return type(codegen).unserialize_library(codegen, state)
+    lib = _LazyBitcodeLibrary(codegen, name)
+    lib.enable_object_caching()
+    lib._set_compiled_object(data[0])
+    lib._bitcode = data[1]
+    lib._finalize_final_module()  # hands the object code to the JIT, as Numba does
+    codegen._engine._defined_symbols |= symbols
+    return lib
+
+
+def _elf_symbols(obj: bytes) -> set[str] | None:
+    """Names of the functions and data an object file defines (its symbol table), or None
+    if it is not a 64-bit little-endian ELF file. These are the names of the library's
+    bitcode that are not declarations, less its private ones (never linked against)."""
+    if obj[:6] != b"\x7fELF\x02\x01":
+        return None
+    shoff, = struct.unpack_from("<Q", obj, 0x28)
+    shentsize, shnum = struct.unpack_from("<HH", obj, 0x3A)
+    # section header: name, type, flags, addr, offset, size, link, info, align, entsize
+    sections = [struct.unpack_from("<IIQQQQIIQQ", obj, shoff + i * shentsize)
+                for i in range(shnum)]
+    names = set()
+    for sec in sections:
+        if sec[1] != 2:  # SHT_SYMTAB
+            continue
+        strings = sections[sec[6]][4]  # offset of its string table
+        table = obj[sec[4]:sec[4] + sec[5]]
+        # symbol: name, info, other, section index, value, size
+        for name, info, _, section, _, _ in struct.iter_unpack("<IBBHQQ", table):
+            if section != 0 and info & 0xF in (1, 2):  # defined; STT_OBJECT or STT_FUNC
+                end = obj.index(b"\0", strings + name)
+                names.add(obj[strings + name:end].decode())
+    return names
+
+
+_runtime_ready = False
+
+
+def _runtime_symbols() -> None:
+    """Tell LLVM where the C functions of Numba's runtime are (``NRT_Allocate``,
+    ``NRT_MemInfo_alloc_aligned``, ...), which loaded object code may call: the part of
+    ``rtsys.initialize`` a load needs. The rest of it compiles the runtime's own LLVM module
+    (``NRT_incref``, ``NRT_decref``, ...; ~20 ms): compiled code carries its own copies of
+    those (Numba links that module into every library it compiles), and the compiler still
+    initialises the runtime in full before it compiles anything."""
+    global _runtime_ready
+    if _runtime_ready:
+        return
+    from numba.core.runtime import _nrt_python as nrt
+
+    if numba.config.NRT_STATS:
+        nrt.memsys_enable_stats()
+    for name, address in nrt.c_helpers.items():
+        ll.add_symbol(name if name.startswith("_") else "NRT_" + name, address)
+    _runtime_ready = True
+
+
+def _no_entry_points() -> None:
+    """Numba loads its extensions (``entrypoints.init_all``, a scan of every installed
+    package's entry points) before each first call; a load from the cache needs none:
+    :class:`_LazyCache` loads them before a miss compiles."""
+
+
+def _cached(dispatcher):
+    """``dispatcher`` with a :class:`_LazyCache` (it was made without ``cache=True``); a
+    plain function (``NUMBA_DISABLE_JIT=1``) as it is."""
+    if not hasattr(dispatcher, "py_func"):
         return dispatcher
-
-    def load_overload(sig, target_context):
-        from numba.core.runtime import rtsys
-
-        rtsys.initialize(target_context)  # NRT symbols the loaded object code may call
-        with guard():
-            return load(sig, target_context)
-
-    cache.load_overload = load_overload
+    dispatcher._cache = _LazyCache(dispatcher.py_func)
+    dispatcher._compilation_chain_init_hook = _no_entry_points
     return dispatcher
 
 
@@ -172,7 +339,7 @@ def with_globals(fn, replace: dict, suffix: str):
     new.__qualname__ = f"{py.__qualname__}__{suffix}"
     new.__module__, new.__doc__ = py.__module__, py.__doc__
     opts = {k: v for k, v in fn.targetoptions.items() if k != "nopython"}
-    return _load_without_refresh(_njit(cache=True, **opts)(new))
+    return _cached(_njit(**opts)(new))
 
 
 def jit(fn=None, *, nrt: bool = False, **extra):
@@ -180,5 +347,5 @@ def jit(fn=None, *, nrt: bool = False, **extra):
     project's options; ``nrt=True`` for kernels that allocate arrays."""
     opts = dict(OPTIONS, _nrt=nrt, **extra)
     if fn is None:
-        return lambda f: _load_without_refresh(_njit(**opts)(f))
-    return _load_without_refresh(_njit(**opts)(fn))
+        return lambda f: _cached(_njit(**opts)(f))
+    return _cached(_njit(**opts)(fn))

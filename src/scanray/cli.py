@@ -7,7 +7,9 @@ Ctrl-C exits with 130.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
+import os
 import sys
 import warnings
 
@@ -52,12 +54,74 @@ def _one_line(show):
     return showwarning
 
 
+#: True while :func:`entry` holds the cyclic garbage collector back (see there)
+_collector_held = False
+
+
+def entry() -> int:
+    """The ``scanray`` command (console script and ``python -m scanray``): :func:`main`
+    with the cyclic garbage collector held back during the command's start-up.
+
+    A render's start-up makes ~90,000 objects the collector tracks that live until the
+    process ends (modules, functions, classes, Numba's types); each collection while they
+    are made walks them and frees nothing, and the last one, at exit, walks them all
+    again: ~0.15 s of CPU of a warm render on the 2-core machine (before: 0.9 s). So the
+    collector stays off until the command calls :func:`started` (the ``render`` command:
+    once its modules are imported), which freezes what exists by then (``gc.freeze``:
+    kept for good, never walked again) and turns the collector back on for the rest, a
+    long animation or server included.
+    Commands that do not call it get it before they run."""
+    global _collector_held
+    _collector_held = gc.isenabled()
+    gc.disable()
+    try:
+        _import_numpy_single_blas()
+        return main()
+    finally:
+        started()
+        # The interpreter's last collection, at exit, would walk all the command made since
+        # (the kernels it loaded, its arrays) to free memory the process hands back anyway:
+        # ~20 ms after a render. The outputs are written and closed by now, and what needs
+        # a finaliser at exit (weakref.finalize, atexit) still gets it.
+        gc.freeze()
+
+
+def _import_numpy_single_blas() -> None:
+    """Import NumPy with its OpenBLAS on one thread, unless OPENBLAS_NUM_THREADS is set.
+
+    OpenBLAS starts a thread per core as NumPy loads (~45 ms of CPU on this 2-core
+    machine, more with more cores) for matrix products scanray does not make: its largest
+    are (n, 3) @ (3, 3) vertex transforms, memory-bound and no faster on more threads
+    (3M vertices: 59 ms on 1 thread, 62 ms on 2); the render's threads are Numba's. The
+    variable is removed again at once, so child processes (``scanray bench``, Dask
+    workers) see the environment as it was."""
+    if "OPENBLAS_NUM_THREADS" in os.environ or "numpy" in sys.modules:
+        return
+    os.environ["OPENBLAS_NUM_THREADS"] = "1"
+    try:
+        import numpy  # noqa: F401
+    finally:
+        del os.environ["OPENBLAS_NUM_THREADS"]
+
+
+def started() -> None:
+    """End of a command's start-up (see :func:`entry`); does nothing when the collector is
+    not held back (``main`` called from Python, started again)."""
+    global _collector_held
+    if _collector_held:
+        _collector_held = False
+        gc.freeze()
+        gc.enable()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return 2
+    if not getattr(args, "starts_later", False):
+        started()
     try:
         with warnings.catch_warnings():  # restores showwarning when the command is done
             warnings.showwarning = _one_line(warnings.showwarning)
@@ -71,4 +135,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(entry())
