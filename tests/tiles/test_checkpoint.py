@@ -105,12 +105,20 @@ def _cli(*args):
     return [sys.executable, "-m", "scanray", "render", *args]
 
 
+def _terminal_sigint() -> None:
+    """In the child before exec: SIGINT as a terminal's Ctrl-C finds it (default action, not
+    blocked), whatever the test runner's process inherited or set; Python installs its
+    KeyboardInterrupt handler only over the default action."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def _interrupt(tmp_path, sig):
     """Start a slow checkpointed render, stop it with ``sig`` once tiles are on disk."""
     ck = tmp_path / "ck"
     out = tmp_path / "out.npy"
     p = subprocess.Popen(_cli(*SLOW, "--checkpoint", str(ck), "-o", str(out)),
-                         stderr=subprocess.PIPE, text=True)
+                         stderr=subprocess.PIPE, text=True, preexec_fn=_terminal_sigint)
     try:
         deadline = time.monotonic() + 120
         while len(list(ck.glob("tiles-*.npz"))) < 2:
@@ -124,7 +132,9 @@ def _interrupt(tmp_path, sig):
             p.kill()
             p.wait()
     saved = len(list(ck.glob("tiles-*.npz")))
-    assert not out.exists()
+    assert not out.exists(), (f"the render finished after {sig!r}: rc {p.returncode}, this "
+                              f"process's SIGINT {signal.getsignal(signal.SIGINT)!r}, blocked "
+                              f"{signal.pthread_sigmask(signal.SIG_BLOCK, [])}, {err[-400:]}")
     return p.returncode, err, ck, out, saved
 
 

@@ -41,6 +41,14 @@ material = "m"
 """
 
 
+def _terminal_sigint() -> None:
+    """In the child before exec: SIGINT as a terminal's Ctrl-C finds it (default action, not
+    blocked), whatever the test runner's process inherited or set; Python installs its
+    KeyboardInterrupt handler only over the default action."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def test_cli_prints_the_url_and_stops_on_ctrl_c():
     src = str(Path(__file__).resolve().parents[2] / "src")
     env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
