@@ -15,6 +15,7 @@ from pathlib import Path
 import aiohttp
 from viewclient import Client, decode, final, run
 
+import scanray
 from scanray.cli import main
 from scanray.scene.load import load_scene
 from scanray.view.server import ViewServer
@@ -50,7 +51,9 @@ def _terminal_sigint() -> None:
 
 
 def test_cli_prints_the_url_and_stops_on_ctrl_c():
-    src = str(Path(__file__).resolve().parents[2] / "src")
+    # the child runs the scanray this process imported (an installed copy in CI), so it
+    # finds the kernels this process compiled instead of compiling a second copy of them
+    src = str(Path(scanray.__file__).resolve().parents[1])
     env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
     p = subprocess.Popen([sys.executable, "-m", "scanray", "view", "--no-browser", "--width",
                           "32", "--height", "24"], stdout=subprocess.PIPE,
@@ -68,7 +71,11 @@ def test_cli_prints_the_url_and_stops_on_ctrl_c():
         status, body = run(get())
         assert status == 200 and decode(body).shape == (24, 32, 3)
         p.send_signal(signal.SIGINT)
-        rc = p.wait(timeout=60)
+        try:
+            rc = p.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            raise AssertionError(f"no exit after Ctrl-C: {p.communicate()[1][-2000:]}") from None
         err = p.stderr.read()
     finally:
         p.kill()
