@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 
 
@@ -41,7 +42,18 @@ def run(args: argparse.Namespace) -> int:
     server = ViewServer(lambda: scene_from_args(args), {**opts, "quiet": True},
                         host=args.host, port=args.port, watch=watch)
 
+    interrupted = []
+
+    def on_sigint() -> None:
+        interrupted.append(True)
+        server.stopping.set()
+
     def started(s: ViewServer) -> None:
+        # Ctrl-C through the loop's own signal handler: the signal then wakes the loop
+        # through its self-pipe whichever thread the kernel hands it to. With asyncio.run's
+        # plain handler, a SIGINT taken by one of the render, encoding or Numba threads
+        # waited for the main thread to wake on its own, which an idle server never did.
+        asyncio.get_running_loop().add_signal_handler(signal.SIGINT, on_sigint)
         if args.host not in ("127.0.0.1", "localhost", "::1"):
             print(f"scanray view: warning: listening on {args.host}: the scene is exposed to "
                   f"the network (the token is still required)", file=sys.stderr)
@@ -56,4 +68,6 @@ def run(args: argparse.Namespace) -> int:
     except OSError as e:
         raise SceneError(f"cannot listen on {args.host}:{args.port}: {e.strerror or e}",
                          "--port") from None
+    if interrupted:
+        raise KeyboardInterrupt  # exit 130, as Ctrl-C ends every command
     return 0
