@@ -15,9 +15,11 @@ passed in. Only build kernels and one-off entry points use ``nrt=True``.
 
 Even without NRT, a call that LLVM does not inline and that passes the scene tuple costs
 ~65 ns (the tuple's array structs are copied); the few functions called once per
-primitive test or per ray with it (``intersect_prim``, the accelerator dispatch) are
-inlined by Numba itself with ``@jit(inline="always")`` (measured: 13 ns a sphere test
-through ``intersect_prim`` instead of 77 ns).
+primitive test or per ray with it are inlined (measured: 13 ns a sphere test through
+``intersect_prim`` instead of 77 ns): by LLVM, compiled once, where they are called from
+several sites (``@jit(inline="llvm")``: ``intersect_prim``, the accelerator queries in
+the specialised kernels, the surface lookups; :mod:`scanray._llvm_inline`), by Numba
+itself, typed again at each site, otherwise (``@jit(inline="always")``).
 
 The on-disk cache lives in a folder named by a hash of the kernels' source files
 (``~/.cache/scanray/numba-<hash>``, or under ``$SCANRAY_CACHE_DIR``): Numba only checks
@@ -57,7 +59,7 @@ from numba.core import entrypoints
 from numba.core.caching import FunctionCache
 from numba.core.codegen import JITCodeLibrary
 
-from scanray import _inlining
+from scanray import _inlining, _llvm_inline
 
 #: a decorator or call that makes a Numba kernel
 _JITTED = re.compile(rb"^\s*@(?:\w+\.)?(?:jit|njit|vectorize|guvectorize|stencil)\b", re.M)
@@ -163,7 +165,8 @@ class _OnFirstCompile(numba.core.event.Listener):
     process that only loads cached kernels never imports the inliner."""
 
     def on_start(self, event) -> None:
-        _inlining.install()  # a no-op once installed
+        _inlining.install()  # no-ops once installed
+        _llvm_inline.install()
 
     def on_end(self, event) -> None:
         pass
@@ -323,29 +326,54 @@ def _cached(dispatcher):
     return dispatcher
 
 
+def renamed(py_func, suffix: str, globals_: dict | None = None):
+    """A copy of the Python function ``py_func`` named ``<name>__<suffix>``, reading
+    ``globals_`` (default: its own module's)."""
+    new = types.FunctionType(py_func.__code__,
+                             py_func.__globals__ if globals_ is None else globals_,
+                             f"{py_func.__name__}__{suffix}", py_func.__defaults__,
+                             py_func.__closure__)
+    new.__qualname__ = f"{py_func.__qualname__}__{suffix}"
+    new.__module__, new.__doc__ = py_func.__module__, py_func.__doc__
+    return new
+
+
 def with_globals(fn, replace: dict, suffix: str):
     """A new cached dispatcher compiling ``fn``'s Python function with some of the globals
     it reads replaced (the same source against other callees), with ``fn``'s options.
 
-    The copy is named ``<name>__<suffix>``: Numba names a function's cache files by its
-    qualified name, so the copy keeps entries of its own (same file, bytecode and argument
-    types as ``fn``, other code) and shows under its own name in profiles.
+    The copy is named ``<name>__<suffix>`` (:func:`renamed`): Numba names a function's
+    cache files by its qualified name, so the copy keeps entries of its own (same file,
+    bytecode and argument types as ``fn``, other code) and shows under its own name in
+    profiles.
     """
     py = fn.py_func
     g = dict(py.__globals__)
     g.update(replace)
-    new = types.FunctionType(py.__code__, g, f"{py.__name__}__{suffix}", py.__defaults__,
-                             py.__closure__)
-    new.__qualname__ = f"{py.__qualname__}__{suffix}"
-    new.__module__, new.__doc__ = py.__module__, py.__doc__
+    new = renamed(py, suffix, g)
     opts = {k: v for k, v in fn.targetoptions.items() if k != "nopython"}
-    return _cached(_njit(**opts)(new))
+    if not _llvm_inline.is_marked(py):
+        return _cached(_njit(**opts)(new))
+    _llvm_inline.mark(new)
+    return _llvm_inline.typed_plainly(_cached(_njit(**opts)(new)))
 
 
 def jit(fn=None, *, nrt: bool = False, **extra):
     """``@jit`` / ``@jit(parallel=True)`` / ``@jit(nrt=True)``: numba.njit with the
-    project's options; ``nrt=True`` for kernels that allocate arrays."""
+    project's options; ``nrt=True`` for kernels that allocate arrays.
+
+    ``inline="llvm"``: compiled once and inlined by LLVM into every caller
+    (:mod:`scanray._llvm_inline`); ``inline="always"``: inlined by Numba, typed again at
+    every call site (for the small helpers, and those called from one site only)."""
+    llvm = extra.get("inline") == "llvm"
+    if llvm:
+        extra["inline"] = "never"
     opts = dict(OPTIONS, _nrt=nrt, **extra)
-    if fn is None:
-        return lambda f: _cached(_njit(**opts)(f))
-    return _cached(_njit(**opts)(fn))
+
+    def make(f):
+        if not llvm:
+            return _cached(_njit(**opts)(f))
+        _llvm_inline.mark(f)
+        return _llvm_inline.typed_plainly(_cached(_njit(**opts)(f)))
+
+    return make if fn is None else make(fn)

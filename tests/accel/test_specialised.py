@@ -4,6 +4,7 @@ job (accel_cast goes through these copies), and the images' (tests/raytrace)."""
 
 import pytest
 
+from scanray import _llvm_inline
 from scanray.accel import KINDS, brute, bsphere, bvh, grid, octree, traverse
 from scanray.raycaster import closest_batch
 from scanray.raytrace import integrator, kernel
@@ -31,11 +32,14 @@ def test_copies_call_their_accelerator_only(packed, name):
     shadow = _globals(_globals(trace)["direct_light"])["shadow_transmittance"]
     assert trace is not integrator.trace and shadow is not integrator.shadow_transmittance
     mod = MODULES[name]
-    for fn in (trace, shadow):
-        g = _globals(fn)
-        assert g["closest_hit"].py_func is mod.closest.py_func
-        assert g["closest_hit"].targetoptions.get("inline") == "always"
-    assert _globals(shadow)["any_hit"].py_func is mod.any_hit.py_func
+    # the queries themselves, as copies named for the kind that LLVM inlines
+    for fn, key, query in ((trace, "closest_hit", mod.closest),
+                           (shadow, "closest_hit", mod.closest),
+                           (shadow, "any_hit", mod.any_hit)):
+        twin = _globals(fn)[key].py_func
+        assert twin.__code__ is query.py_func.__code__
+        assert twin.__qualname__ == f"{query.py_func.__qualname__}__{name}"
+        assert _llvm_inline.is_marked(twin) and not _llvm_inline.is_marked(query.py_func)
     # functions that never reach a query are not copied
     assert _globals(trace)["offset_scale"] is integrator.offset_scale
 

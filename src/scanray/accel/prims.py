@@ -15,7 +15,7 @@ from scanray.scene import layout as L
 from scanray.stats import CULLED, TEST_HITS, TESTS
 
 
-@jit(inline="always")
+@jit(inline="llvm")
 def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     """``(t, u, v)`` of ray (o, d) with primitive ``pid``; t = inf where missed.
 

@@ -9,8 +9,9 @@ bounding spheres and brute force).
 
 :func:`specialised` gives a kernel compiled for one accelerator only: a copy of the kernel,
 and of every jitted function on its way to ``closest_hit`` / ``any_hit``, whose calls to
-those two go straight to that accelerator's queries, inlined (Numba IR inlining, before
-typing). Each copy is named for its kind (``render_tiles__bvh``) and so has its own
+those two go straight to that accelerator's queries: copies of them named for the kind
+(``closest__bvh``), compiled once and inlined by LLVM at each call (``jit(inline="llvm")``,
+:mod:`scanray._llvm_inline`). Each copy is named for its kind (``render_tiles__bvh``) and so has its own
 entries in Numba's on-disk cache. No jitted function is passed to a cached kernel (which
 misses the cache in every new process, see DESIGN.md). Choosing by type instead (one tuple
 class per kind and ``numba.extending.overload``) was measured and dropped: an overload
@@ -26,7 +27,7 @@ accelerator benchmarks compare equal call costs.
 from numba import config
 from numba.core.dispatcher import Dispatcher
 
-from scanray._jit import jit, with_globals
+from scanray._jit import jit, renamed, with_globals
 from scanray.accel import (
     BSPHERE,
     BVH,
@@ -92,7 +93,7 @@ def build(packed, kind: str = "bvh", **options) -> tuple:
 # ---------------------------------------------------------------- per-accelerator kernels
 
 _QUERIES = {closest_hit: "closest", any_hit: "any_hit"}
-_twins: dict = {}  # (kind, query name) -> the query as an inline="always" dispatcher
+_twins: dict = {}  # (kind, query name) -> the query as an inline="llvm" dispatcher
 _copies: dict = {}  # (kernel, kind) -> its copy for that kind
 _reaches: dict = {}  # kernel -> whether it calls closest_hit / any_hit, maybe indirectly
 
@@ -127,7 +128,9 @@ def _copy(fn, kind: int):
         key = (kind, _QUERIES[fn])
         if key not in _twins:
             query = getattr(_MODULES[kind], _QUERIES[fn])
-            _twins[key] = jit(inline="always")(query.py_func)
+            # a copy named for the kind: inlined by LLVM into the specialised kernels,
+            # while the run-time dispatch keeps calling the query itself
+            _twins[key] = jit(inline="llvm")(renamed(query.py_func, _NAMES[kind]))
         return _twins[key]
     if not _reaches_queries(fn):
         return fn

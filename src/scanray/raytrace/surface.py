@@ -9,7 +9,7 @@ from scanray.geometry.vec import cross, dot, madd, normalize, sub
 from scanray.scene import layout as L
 
 
-@jit(inline="always")
+@jit(inline="llvm")
 def surface_at(S, pid, o, d, t, u, v):
     """(p, ng, ns, uv) at the hit: point, geometric normal (outward / as wound), shading
     normal and texture coordinates. Normals are unit and not yet flipped toward the ray."""

@@ -56,7 +56,7 @@ def sample_texture(S, ti, u, v):
     return r, g, bl
 
 
-@jit(inline="always")
+@jit(inline="llvm")
 def surface_color(S, mi, p, uv):
     """The material's colour C at world point p with texture coordinates uv."""
     M = S[L.S_MAT]
