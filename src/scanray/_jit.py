@@ -58,6 +58,7 @@ from numba import njit as _njit
 from numba.core import entrypoints
 from numba.core.caching import FunctionCache
 from numba.core.codegen import JITCodeLibrary
+from numba.core.types import unliteral
 
 from scanray import _inlining, _llvm_inline
 
@@ -352,10 +353,28 @@ def with_globals(fn, replace: dict, suffix: str):
     g.update(replace)
     new = renamed(py, suffix, g)
     opts = {k: v for k, v in fn.targetoptions.items() if k != "nopython"}
-    if not _llvm_inline.is_marked(py):
-        return _cached(_njit(**opts)(new))
-    _llvm_inline.mark(new)
-    return _llvm_inline.typed_plainly(_cached(_njit(**opts)(new)))
+    if _llvm_inline.is_marked(py):
+        _llvm_inline.mark(new)
+    return _typed_plainly(_cached(_njit(**opts)(new)))
+
+
+def _typed_plainly(dispatcher):
+    """``dispatcher``, typed for the plain types of its arguments when jitted code calls
+    it: Numba would compile a function called with a literal argument (``f(x, False)``,
+    ``g(a, 0, n)``) once more for that literal, and the first render compiled ~10 functions
+    twice or three times that way (the BVH's ``closest``, at 3 s a compile, among them).
+    Python calls are typed plainly by Numba already. Returns it (a plain function, under
+    NUMBA_DISABLE_JIT, as it is)."""
+    if not hasattr(dispatcher, "get_call_template"):
+        return dispatcher
+    template = dispatcher.get_call_template
+
+    def get_call_template(args, kws):
+        return template(tuple(unliteral(a) for a in args),
+                        {k: unliteral(v) for k, v in kws.items()})
+
+    dispatcher.get_call_template = get_call_template
+    return dispatcher
 
 
 def jit(fn=None, *, nrt: bool = False, **extra):
@@ -371,9 +390,8 @@ def jit(fn=None, *, nrt: bool = False, **extra):
     opts = dict(OPTIONS, _nrt=nrt, **extra)
 
     def make(f):
-        if not llvm:
-            return _cached(_njit(**opts)(f))
-        _llvm_inline.mark(f)
-        return _llvm_inline.typed_plainly(_cached(_njit(**opts)(f)))
+        if llvm:
+            _llvm_inline.mark(f)
+        return _typed_plainly(_cached(_njit(**opts)(f)))
 
     return make if fn is None else make(fn)

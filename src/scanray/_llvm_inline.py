@@ -17,9 +17,9 @@ function, as before: no call, and no copy of the scene tuple (_jit.py says why t
 matters). Results are the same bit for bit: LLVM inlines without reassociating any float
 arithmetic (no fastmath).
 
-Numba types a call of a jitted function by its arguments' types, a literal ``False``
-as ``Literal[bool](False)``: the marked functions are typed for the plain types instead
-(:func:`typed_plainly`), so one compile serves every call site.
+Every jitted function of the project is typed for its arguments' plain types when
+jitted code calls it (``_jit._typed_plainly``: a literal ``False`` as ``bool``), so one
+compile serves every call site.
 
 Functions are told apart by the start of their mangled LLVM name (Numba mangles
 ``module.qualname`` the Itanium way, then its ABI tags and argument types), so a copy that
@@ -46,23 +46,6 @@ def mark(py_func) -> None:
 
 def is_marked(py_func) -> bool:
     return (py_func.__module__, py_func.__qualname__) in _names
-
-
-def typed_plainly(dispatcher):
-    """``dispatcher``, typed for the non-literal types of its arguments when jitted code
-    calls it. Returns it (a plain function, under NUMBA_DISABLE_JIT, as it is)."""
-    if not hasattr(dispatcher, "get_call_template"):
-        return dispatcher
-    from numba.core.types import unliteral
-
-    template = dispatcher.get_call_template
-
-    def get_call_template(args, kws):
-        return template(tuple(unliteral(a) for a in args),
-                        {k: unliteral(v) for k, v in kws.items()})
-
-    dispatcher.get_call_template = get_call_template
-    return dispatcher
 
 
 def _prefix_table() -> tuple[str, ...]:
