@@ -3,6 +3,7 @@ inlined by LLVM into each caller, same results."""
 
 import math
 
+import numba
 import pytest
 from numba import config
 
@@ -40,6 +41,14 @@ def _literal_plain(x):
     return _plain(x, False)
 
 
+_numba_plain = numba.njit(renamed(_series_py, "numba"))
+
+
+@numba.njit
+def _numba_literal(x):
+    return _numba_plain(x, False) + _numba_plain(x, x > 0.0)
+
+
 def _calls(ir: str, name: str) -> int:
     return sum(1 for line in ir.splitlines() if " call " in line and name in line)
 
@@ -50,10 +59,13 @@ def test_compiled_once_and_inlined_at_every_site():
     assert _llvm_inline.is_marked(_scaled.py_func)
     ir = _two_sites.inspect_llvm(_two_sites.signatures[0])
     assert _calls(ir, "_series_py__marked") == 0
-    # an ordinary jitted callee is compiled again for the literal argument
+    # every project function is typed plainly: one compile for a literal and a variable
     assert _two_plain_sites(1.5, True) == _series_py(1.5, True) + _series_py(2.5, True)
     _literal_plain(1.5)
-    assert len(_plain.signatures) == 2
+    assert len(_plain.signatures) == 1
+    # where Numba itself compiles again for the literal
+    _numba_literal(1.5)
+    assert len(_numba_plain.signatures) == 2
 
 
 def test_marks_the_definitions_of_marked_functions_only():
