@@ -92,18 +92,12 @@ def one_cpu() -> set[int] | None:
     return cpus
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--copies", type=int, default=15, help="bunnies (default 15)")
-    ap.add_argument("--quick", action="store_true", help="3 bunnies")
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--child", type=int, help=argparse.SUPPRESS)
-    args = ap.parse_args(argv)
-    if args.child:
-        render_child(args.child)
-        return 0
-    copies = 3 if args.quick else args.copies
-
+def measure(copies: int, repeat: int) -> dict:
+    """Print and return the figures of ``copies`` bunnies: {"triangles", "packed_bytes",
+    "accel_bytes" (scanray's packed scene and BVH), "build": {name: best s, one CPU},
+    "render": the child's JSON (total, build, trace s, peak_beyond_input bytes) or None,
+    "error": the child's last stderr line where it failed}. Embree's build is left out of
+    "build" when embreex does not import."""
     from scanray.accel import bvh
     from scanray.raycaster import RayCaster
 
@@ -137,23 +131,26 @@ def main(argv=None) -> int:
     except ImportError:
         print("embree: embreex not importable, skipped (pip install embreex)")
     best = dict.fromkeys(runs, math.inf)
-    for _ in range(args.repeat):
+    for _ in range(repeat):
         for name, fn in runs.items():
             t = time.perf_counter()
             fn()
             best[name] = min(best[name], time.perf_counter() - t)
-    print("\nbuild, one CPU, best of", args.repeat)
+    print("\nbuild, one CPU, best of", repeat)
     ref = best.get("embree build (embreex)")
     for name, s in best.items():
         print(f"  {name:28s} {s:7.3f} s" + (f"   {s / ref:5.2f}x Embree" if ref else ""))
     if cpus:
         os.sched_setaffinity(0, cpus)
+    result = {"triangles": len(f), "packed_bytes": packed_b, "accel_bytes": accel_b,
+              "build": best}
 
     out = subprocess.run([sys.executable, __file__, "--child", str(copies)],
                          capture_output=True, text=True, env=os.environ)
     if out.returncode != 0:
         print("render run failed:", out.stderr.strip().splitlines()[-1:])
-        return 1
+        return {**result, "render": None,
+                "error": (out.stderr.strip().splitlines() or ["?"])[-1]}
     r = json.loads(out.stdout.strip().splitlines()[-1])
     n = r["triangles"]
     rest = r["total"] - r["build"] - r["trace"]
@@ -163,7 +160,20 @@ def main(argv=None) -> int:
     print(f"  peak memory beyond the input {r['peak_beyond_input'] / 2**20:.0f} MiB = "
           f"{r['peak_beyond_input'] / n:.0f} B a triangle; at that rate 50M triangles need "
           f"{r['peak_beyond_input'] / n * 50e6 / 2**30:.1f} GiB beyond the mesh")
-    return 0
+    return {**result, "render": r}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--copies", type=int, default=15, help="bunnies (default 15)")
+    ap.add_argument("--quick", action="store_true", help="3 bunnies")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--child", type=int, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.child:
+        render_child(args.child)
+        return 0
+    return 0 if measure(3 if args.quick else args.copies, args.repeat)["render"] else 1
 
 
 if __name__ == "__main__":

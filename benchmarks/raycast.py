@@ -118,7 +118,11 @@ def row(name: str, n_rays: int, seconds: float, ref: float | None) -> None:
     print(f"  {name:34s} {rate:9.4f} Mrays/s  {ratio} of Embree")
 
 
-def bench_rays(label, v, f, caster, origins, dirs, repeat, trimesh_rays):
+def bench_rays(label, v, f, caster, origins, dirs, repeat, trimesh_rays, threads=None):
+    """Print and return the best seconds of ``repeat`` runs on the same rays, by contender:
+    ``{"rays": n, "seconds": {name: s}, "mrays": {name: Mrays/s}}``. The names are
+    ``scanray bvh, K thread(s)`` for K in ``threads`` (default 1 and all of Numba's) and
+    ``embree (embreex, 1 thread)`` where embreex imports; ``trimesh_rays=0`` skips trimesh."""
     n = len(dirs)
     o_full = np.ascontiguousarray(np.broadcast_to(origins, dirs.shape))
     print(f"\n{label}: {n:,} rays, {len(f):,} triangles")
@@ -137,7 +141,8 @@ def bench_rays(label, v, f, caster, origins, dirs, repeat, trimesh_rays):
 
     # the candidates run in turn within every repeat, so that a load that comes and goes
     # on a shared machine weighs on all of them alike
-    runs = {f"scanray bvh, {k} thread(s)": scanray_with(k) for k in sorted({1, all_threads})}
+    runs = {f"scanray bvh, {k} thread(s)": scanray_with(k)
+            for k in sorted(threads or {1, all_threads})}
     scene = embree_scene(v, f)
     if scene is not None:
         o32 = o_full.astype(np.float32)
@@ -158,6 +163,9 @@ def bench_rays(label, v, f, caster, origins, dirs, repeat, trimesh_rays):
               "of rays")
     else:
         print("  embree: embreex not importable, skipped (pip install embreex)")
+    result = {"rays": n, "seconds": best, "mrays": {k: n / s / 1e6 for k, s in best.items()}}
+    if not trimesh_rays:
+        return result
     try:
         import trimesh
         from trimesh.ray.ray_triangle import RayMeshIntersector
@@ -170,9 +178,11 @@ def bench_rays(label, v, f, caster, origins, dirs, repeat, trimesh_rays):
         row(f"trimesh numpy engine ({len(sel):,} rays)", len(sel), tt, ref)
     except ImportError as e:
         print(f"  trimesh numpy engine: skipped ({e})")
+    return result
 
 
 def bench_build(name, v, f, repeat):
+    """Print and return the best build seconds: {"scanray": s, "embree": s or None}."""
     packed = single_mesh(v, f)
     tb = best_time(lambda: bvh.build(packed), repeat)
     te = embree_build_seconds(v, f, repeat)
@@ -183,6 +193,7 @@ def bench_build(name, v, f, repeat):
     print(line + f"   ({info['nodes']:,} nodes, depth {info['depth']}, "
           f"{info['memory_bytes'] / 2**20:.1f} MiB; "
           f"{(packed.nbytes + info['memory_bytes']) / len(f):.0f} B a triangle with the mesh)")
+    return {"scanray": tb, "embree": te}
 
 
 def main(argv=None) -> int:

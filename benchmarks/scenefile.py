@@ -96,9 +96,11 @@ def render(scene: Path, work: Path, src: Path) -> dict:
     return {"wall": wall}
 
 
-def measure(work: Path, runs: int, width: int, height: int,
-            before: Path | None = None) -> tuple[list[list[str]], list[list[str]]]:
-    """(parse rows, whole-process rows): what :func:`main` prints, for other scripts."""
+def whole_process(work: Path, runs: int, width: int, height: int,
+                  before: Path | None = None) -> dict[str, dict]:
+    """Every scene file rendered as a whole process, alternated after one untimed round:
+    {"NAME [this checkout]" (and "[before]"): {"seconds": median, "ratio": to spheres-100
+    of the same sources} or {"error": message}}."""
     files = write_files(work, width, height)
     contenders = {f"{name} [this checkout]": (lambda p=p: render(p, work, SRC))
                   for name, p in files.items()}
@@ -109,13 +111,22 @@ def measure(work: Path, runs: int, width: int, height: int,
     res = common.alternate(contenders, runs=runs, warmup=1)
     small = {tag: median_of(res[f"spheres-{SMALL} (tables) [{tag}]"], "wall")
              for tag in ("this checkout", "before") if f"spheres-{SMALL} (tables) [{tag}]" in res}
-    rows = []
+    out = {}
     for name, r in res.items():
         tag = name.rsplit("[", 1)[1].rstrip("]")
         t = median_of(r, "wall")
-        rows.append([name, fmt(t), fmt(ratio(t, small.get(tag)), ".2f") + "x"
-                     if t is not None else r[0].get("error", "-")])
-    return parse_rows(files[f"spheres-{BIG} (tables)"]), rows
+        out[name] = ({"seconds": t, "ratio": ratio(t, small.get(tag))} if t is not None
+                     else {"error": r[0].get("error", "-")})
+    return out
+
+
+def measure(work: Path, runs: int, width: int, height: int,
+            before: Path | None = None) -> tuple[list[list[str]], list[list[str]]]:
+    """(parse rows, whole-process rows): what :func:`main` prints, for other scripts."""
+    rows = [[name, fmt(r["seconds"]), fmt(r["ratio"], ".2f") + "x"] if "seconds" in r
+            else [name, "-", r["error"]]
+            for name, r in whole_process(work, runs, width, height, before).items()]
+    return parse_rows(write_files(work, width, height)[f"spheres-{BIG} (tables)"]), rows
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -64,6 +64,11 @@ class Install:
     def scanray(self) -> str:
         return str(self.venv / "bin" / "scanray")
 
+    @property
+    def command(self) -> list[str]:
+        """What runs ``scanray`` (a subclass may run another environment's)."""
+        return [self.scanray]
+
     def install(self) -> float:
         """Seconds for ``pip install SOURCE`` into a new venv (venv creation not counted)."""
         subprocess.run([sys.executable, "-m", "venv", str(self.venv)], check=True)
@@ -77,7 +82,7 @@ class Install:
         out = work / f"{self.name}.png"
         stats = work / f"{self.name}.json"
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        wall, _ = common.timed_process([self.scanray, "render", *args, "-o", str(out),
+        wall, _ = common.timed_process([*self.command, "render", *args, "-o", str(out),
                                         "--stats", str(stats), "--quiet"], env=self.env,
                                        cwd=str(work))
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -102,42 +107,66 @@ def export(ref: str, dest: Path) -> Path:
     return dest
 
 
-def first_run(inst: Install, work: Path) -> list[str]:
+def first_run_seconds(inst: Install, work: Path) -> dict[str, float]:
+    """A new venv, ``pip install`` timed, then the README's render with an empty kernel
+    cache timed whole: install, render, compile (from --stats), render CPU and total s."""
     shutil.rmtree(inst.cache, ignore_errors=True)
     t_install = inst.install()
     r = inst.render(work)  # the README's command: the default scene, 640x480
-    total = t_install + r["wall_seconds"]
-    print(f"  {inst.name}: install {t_install:.1f} s, first render {r['wall_seconds']:.1f} s "
-          f"(compile {r['kernel_seconds']:.1f} s, CPU {r['cpu_seconds']:.1f} s)", flush=True)
-    return [inst.name, fmt(t_install, ".1f"), fmt(r["wall_seconds"], ".1f"),
-            fmt(r["kernel_seconds"], ".1f"), fmt(r["cpu_seconds"], ".1f"), fmt(total, ".1f"),
-            fmt(total / FIRST_RUN_TARGET_S, ".2f")]
+    return {"install": t_install, "render": r["wall_seconds"], "compile": r["kernel_seconds"],
+            "cpu": r["cpu_seconds"], "total": t_install + r["wall_seconds"]}
 
 
-def warm_rows(installs: list[Install], work: Path, pov: str | None, runs: int,
-              threads: int) -> list[list[str]]:
-    rows = []
-    for label, w, h in (("start-up 640x480", 640, 480), ("whitted 1920x1080", 1920, 1080)):
+def first_run(inst: Install, work: Path) -> list[str]:
+    r = first_run_seconds(inst, work)
+    print(f"  {inst.name}: install {r['install']:.1f} s, first render {r['render']:.1f} s "
+          f"(compile {r['compile']:.1f} s, CPU {r['cpu']:.1f} s)", flush=True)
+    return [inst.name, fmt(r["install"], ".1f"), fmt(r["render"], ".1f"),
+            fmt(r["compile"], ".1f"), fmt(r["cpu"], ".1f"), fmt(r["total"], ".1f"),
+            fmt(r["total"] / FIRST_RUN_TARGET_S, ".2f")]
+
+
+#: the warm rows: label, width, height (the 640x480 one renders the default scene)
+WARM_SIZES = (("start-up 640x480", 640, 480), ("whitted 1920x1080", 1920, 1080))
+
+
+def warm_medians(installs: list[Install], work: Path, pov: str | None, runs: int,
+                 threads: int, sizes=WARM_SIZES) -> dict[str, dict[str, dict]]:
+    """Each warm row's contenders (the installs, then "povray" where found), alternated
+    after one untimed round: {label: {name: {"wall", "cpu", "trace"} medians in s, or
+    {"error": message}}}. The 640x480 row renders the default scene (no scene file)."""
+    out: dict[str, dict[str, dict]] = {}
+    for label, w, h in sizes:
         size = ["--width", str(w), "--height", str(h), "--threads", str(threads)]
         # the default scene when left out; the 1080p row names the benchmark's copy of it
-        scene = [] if w == 640 else [str(SCENES / "whitted.json")]
+        scene = [] if (w, h) == (640, 480) else [str(SCENES / "whitted.json")]
         contenders = {i.name: (lambda i=i, a=(*scene, *size): i.render(work, *a))
                       for i in installs}
         if pov is not None:
             contenders["povray"] = lambda w=w, h=h: with_cpu(lambda: povray.render(
                 pov, SCENES / "whitted.pov", work / "povray.png", w, h, threads))
         res = common.alternate(contenders, runs, warmup=1)
-        base = median_of(res.get("povray", [{}]), "wall_seconds")
-        first = median_of(res[installs[0].name], "wall_seconds")
-        for name, r in res.items():
-            if "error" in r[0]:
-                rows.append([label, name, r[0]["error"][:60], "", "", "", ""])
-                continue
-            wall = median_of(r, "wall_seconds")
-            trace = median_of(r, "seconds") if name != "povray" else median_of(r, "trace_seconds")
-            rows.append([label, name, fmt(wall), fmt(median_of(r, "cpu_seconds")), fmt(trace),
-                         fmt(ratio(wall, base), ".2f"), fmt(ratio(wall, first), ".2f")])
+        out[label] = {
+            name: ({"error": r[0]["error"]} if "error" in r[0] else
+                   {"wall": median_of(r, "wall_seconds"), "cpu": median_of(r, "cpu_seconds"),
+                    "trace": median_of(r, "trace_seconds" if name == "povray" else "seconds")})
+            for name, r in res.items()}
         print(f"  {label}: done", flush=True)
+    return out
+
+
+def warm_rows(installs: list[Install], work: Path, pov: str | None, runs: int,
+              threads: int) -> list[list[str]]:
+    rows = []
+    for label, res in warm_medians(installs, work, pov, runs, threads).items():
+        base = res.get("povray", {}).get("wall")
+        first = res[installs[0].name].get("wall")
+        for name, r in res.items():
+            if "error" in r:
+                rows.append([label, name, r["error"][:60], "", "", "", ""])
+                continue
+            rows.append([label, name, fmt(r["wall"]), fmt(r["cpu"]), fmt(r["trace"]),
+                         fmt(ratio(r["wall"], base), ".2f"), fmt(ratio(r["wall"], first), ".2f")])
     return rows
 
 
