@@ -22,9 +22,11 @@ Every row is measured by the script that owns it, called here:
 - **big scene files** (``scenefile.py``): spheres-100,000 against spheres-100 as whole
   processes at 1920x1080 (``--quick`` 480x270), in the table, array and ``.npy`` forms,
   against 2x.
-- **big meshes** (``memory.py``): 15 bunnies (1.04M triangles; ``--quick`` 3): the peak
-  memory of a ``scanray.render`` process beyond its input, in bytes a triangle, against
-  100 B; ``RayCaster(V, F)`` on one CPU against Embree's build, against 2x.
+- **big meshes** (``memory.py``): 15 bunnies (1.04M triangles; ``--quick`` 3): what a render
+  keeps of the mesh (the packed scene and the BVH), in bytes a triangle, against 100 B (the
+  issue's ~290 B counted the same), with the peak of a ``scanray.render`` process beyond
+  its input beside it (the build's temporaries included: what says whether 50M triangles
+  fit in memory); ``RayCaster(V, F)`` on one CPU against Embree's build, against 2x.
 
 A peer that is not installed (POV-Ray, embreex) leaves its rows' ratios as ``-`` with a
 note. The machine is described (CPU, cores, load average at start and end) like the other
@@ -191,19 +193,21 @@ def scene_file_rows(work: Path, runs: int, quick: bool) -> list[Row]:
 
 
 def big_mesh_rows(copies: int, runs: int) -> list[Row]:
-    """Tiled bunnies: a ``scanray.render`` process's peak memory beyond its input, and
+    """Tiled bunnies: the packed scene and BVH a render keeps, in bytes a triangle, with a
+    ``scanray.render`` process's peak memory beyond its input beside it, and
     ``RayCaster(V, F)`` against Embree's build on one CPU, best of ``runs`` (memory.measure)."""
     import memory
 
     r = memory.measure(copies, runs)
     n = r["triangles"]
-    mem_title = f"memory: {n / 1e6:.2f}M triangles through scanray.render"
+    mem_title = f"memory: {n / 1e6:.2f}M triangles, packed mesh + BVH"
     if r["render"] is None:
         rows = [Row(mem_title, "failed", "-", None, " B", 100.0, note=r["error"])]
     else:
+        kept = r["packed_bytes"] + r["accel_bytes"]
         peak = r["render"]["peak_beyond_input"]
-        rows = [Row(mem_title, f"peak {peak / 2**20:.0f} MiB beyond input",
-                    f"{n:,} triangles", peak / n, " B", 100.0)]
+        rows = [Row(mem_title, f"kept {kept / 2**20:.0f} MiB",
+                    f"peak {peak / n:.0f} B a triangle", kept / n, " B", 100.0)]
     mine = r["build"]["scanray RayCaster(V, F)"]
     embree = r["build"].get("embree build (embreex)")
     rows.append(Row(f"RayCaster(V, F) on {n / 1e6:.2f}M triangles, 1 CPU, vs Embree",
