@@ -53,6 +53,7 @@ from scanray._jit import jit
 from scanray._stack import stack_f64, stack_i64
 from scanray.accel import BVH
 from scanray.accel.bvh_build import MAX_DEPTH, build_kernel, collapse4, prim_boxes
+from scanray.accel.bvh_simd import slab4
 from scanray.accel.prims import (
     any_unbounded,
     closer,
@@ -217,7 +218,11 @@ def _ray_setup(d):
 @jit(inline="always")
 def _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax):
     """The slabs' near and far plane distances to (entry, exit), clipped to [tmin, tmax];
-    the exit is widened by SLAB_ROBUST (Ize 2013) so a hit on a box face is never lost."""
+    the exit is widened by SLAB_ROBUST (Ize 2013) so a hit on a box face is never lost;
+    entry > exit: miss. A NaN slab (origin on a plane, direction parallel to it) fails
+    every comparison and so leaves the interval as it was: the ray counts as inside that
+    slab. The child boxes of a node take the same steps four lanes at a time
+    (:func:`scanray.accel.bvh_simd.slab4`)."""
     t0 = tx0 if tx0 > tmin else tmin
     t0 = ty0 if ty0 > t0 else t0
     t0 = tz0 if tz0 > t0 else t0
@@ -230,28 +235,9 @@ def _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax):
 
 
 @jit(inline="always")
-def _slab(bx, i, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy, fz, tmin, tmax):
-    """(entry, exit) of the ray in child box ``c`` of node ``i`` clipped to [tmin, tmax];
-    entry > exit: miss. ``nx`` is the first column of the x near planes (0: the min planes,
-    12: the max planes), ``ny`` 4 / 16, ``nz`` 8 / 20; ``fx``, ``fy``, ``fz`` the far ones.
-
-    A NaN slab (origin on a plane, direction parallel to it) fails every comparison and so
-    leaves the interval as it was: the ray counts as inside that slab. (Selects, not
-    branches, so that LLVM can test the four children side by side.)
-    """
-    tx0 = (bx[i, nx + c] - ox) * ix
-    ty0 = (bx[i, ny + c] - oy) * iy
-    tz0 = (bx[i, nz + c] - oz) * iz
-    tx1 = (bx[i, fx + c] - ox) * ix
-    ty1 = (bx[i, fy + c] - oy) * iy
-    tz1 = (bx[i, fz + c] - oz) * iz
-    return _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax)
-
-
-@jit(inline="always")
 def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
     """(entry, exit) of the ray in the root's float64 box ``fp[2:8]``, clipped to
-    [tmin, tmax], by the same rules as :func:`_slab`."""
+    [tmin, tmax], by the rules of :func:`_interval`."""
     tx0 = ((fp[2] if ix >= 0.0 else fp[5]) - ox) * ix
     ty0 = ((fp[3] if iy >= 0.0 else fp[6]) - oy) * iy
     tz0 = ((fp[4] if iz >= 0.0 else fp[7]) - oz) * iz
@@ -265,7 +251,7 @@ def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
 def _child(kid, i, c):
     """Walk code of child slot ``c`` of node ``i``: its node row (>= 0) for an inner child,
     ``-1 - (first * 65536 + count)`` for a leaf of prims[first:first + count]."""
-    count = (kid[i, 28 + c // 2] >> (16 * (c % 2))) & 0xFFFF
+    count = (kid[i, 28 + (c >> 1)] >> ((c & 1) << 4)) & 0xFFFF
     if count == 0:
         return np.int64(kid[i, 24 + c])
     return -1 - (np.int64(kid[i, 24 + c]) * 65536 + count)
@@ -294,44 +280,39 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, best_t)
     if A[1].shape[0] > 0 and r0 <= r1:
-        bx = A[1].view(np.float32)
         kid = A[1].view(np.int32)
         prims = A[3].view(np.int32)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
-        e0 = stack_f64(4)
-        e1 = stack_f64(4)
-        hit_t = stack_f64(4)
-        hit_c = stack_i64(4)
         sp = 0
         cur = np.int64(0)
         visited = 0
         while True:
             visited += 1
             if cur >= 0:
-                # the four slab tests first, as straight-line code LLVM can vectorise,
-                # then the children hit, nearest entry first
-                for c in range(4):
-                    e0[c], e1[c] = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx,
-                                         fy, fz, tmin, best_t)
-                nhit = 0
-                for c in range(4):
-                    t0 = e0[c]
-                    if t0 <= e1[c]:
-                        k = nhit
-                        while k > 0 and hit_t[k - 1] > t0:
-                            hit_t[k] = hit_t[k - 1]
-                            hit_c[k] = hit_c[k - 1]
-                            k -= 1
-                        hit_t[k] = t0
-                        hit_c[k] = _child(kid, cur, c)
-                        nhit += 1
-                if nhit > 0:
-                    for k in range(nhit - 1, 0, -1):
-                        st_node[sp] = hit_c[k]
-                        st_t[sp] = hit_t[k]
-                        sp += 1
-                    cur = hit_c[0]
+                # the four slab tests as one vector test, then the children hit, nearest
+                # entry first: one hit goes straight on; more are pushed kept in order
+                # (nearest on top, ties in slot order) and the top one taken
+                mask, te = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz,
+                                 tmin, best_t)
+                if mask != 0:
+                    if mask & (mask - 1) == 0:
+                        cur = _child(kid, cur, (mask >> 1) - (mask >> 3))
+                        continue
+                    base = sp
+                    for c in range(4):
+                        if mask >> c & 1:
+                            t0 = te[c]
+                            k = sp
+                            while k > base and st_t[k - 1] <= t0:
+                                st_t[k] = st_t[k - 1]
+                                st_node[k] = st_node[k - 1]
+                                k -= 1
+                            st_t[k] = t0
+                            st_node[k] = _child(kid, cur, c)
+                            sp += 1
+                    sp -= 1
+                    cur = st_node[sp]
                     continue
             else:
                 code = -1 - cur
@@ -379,23 +360,19 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, tmax)
     if not r0 <= r1:
         return -1
-    bx = A[1].view(np.float32)
     kid = A[1].view(np.int32)
     prims = A[3].view(np.int32)
     st_node = stack_i64(STACK)
-    e0 = stack_f64(4)
-    e1 = stack_f64(4)
     sp = 0
     cur = np.int64(0)
     while True:
         cnt[NODES] += 1
         if cur >= 0:
             # every child hit goes on the stack (any order finds a blocker)
+            mask, _ = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, tmin,
+                            tmax)
             for c in range(4):
-                e0[c], e1[c] = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy,
-                                     fz, tmin, tmax)
-            for c in range(4):
-                if e0[c] <= e1[c]:
+                if mask >> c & 1:
                     st_node[sp] = _child(kid, cur, c)
                     sp += 1
         else:

@@ -1,0 +1,96 @@
+"""The four slab tests of a 4-wide BVH node as one vector computation (LLVM IR written out).
+
+Numba hands LLVM one scalar slab test per child; LLVM's SLP vectoriser did not merge the
+four (Numba 0.68 / LLVM 15: ~60 scalar float instructions a node visit, each bound loaded
+on its own and widened with ``vcvtss2sd``). :func:`slab4` emits the same arithmetic on
+``<4 x double>`` vectors instead: the four float32 bounds of each plane are one 16-byte
+load, widened together, and the children hit come back as a 4-bit mask (``vmovmskpd``),
+so the walk branches once on the mask rather than once per child (Wald et al. 2014,
+Embree, section 4.2: one SIMD box test a node, a movemask, then a branch on the hits).
+
+Each lane does exactly what :func:`scanray.accel.bvh._interval` does, operation for
+operation and comparison for comparison (same IEEE operations, no fast-math flags), so
+every entry distance and every hit/miss decision is bit-identical to the scalar test.
+"""
+
+from __future__ import annotations
+
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+from scanray.tolerances import SLAB_ROBUST
+
+_F32X4 = ir.VectorType(ir.FloatType(), 4)
+_F64X4 = ir.VectorType(ir.DoubleType(), 4)
+
+
+def _splat(builder, x):
+    """A <4 x double> holding x in every lane."""
+    v = ir.Constant(_F64X4, ir.Undefined)
+    for k in range(4):
+        v = builder.insert_element(v, x, ir.Constant(ir.IntType(32), k))
+    return v
+
+
+@intrinsic
+def slab4(typingctx, bx, i, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, tmin, tmax):
+    """``(mask, (t0, t1, t2, t3))`` of the ray against the four child boxes of node row
+    ``i`` of ``bx`` (the (m, 16) float64 node rows ``A[1]``, whose first 24 float32
+    columns are the boxes, bvh module doc; read in place): bit c of
+    ``mask`` set where child c's slab interval clipped to [tmin, tmax] is not empty, t_c its
+    entry distance. ``nx``..``fz`` are the first columns of the near and far planes per axis
+    (``_ray_setup``), (ox, oy, oz) the origin, (ix, iy, iz) the inverse direction."""
+    if not (isinstance(bx, types.Array) and bx.dtype == types.float64 and bx.ndim == 2
+            and bx.layout == "C"):
+        return None
+    ret = types.Tuple((types.int64, types.UniTuple(types.float64, 4)))
+    sig = ret(bx, i, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, tmin, tmax)
+
+    def codegen(context, builder, sig, args):
+        ary = context.make_array(sig.args[0])(context, builder, args[0])
+        i64 = ir.IntType(64)
+        # the scalar arguments: the row and the six plane columns as int64, the rest float64
+        cast = [context.cast(builder, a, t, types.int64 if n < 7 else types.float64)
+                for n, (a, t) in enumerate(zip(args[1:], sig.args[1:], strict=True))]
+        cols = cast[1:7]
+        f64 = cast[7:15]
+        row = builder.mul(cast[0], cgutils.unpack_tuple(builder, ary.strides)[0])
+        base = builder.gep(builder.bitcast(ary.data, ir.IntType(8).as_pointer()), [row])
+        org = [_splat(builder, f64[k]) for k in range(3)]
+        inv = [_splat(builder, f64[3 + k]) for k in range(3)]
+
+        def plane(col, axis):
+            """(bound - o) * inv of the four children on plane column ``col``."""
+            p = builder.gep(base, [builder.mul(col, ir.Constant(i64, 4))])
+            v = builder.load(builder.bitcast(p, _F32X4.as_pointer()), align=4)
+            return builder.fmul(builder.fsub(builder.fpext(v, _F64X4), org[axis]), inv[axis])
+
+        def pick_gt(a, b):  # a if a > b else b
+            return builder.select(builder.fcmp_ordered(">", a, b), a, b)
+
+        def pick_lt(a, b):  # a if a < b else b
+            return builder.select(builder.fcmp_ordered("<", a, b), a, b)
+
+        tx0, ty0, tz0 = (plane(cols[k], k) for k in range(3))
+        tx1, ty1, tz1 = (plane(cols[3 + k], k) for k in range(3))
+        t0 = pick_gt(tx0, _splat(builder, f64[6]))
+        t0 = pick_gt(ty0, t0)
+        t0 = pick_gt(tz0, t0)
+        tf = pick_lt(tx1, ir.Constant(_F64X4, float("inf")))
+        tf = pick_lt(ty1, tf)
+        tf = pick_lt(tz1, tf)
+        fabs = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_F64X4, [_F64X4]),
+                                              "llvm.fabs.v4f64")
+        tf = builder.fadd(tf, builder.fmul(builder.call(fabs, [tf]),
+                                           ir.Constant(_F64X4, SLAB_ROBUST)))
+        tf = pick_lt(_splat(builder, f64[7]), tf)
+        hit = builder.fcmp_ordered("<=", t0, tf)
+        mask = builder.zext(builder.bitcast(hit, ir.IntType(4)), i64)
+        ts = context.make_tuple(builder, sig.return_type.types[1],
+                                [builder.extract_element(t0, ir.Constant(ir.IntType(32), k))
+                                 for k in range(4)])
+        return context.make_tuple(builder, sig.return_type, [mask, ts])
+
+    return sig, codegen
