@@ -27,19 +27,24 @@ the queries (``ndarray.view``, free):
   y, z) of child slot c, grown by BVH_PAD_REL and rounded outward to float32
   (:func:`outward_f32`), an empty slot the empty box (+inf, -inf); and as int32 (columns
   24..29 of the (m, 32) int32 view) the children: columns 24 + c, child c's node row, or
-  its first record in ``prims`` when it is a leaf; columns 28 and 29, the leaf sizes of
+  its first record in ``recs`` when it is a leaf; columns 28 and 29, the leaf sizes of
   slots (0, 1) and (2, 3) in 16 bits each (0: an inner child or an empty slot). Node 0 is
   the root.
-- ``A[2]``       : (0, 1) int64, unused
-- ``A[3]`` prims : (ceil(n / 2),) int64 holding (n,) int32 (padded with -1), pids of the
-  bounded primitives in leaf order
+- ``A[2]`` recs  : (n, 2) int64 holding (n, 4) int32 leaf records, one a bounded primitive
+  in leaf order: its pid, then for a triangle the rows of its three vertices in the
+  scene's vertex table (-1 for any other kind). A triangle test then reads its record and
+  the vertices, instead of the record, the pid's kind and row, the triangle's row and the
+  vertices: two dependent loads fewer, each an L2 or L3 miss for incoherent rays
+  (Embree keeps the vertices themselves in its leaves, Wald et al. 2014, section 5.2;
+  indices keep the arithmetic on the very same float64 vertices and cost 12 bytes)
+- ``A[3]``       : (0,) int64, unused
 - ``A[4]`` fp    : (8,) float64, build seconds, box padding used, the root's box (min xyz,
   max xyz, float64): a ray that misses it (most primary rays of a small object) is done
   after one slab test instead of four
 - ``A[5]`` ip    : (5,) int64, depth, leaves, leaf_size, bins, binary nodes
 
-Memory: 128 bytes a 4-wide node, about 0.27 of them a triangle, plus 4 bytes a primitive
-(the binary tree of float64 boxes took 64 bytes a node, 1.08 nodes a triangle).
+Memory: 128 bytes a 4-wide node, about 0.27 of them a triangle, plus a 16-byte record a
+primitive (the binary tree of float64 boxes took 64 bytes a node, 1.08 nodes a triangle).
 """
 
 from __future__ import annotations
@@ -59,6 +64,7 @@ from scanray.accel.prims import (
     closer,
     closest_unbounded,
     intersect_prim,
+    intersect_triangle_prim,
     is_opaque,
 )
 from scanray.errors import SceneError
@@ -118,7 +124,7 @@ def build(packed, **options) -> tuple:
     if len(pids) == 0:
         box32 = np.zeros((0, 24), np.float32)
         kids = np.zeros((0, 6), np.int32)
-        prims = np.zeros(0, np.int32)
+        order = np.zeros(0, np.int64)
         depth = m2 = 0
         pad = 0.0
         root = np.zeros(6)
@@ -137,15 +143,23 @@ def build(packed, **options) -> tuple:
         del fa, ia
         box32 = outward_f32(box64)
         del box64
-        prims = pids[order].astype(np.int32)
-    if len(prims) % 2:
-        prims = np.append(prims, np.int32(-1))
+    recs = leaf_records(S, pids[order])
     seconds = time.perf_counter() - t0
     leaves = int(np.count_nonzero(leaf_sizes(kids)))
     fp = np.array([seconds, pad, *root])
     ip = np.array([depth, leaves, o["leaf_size"], o["bins"], m2], np.int64)
-    return (np.int64(BVH), node_rows(box32, kids), np.zeros((0, 1), np.int64),
-            prims.view(np.int64), fp, ip)
+    return (np.int64(BVH), node_rows(box32, kids), recs.view(np.int64), np.zeros(0, np.int64),
+            fp, ip)
+
+
+def leaf_records(S: tuple, pids: np.ndarray) -> np.ndarray:
+    """(n, 4) int32 leaf records of ``pids`` (leaf order): pid, and a triangle's three
+    vertex rows or -1 (module doc)."""
+    recs = np.full((len(pids), 4), -1, np.int32)
+    recs[:, 0] = pids
+    tri = S[L.S_PRIM_KIND][pids] == L.TRIANGLE
+    recs[tri, 1:] = S[L.S_TRI][S[L.S_PRIM_REF][pids[tri]]]
+    return recs
 
 
 def node_rows(box32: np.ndarray, kids: np.ndarray) -> np.ndarray:
@@ -173,9 +187,7 @@ def unpack(A: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     child targets (m, 4) int32, leaf sizes (m, 4), pids (n,) int32 in leaf order."""
     box = A[1].view(np.float32)[:, :24].reshape(-1, 6, WIDTH)
     kids = A[1].view(np.int32)[:, 24:30]
-    prims = A[3].view(np.int32)
-    if len(prims) and prims[-1] < 0:
-        prims = prims[:-1]
+    prims = A[2].view(np.int32)[:, 0]
     return box, kids[:, :WIDTH], leaf_sizes(kids), prims
 
 
@@ -250,7 +262,7 @@ def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
 @jit(inline="always")
 def _child(kid, i, c):
     """Walk code of child slot ``c`` of node ``i``: its node row (>= 0) for an inner child,
-    ``-1 - (first * 65536 + count)`` for a leaf of prims[first:first + count]."""
+    ``-1 - (first * 65536 + count)`` for a leaf of recs[first:first + count]."""
     count = (kid[i, 28 + (c >> 1)] >> ((c & 1) << 4)) & 0xFFFF
     if count == 0:
         return np.int64(kid[i, 24 + c])
@@ -281,7 +293,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, best_t)
     if A[1].shape[0] > 0 and r0 <= r1:
         kid = A[1].view(np.int32)
-        prims = A[3].view(np.int32)
+        rec = A[2].view(np.int32)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
         sp = 0
@@ -318,8 +330,13 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
                 code = -1 - cur
                 first = code >> 16
                 for k in range(first, first + (code & 0xFFFF)):
-                    pid = prims[k]
-                    t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
+                    pid = rec[k, 0]
+                    if rec[k, 1] >= 0:
+                        t, u, v = intersect_triangle_prim(S, pid, rec[k, 1], rec[k, 2],
+                                                          rec[k, 3], o, d, tmin, tmax, cull,
+                                                          cnt)
+                    else:
+                        t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
                     if t < math.inf and closer(t, pid, best_t, best_pid):
                         best_t = t
                         best_pid = pid
@@ -361,7 +378,7 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     if not r0 <= r1:
         return -1
     kid = A[1].view(np.int32)
-    prims = A[3].view(np.int32)
+    rec = A[2].view(np.int32)
     st_node = stack_i64(STACK)
     sp = 0
     cur = np.int64(0)
@@ -379,10 +396,14 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
             code = -1 - cur
             first = code >> 16
             for k in range(first, first + (code & 0xFFFF)):
-                pid = prims[k]
+                pid = rec[k, 0]
                 if opaque_only and not is_opaque(S, pid):
                     continue
-                t, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
+                if rec[k, 1] >= 0:
+                    t, _, _ = intersect_triangle_prim(S, pid, rec[k, 1], rec[k, 2], rec[k, 3],
+                                                      o, d, tmin, tmax, False, cnt)
+                else:
+                    t, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
                 if t < math.inf:
                     return pid
         if sp == 0:

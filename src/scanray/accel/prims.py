@@ -10,7 +10,7 @@ from scanray.geometry.disc import intersect_disc
 from scanray.geometry.plane import intersect_plane
 from scanray.geometry.polygon import intersect_polygon
 from scanray.geometry.sphere import intersect_sphere
-from scanray.geometry.triangle import intersect_triangle
+from scanray.geometry.triangle import intersect_triangle_rows
 from scanray.scene import layout as L
 from scanray.stats import CULLED, TEST_HITS, TESTS
 
@@ -25,29 +25,14 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
     """
     kind = S[L.S_PRIM_KIND][pid]
     ref = S[L.S_PRIM_REF][pid]
+    if kind == L.TRIANGLE:
+        tri = S[L.S_TRI]
+        return intersect_triangle_prim(S, pid, tri[ref, 0], tri[ref, 1], tri[ref, 2], o, d,
+                                       tmin, tmax, cull, cnt)
     cnt[TESTS] += 1
     u = 0.0
     v = 0.0
-    if kind == L.TRIANGLE:
-        if cull and (S[L.S_PRIM_FLAGS][pid] & L.FLAG_CLOSED) != 0:
-            vt = S[L.S_VERTS]
-            a = S[L.S_TRI][ref, 0]
-            b = S[L.S_TRI][ref, 1]
-            c = S[L.S_TRI][ref, 2]
-            e1x = vt[b, 0] - vt[a, 0]
-            e1y = vt[b, 1] - vt[a, 1]
-            e1z = vt[b, 2] - vt[a, 2]
-            e2x = vt[c, 0] - vt[a, 0]
-            e2y = vt[c, 1] - vt[a, 1]
-            e2z = vt[c, 2] - vt[a, 2]
-            nx = e1y * e2z - e1z * e2y
-            ny = e1z * e2x - e1x * e2z
-            nz = e1x * e2y - e1y * e2x
-            if d[0] * nx + d[1] * ny + d[2] * nz >= 0.0:
-                cnt[CULLED] += 1
-                return math.inf, 0.0, 0.0
-        t, u, v = intersect_triangle(S[L.S_VERTS], S[L.S_TRI], ref, o, d, tmin, tmax)
-    elif kind == L.SPHERE:
+    if kind == L.SPHERE:
         s = S[L.S_SPH]
         t = intersect_sphere(s[ref, 0], s[ref, 1], s[ref, 2], s[ref, 3], o, d, tmin, tmax)
     elif kind == L.PLANE:
@@ -67,6 +52,31 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
         t = intersect_disc(S[L.S_DISC], ref, o, d, tmin, tmax)
     else:
         t = intersect_box(S[L.S_BOX], ref, o, d, tmin, tmax)
+    if t < math.inf:
+        cnt[TEST_HITS] += 1
+    return t, u, v
+
+
+@jit(inline="always")
+def intersect_triangle_prim(S, pid, a, b, c, o, d, tmin, tmax, cull, cnt):
+    """:func:`intersect_prim` for triangle ``pid`` whose vertices are rows a, b, c of the
+    scene's vertices (read from its S_TRI row, or kept by the caller: the BVH's leaves)."""
+    cnt[TESTS] += 1
+    vt = S[L.S_VERTS]
+    if cull and (S[L.S_PRIM_FLAGS][pid] & L.FLAG_CLOSED) != 0:
+        e1x = vt[b, 0] - vt[a, 0]
+        e1y = vt[b, 1] - vt[a, 1]
+        e1z = vt[b, 2] - vt[a, 2]
+        e2x = vt[c, 0] - vt[a, 0]
+        e2y = vt[c, 1] - vt[a, 1]
+        e2z = vt[c, 2] - vt[a, 2]
+        nx = e1y * e2z - e1z * e2y
+        ny = e1z * e2x - e1x * e2z
+        nz = e1x * e2y - e1y * e2x
+        if d[0] * nx + d[1] * ny + d[2] * nz >= 0.0:
+            cnt[CULLED] += 1
+            return math.inf, 0.0, 0.0
+    t, u, v = intersect_triangle_rows(vt, a, b, c, o, d, tmin, tmax)
     if t < math.inf:
         cnt[TEST_HITS] += 1
     return t, u, v

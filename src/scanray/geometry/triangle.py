@@ -13,16 +13,20 @@ from scanray._jit import jit
 from scanray.tolerances import PARALLEL_EPS
 
 
-@jit
+@jit(inline="always")
 def intersect_triangle(verts, tri, i, o, d, tmin, tmax):
     """Hit of ray (o, d) with triangle row ``i`` of ``tri`` ((n, 3) int: rows of ``verts``,
     (nv, 3) float64, holding v0, v1, v2).
 
     Returns ``(t, u, v)``: t = inf where missed; (u, v) the barycentrics of v1 and v2.
     """
-    a = tri[i, 0]
-    b = tri[i, 1]
-    c = tri[i, 2]
+    return intersect_triangle_rows(verts, tri[i, 0], tri[i, 1], tri[i, 2], o, d, tmin, tmax)
+
+
+@jit(inline="always")
+def intersect_triangle_rows(verts, a, b, c, o, d, tmin, tmax):
+    """:func:`intersect_triangle` of the triangle whose v0, v1, v2 are rows a, b, c of
+    ``verts`` (the BVH's leaves keep them, one memory access fewer a test)."""
     v0x = verts[a, 0]
     v0y = verts[a, 1]
     v0z = verts[a, 2]
