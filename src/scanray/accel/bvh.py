@@ -58,7 +58,7 @@ from scanray._jit import jit
 from scanray._stack import stack_f64, stack_i64
 from scanray.accel import BVH
 from scanray.accel.bvh_build import MAX_DEPTH, build_kernel, collapse4, prim_boxes
-from scanray.accel.bvh_simd import slab4
+from scanray.accel.bvh_simd import prefetch_row, slab4
 from scanray.accel.prims import (
     any_unbounded,
     closer,
@@ -321,8 +321,14 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
                                 st_node[k] = st_node[k - 1]
                                 k -= 1
                             st_t[k] = t0
-                            st_node[k] = _child(kid, cur, c)
+                            nxt = _child(kid, cur, c)
+                            st_node[k] = nxt
                             sp += 1
+                            # on its way while the nearer ones are walked
+                            if nxt >= 0:
+                                prefetch_row(A[1], nxt, 2)
+                            else:
+                                prefetch_row(A[2], (-1 - nxt) >> 16, 1)
                     sp -= 1
                     cur = st_node[sp]
                     continue

@@ -1,4 +1,5 @@
-"""The four slab tests of a 4-wide BVH node as one vector computation (LLVM IR written out).
+"""The four slab tests of a 4-wide BVH node as one vector computation, and a prefetch of the
+nodes and leaves put on the stack (LLVM IR written out).
 
 Numba hands LLVM one scalar slab test per child; LLVM's SLP vectoriser did not merge the
 four (Numba 0.68 / LLVM 15: ~60 scalar float instructions a node visit, each bound loaded
@@ -94,3 +95,33 @@ def slab4(typingctx, bx, i, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, tmin
         return context.make_tuple(builder, sig.return_type, [mask, ts])
 
     return sig, codegen
+
+
+@intrinsic
+def prefetch_row(typingctx, ary, i, lines):
+    """Ask the cache for the first ``lines`` (a literal) 64-byte lines of row ``i`` of the 2-D
+    array ``ary`` (``llvm.prefetch``: a read, kept at every cache level). Only a hint: a
+    row the walk puts on its stack is on its way while the nearer children are walked
+    (incoherent rays miss the L2 on most nodes and leaves; prefetching the nodes to be
+    visited: Aila & Karras 2010 section 4, Wald et al. 2014 section 4.2)."""
+    if not (isinstance(ary, types.Array) and ary.ndim == 2
+            and isinstance(lines, types.IntegerLiteral)):
+        return None
+    n = lines.literal_value
+
+    def codegen(context, builder, sig, args):
+        a = context.make_array(sig.args[0])(context, builder, args[0])
+        row = builder.mul(context.cast(builder, args[1], sig.args[1], types.int64),
+                          cgutils.unpack_tuple(builder, a.strides)[0])
+        i8p = ir.IntType(8).as_pointer()
+        p = builder.gep(builder.bitcast(a.data, i8p), [row])
+        i32 = ir.IntType(32)
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+            "llvm.prefetch.p0")
+        for k in range(n):
+            q = builder.gep(p, [ir.Constant(ir.IntType(64), 64 * k)])
+            builder.call(fn, [q, ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return types.void(ary, i, lines), codegen
