@@ -259,16 +259,6 @@ def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
     return _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax)
 
 
-@jit(inline="always")
-def _child(kid, i, c):
-    """Walk code of child slot ``c`` of node ``i``: its node row (>= 0) for an inner child,
-    ``-1 - (first * 65536 + count)`` for a leaf of recs[first:first + count]."""
-    count = (kid[i, 28 + (c >> 1)] >> ((c & 1) << 4)) & 0xFFFF
-    if count == 0:
-        return np.int64(kid[i, 24 + c])
-    return -1 - (np.int64(kid[i, 24 + c]) * 65536 + count)
-
-
 @jit
 def closest(A, S, o, d, tmin, tmax, cull, cnt):
     """(t, pid, u, v) of the closest hit of (o, d) in (tmin, tmax); pid -1, t inf if none.
@@ -292,7 +282,6 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, best_t)
     if A[1].shape[0] > 0 and r0 <= r1:
-        kid = A[1].view(np.int32)
         rec = A[2].view(np.int32)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
@@ -305,11 +294,11 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
                 # the four slab tests as one vector test, then the children hit, nearest
                 # entry first: one hit goes straight on; more are pushed kept in order
                 # (nearest on top, ties in slot order) and the top one taken
-                mask, te = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz,
-                                 tmin, best_t)
+                mask, te, codes, first = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz,
+                                               ix, iy, iz, tmin, best_t)
                 if mask != 0:
                     if mask & (mask - 1) == 0:
-                        cur = _child(kid, cur, (mask >> 1) - (mask >> 3))
+                        cur = first
                         continue
                     base = sp
                     for c in range(4):
@@ -321,7 +310,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
                                 st_node[k] = st_node[k - 1]
                                 k -= 1
                             st_t[k] = t0
-                            nxt = _child(kid, cur, c)
+                            nxt = codes[c]
                             st_node[k] = nxt
                             sp += 1
                             # on its way while the nearer ones are walked
@@ -383,7 +372,6 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, tmax)
     if not r0 <= r1:
         return -1
-    kid = A[1].view(np.int32)
     rec = A[2].view(np.int32)
     st_node = stack_i64(STACK)
     sp = 0
@@ -392,11 +380,11 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
         cnt[NODES] += 1
         if cur >= 0:
             # every child hit goes on the stack (any order finds a blocker)
-            mask, _ = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, tmin,
-                            tmax)
+            mask, _, codes, _ = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy,
+                                      iz, tmin, tmax)
             for c in range(4):
                 if mask >> c & 1:
-                    st_node[sp] = _child(kid, cur, c)
+                    st_node[sp] = codes[c]
                     sp += 1
         else:
             code = -1 - cur

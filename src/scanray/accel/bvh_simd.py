@@ -8,10 +8,17 @@ on its own and widened with ``vcvtss2sd``). :func:`slab4` emits the same arithme
 load, widened together, and the children hit come back as a 4-bit mask (``vmovmskpd``),
 so the walk branches once on the mask rather than once per child (Wald et al. 2014,
 Embree, section 4.2: one SIMD box test a node, a movemask, then a branch on the hits).
+The children's walk codes are decoded in the same pass, from loads that do not wait on
+the box test, and the code of the lowest child hit is picked out by the mask: a node with
+one child hit (most visits of a coherent ray) goes on to that child without a dependent
+load or a branch on which slot it is.
 
-Each lane does exactly what :func:`scanray.accel.bvh._interval` does, operation for
-operation and comparison for comparison (same IEEE operations, no fast-math flags), so
-every entry distance and every hit/miss decision is bit-identical to the scalar test.
+Each lane computes the same entry distance as :func:`scanray.accel.bvh._interval`,
+operation for operation (same IEEE operations, no fast-math flags), and the same hit/miss
+decision: the exit is clipped to tmax there and the entry compared with it; here the
+entry is compared with the unclipped exit and with tmax, and both must hold (the same
+for every exit, NaN included: both forms then miss), which takes one step off the
+longest chain of dependent operations of a visit.
 """
 
 from __future__ import annotations
@@ -37,16 +44,20 @@ def _splat(builder, x):
 
 @intrinsic
 def slab4(typingctx, bx, i, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, tmin, tmax):
-    """``(mask, (t0, t1, t2, t3))`` of the ray against the four child boxes of node row
-    ``i`` of ``bx`` (the (m, 16) float64 node rows ``A[1]``, whose first 24 float32
-    columns are the boxes, bvh module doc; read in place): bit c of
-    ``mask`` set where child c's slab interval clipped to [tmin, tmax] is not empty, t_c its
-    entry distance. ``nx``..``fz`` are the first columns of the near and far planes per axis
-    (``_ray_setup``), (ox, oy, oz) the origin, (ix, iy, iz) the inverse direction."""
+    """``(mask, (t0, t1, t2, t3), (k0, k1, k2, k3), first)`` of the ray against the four
+    child boxes of node row ``i`` of ``bx`` (the (m, 16) float64 node rows ``A[1]``, bvh
+    module doc; read in place): bit c of ``mask`` set where child c's slab interval
+    clipped to [tmin, tmax] is not empty, t_c its entry distance, k_c its walk code (its
+    node row (>= 0) for an inner child, ``-1 - (first * 65536 + count)`` for a leaf of
+    records [first, first + count)), ``first`` the code of the lowest child hit (any
+    code where none is). ``nx``..``fz`` are the first columns of the near and far planes
+    per axis (``_ray_setup``), (ox, oy, oz) the origin, (ix, iy, iz) the inverse
+    direction."""
     if not (isinstance(bx, types.Array) and bx.dtype == types.float64 and bx.ndim == 2
             and bx.layout == "C"):
         return None
-    ret = types.Tuple((types.int64, types.UniTuple(types.float64, 4)))
+    ret = types.Tuple((types.int64, types.UniTuple(types.float64, 4),
+                       types.UniTuple(types.int64, 4), types.int64))
     sig = ret(bx, i, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, tmin, tmax)
 
     def codegen(context, builder, sig, args):
@@ -86,13 +97,35 @@ def slab4(typingctx, bx, i, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, tmin
                                               "llvm.fabs.v4f64")
         tf = builder.fadd(tf, builder.fmul(builder.call(fabs, [tf]),
                                            ir.Constant(_F64X4, SLAB_ROBUST)))
-        tf = pick_lt(_splat(builder, f64[7]), tf)
-        hit = builder.fcmp_ordered("<=", t0, tf)
+        hit = builder.and_(builder.fcmp_ordered("<=", t0, tf),
+                           builder.fcmp_ordered("<=", t0, _splat(builder, f64[7])))
         mask = builder.zext(builder.bitcast(hit, ir.IntType(4)), i64)
+        i32 = ir.IntType(32)
         ts = context.make_tuple(builder, sig.return_type.types[1],
-                                [builder.extract_element(t0, ir.Constant(ir.IntType(32), k))
+                                [builder.extract_element(t0, ir.Constant(i32, k))
                                  for k in range(4)])
-        return context.make_tuple(builder, sig.return_type, [mask, ts])
+        # walk codes: int32 columns 24..27 the targets, 28..29 the four 16-bit leaf sizes
+        v4 = ir.VectorType(i64, 4)
+        tgt = builder.load(builder.bitcast(builder.gep(base, [ir.Constant(i64, 96)]),
+                                           ir.VectorType(i32, 4).as_pointer()), align=4)
+        tgt = builder.sext(tgt, v4)
+        cnt = builder.load(builder.bitcast(builder.gep(base, [ir.Constant(i64, 112)]),
+                                           ir.VectorType(ir.IntType(16), 4).as_pointer()),
+                           align=2)
+        cnt = builder.zext(cnt, v4)
+        leaf = builder.sub(ir.Constant(v4, -1),
+                           builder.add(builder.mul(tgt, ir.Constant(v4, 65536)), cnt))
+        codes = builder.select(builder.icmp_unsigned("==", cnt, ir.Constant(v4, 0)), tgt,
+                               leaf)
+        cttz = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(i64, [i64, ir.IntType(1)]), "llvm.cttz.i64")
+        lane = builder.and_(builder.call(cttz, [mask, ir.Constant(ir.IntType(1), 0)]),
+                            ir.Constant(i64, 3))
+        first = builder.extract_element(codes, builder.trunc(lane, i32))
+        ks = context.make_tuple(builder, sig.return_type.types[2],
+                                [builder.extract_element(codes, ir.Constant(i32, k))
+                                 for k in range(4)])
+        return context.make_tuple(builder, sig.return_type, [mask, ts, ks, first])
 
     return sig, codegen
 
