@@ -9,7 +9,7 @@ load, widened together, and the children hit come back as a 4-bit mask (``vmovms
 so the walk branches once on the mask rather than once per child (Wald et al. 2014,
 Embree, section 4.2: one SIMD box test a node, a movemask, then a branch on the hits).
 The children's walk codes are decoded in the same pass, from loads that do not wait on
-the box test, and the code of the lowest child hit is picked out by the mask: a node with
+the box test, and the code of the lowest child hit is packed out by the mask: a node with
 one child hit (most visits of a coherent ray) goes on to that child without a dependent
 load or a branch on which slot it is.
 
@@ -117,11 +117,13 @@ def slab4(typingctx, bx, i, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy, iz, tmin
                            builder.add(builder.mul(tgt, ir.Constant(v4, 65536)), cnt))
         codes = builder.select(builder.icmp_unsigned("==", cnt, ir.Constant(v4, 0)), tgt,
                                leaf)
-        cttz = cgutils.get_or_insert_function(
-            builder.module, ir.FunctionType(i64, [i64, ir.IntType(1)]), "llvm.cttz.i64")
-        lane = builder.and_(builder.call(cttz, [mask, ir.Constant(ir.IntType(1), 0)]),
-                            ir.Constant(i64, 3))
-        first = builder.extract_element(codes, builder.trunc(lane, i32))
+        # the hit lanes' codes packed to the front (vpcompressq with AVX-512): lane 0 is
+        # the lowest child hit, without a round trip through memory
+        compress = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(v4, [v4, ir.VectorType(ir.IntType(1), 4), v4]),
+            "llvm.experimental.vector.compress.v4i64")
+        first = builder.extract_element(builder.call(compress, [codes, hit, codes]),
+                                        ir.Constant(i32, 0))
         ks = context.make_tuple(builder, sig.return_type.types[2],
                                 [builder.extract_element(codes, ir.Constant(i32, k))
                                  for k in range(4)])
