@@ -35,8 +35,8 @@ the queries (``ndarray.view``, free):
   scene's vertex table (-1 for any other kind). A triangle test then reads its record and
   the vertices, instead of the record, the pid's kind and row, the triangle's row and the
   vertices: two dependent loads fewer, each an L2 or L3 miss for incoherent rays
-  (Embree keeps the vertices themselves in its leaves, Wald et al. 2014, section 5.2;
-  indices keep the arithmetic on the very same float64 vertices and cost 12 bytes)
+  (Embree's leaves hold the triangles' vertices themselves, Wald et al. 2014; indices
+  keep the arithmetic on the very same float64 vertices and cost 12 bytes)
 - ``A[3]``       : (0,) int64, unused
 - ``A[4]`` fp    : (8,) float64, build seconds, box padding used, the root's box (min xyz,
   max xyz, float64): a ray that misses it (most primary rays of a small object) is done
