@@ -27,19 +27,24 @@ the queries (``ndarray.view``, free):
   y, z) of child slot c, grown by BVH_PAD_REL and rounded outward to float32
   (:func:`outward_f32`), an empty slot the empty box (+inf, -inf); and as int32 (columns
   24..29 of the (m, 32) int32 view) the children: columns 24 + c, child c's node row, or
-  its first record in ``prims`` when it is a leaf; columns 28 and 29, the leaf sizes of
+  its first record in ``recs`` when it is a leaf; columns 28 and 29, the leaf sizes of
   slots (0, 1) and (2, 3) in 16 bits each (0: an inner child or an empty slot). Node 0 is
   the root.
-- ``A[2]``       : (0, 1) int64, unused
-- ``A[3]`` prims : (ceil(n / 2),) int64 holding (n,) int32 (padded with -1), pids of the
-  bounded primitives in leaf order
+- ``A[2]`` recs  : (n, 2) int64 holding (n, 4) int32 leaf records, one a bounded primitive
+  in leaf order: its pid, then for a triangle the rows of its three vertices in the
+  scene's vertex table (-1 for any other kind). A triangle test then reads its record and
+  the vertices, instead of the record, the pid's kind and row, the triangle's row and the
+  vertices: two dependent loads fewer, each an L2 or L3 miss for incoherent rays
+  (Embree's leaves hold the triangles' vertices themselves, Wald et al. 2014; indices
+  keep the arithmetic on the very same float64 vertices and cost 12 bytes)
+- ``A[3]``       : (0,) int64, unused
 - ``A[4]`` fp    : (8,) float64, build seconds, box padding used, the root's box (min xyz,
   max xyz, float64): a ray that misses it (most primary rays of a small object) is done
   after one slab test instead of four
 - ``A[5]`` ip    : (5,) int64, depth, leaves, leaf_size, bins, binary nodes
 
-Memory: 128 bytes a 4-wide node, about 0.27 of them a triangle, plus 4 bytes a primitive
-(the binary tree of float64 boxes took 64 bytes a node, 1.08 nodes a triangle).
+Memory: 128 bytes a 4-wide node, about 0.27 of them a triangle, plus a 16-byte record a
+primitive (the binary tree of float64 boxes took 64 bytes a node, 1.08 nodes a triangle).
 """
 
 from __future__ import annotations
@@ -53,11 +58,13 @@ from scanray._jit import jit
 from scanray._stack import stack_f64, stack_i64
 from scanray.accel import BVH
 from scanray.accel.bvh_build import MAX_DEPTH, build_kernel, collapse4, prim_boxes
+from scanray.accel.bvh_simd import prefetch_row, slab4
 from scanray.accel.prims import (
     any_unbounded,
     closer,
     closest_unbounded,
     intersect_prim,
+    intersect_triangle_prim,
     is_opaque,
 )
 from scanray.errors import SceneError
@@ -117,7 +124,7 @@ def build(packed, **options) -> tuple:
     if len(pids) == 0:
         box32 = np.zeros((0, 24), np.float32)
         kids = np.zeros((0, 6), np.int32)
-        prims = np.zeros(0, np.int32)
+        order = np.zeros(0, np.int64)
         depth = m2 = 0
         pad = 0.0
         root = np.zeros(6)
@@ -136,15 +143,23 @@ def build(packed, **options) -> tuple:
         del fa, ia
         box32 = outward_f32(box64)
         del box64
-        prims = pids[order].astype(np.int32)
-    if len(prims) % 2:
-        prims = np.append(prims, np.int32(-1))
+    recs = leaf_records(S, pids[order])
     seconds = time.perf_counter() - t0
     leaves = int(np.count_nonzero(leaf_sizes(kids)))
     fp = np.array([seconds, pad, *root])
     ip = np.array([depth, leaves, o["leaf_size"], o["bins"], m2], np.int64)
-    return (np.int64(BVH), node_rows(box32, kids), np.zeros((0, 1), np.int64),
-            prims.view(np.int64), fp, ip)
+    return (np.int64(BVH), node_rows(box32, kids), recs.view(np.int64), np.zeros(0, np.int64),
+            fp, ip)
+
+
+def leaf_records(S: tuple, pids: np.ndarray) -> np.ndarray:
+    """(n, 4) int32 leaf records of ``pids`` (leaf order): pid, and a triangle's three
+    vertex rows or -1 (module doc)."""
+    recs = np.full((len(pids), 4), -1, np.int32)
+    recs[:, 0] = pids
+    tri = S[L.S_PRIM_KIND][pids] == L.TRIANGLE
+    recs[tri, 1:] = S[L.S_TRI][S[L.S_PRIM_REF][pids[tri]]]
+    return recs
 
 
 def node_rows(box32: np.ndarray, kids: np.ndarray) -> np.ndarray:
@@ -172,9 +187,7 @@ def unpack(A: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     child targets (m, 4) int32, leaf sizes (m, 4), pids (n,) int32 in leaf order."""
     box = A[1].view(np.float32)[:, :24].reshape(-1, 6, WIDTH)
     kids = A[1].view(np.int32)[:, 24:30]
-    prims = A[3].view(np.int32)
-    if len(prims) and prims[-1] < 0:
-        prims = prims[:-1]
+    prims = A[2].view(np.int32)[:, 0]
     return box, kids[:, :WIDTH], leaf_sizes(kids), prims
 
 
@@ -217,7 +230,11 @@ def _ray_setup(d):
 @jit(inline="always")
 def _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax):
     """The slabs' near and far plane distances to (entry, exit), clipped to [tmin, tmax];
-    the exit is widened by SLAB_ROBUST (Ize 2013) so a hit on a box face is never lost."""
+    the exit is widened by SLAB_ROBUST (Ize 2013) so a hit on a box face is never lost;
+    entry > exit: miss. A NaN slab (origin on a plane, direction parallel to it) fails
+    every comparison and so leaves the interval as it was: the ray counts as inside that
+    slab. The child boxes of a node take the same steps four lanes at a time
+    (:func:`scanray.accel.bvh_simd.slab4`)."""
     t0 = tx0 if tx0 > tmin else tmin
     t0 = ty0 if ty0 > t0 else t0
     t0 = tz0 if tz0 > t0 else t0
@@ -230,28 +247,9 @@ def _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax):
 
 
 @jit(inline="always")
-def _slab(bx, i, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy, fz, tmin, tmax):
-    """(entry, exit) of the ray in child box ``c`` of node ``i`` clipped to [tmin, tmax];
-    entry > exit: miss. ``nx`` is the first column of the x near planes (0: the min planes,
-    12: the max planes), ``ny`` 4 / 16, ``nz`` 8 / 20; ``fx``, ``fy``, ``fz`` the far ones.
-
-    A NaN slab (origin on a plane, direction parallel to it) fails every comparison and so
-    leaves the interval as it was: the ray counts as inside that slab. (Selects, not
-    branches, so that LLVM can test the four children side by side.)
-    """
-    tx0 = (bx[i, nx + c] - ox) * ix
-    ty0 = (bx[i, ny + c] - oy) * iy
-    tz0 = (bx[i, nz + c] - oz) * iz
-    tx1 = (bx[i, fx + c] - ox) * ix
-    ty1 = (bx[i, fy + c] - oy) * iy
-    tz1 = (bx[i, fz + c] - oz) * iz
-    return _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax)
-
-
-@jit(inline="always")
 def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
     """(entry, exit) of the ray in the root's float64 box ``fp[2:8]``, clipped to
-    [tmin, tmax], by the same rules as :func:`_slab`."""
+    [tmin, tmax], by the rules of :func:`_interval`."""
     tx0 = ((fp[2] if ix >= 0.0 else fp[5]) - ox) * ix
     ty0 = ((fp[3] if iy >= 0.0 else fp[6]) - oy) * iy
     tz0 = ((fp[4] if iz >= 0.0 else fp[7]) - oz) * iz
@@ -259,16 +257,6 @@ def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
     ty1 = ((fp[6] if iy >= 0.0 else fp[3]) - oy) * iy
     tz1 = ((fp[7] if iz >= 0.0 else fp[4]) - oz) * iz
     return _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax)
-
-
-@jit(inline="always")
-def _child(kid, i, c):
-    """Walk code of child slot ``c`` of node ``i``: its node row (>= 0) for an inner child,
-    ``-1 - (first * 65536 + count)`` for a leaf of prims[first:first + count]."""
-    count = (kid[i, 28 + c // 2] >> (16 * (c % 2))) & 0xFFFF
-    if count == 0:
-        return np.int64(kid[i, 24 + c])
-    return -1 - (np.int64(kid[i, 24 + c]) * 65536 + count)
 
 
 @jit
@@ -294,51 +282,56 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, best_t)
     if A[1].shape[0] > 0 and r0 <= r1:
-        bx = A[1].view(np.float32)
-        kid = A[1].view(np.int32)
-        prims = A[3].view(np.int32)
+        rec = A[2].view(np.int32)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
-        e0 = stack_f64(4)
-        e1 = stack_f64(4)
-        hit_t = stack_f64(4)
-        hit_c = stack_i64(4)
         sp = 0
         cur = np.int64(0)
         visited = 0
         while True:
             visited += 1
             if cur >= 0:
-                # the four slab tests first, as straight-line code LLVM can vectorise,
-                # then the children hit, nearest entry first
-                for c in range(4):
-                    e0[c], e1[c] = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx,
-                                         fy, fz, tmin, best_t)
-                nhit = 0
-                for c in range(4):
-                    t0 = e0[c]
-                    if t0 <= e1[c]:
-                        k = nhit
-                        while k > 0 and hit_t[k - 1] > t0:
-                            hit_t[k] = hit_t[k - 1]
-                            hit_c[k] = hit_c[k - 1]
-                            k -= 1
-                        hit_t[k] = t0
-                        hit_c[k] = _child(kid, cur, c)
-                        nhit += 1
-                if nhit > 0:
-                    for k in range(nhit - 1, 0, -1):
-                        st_node[sp] = hit_c[k]
-                        st_t[sp] = hit_t[k]
-                        sp += 1
-                    cur = hit_c[0]
+                # the four slab tests as one vector test, then the children hit, nearest
+                # entry first: one hit goes straight on; more are pushed kept in order
+                # (nearest on top, ties in slot order) and the top one taken
+                mask, te, codes, first = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz,
+                                               ix, iy, iz, tmin, best_t)
+                if mask != 0:
+                    if mask & (mask - 1) == 0:
+                        cur = first
+                        continue
+                    base = sp
+                    for c in range(4):
+                        if mask >> c & 1:
+                            t0 = te[c]
+                            k = sp
+                            while k > base and st_t[k - 1] <= t0:
+                                st_t[k] = st_t[k - 1]
+                                st_node[k] = st_node[k - 1]
+                                k -= 1
+                            st_t[k] = t0
+                            nxt = codes[c]
+                            st_node[k] = nxt
+                            sp += 1
+                            # on its way while the nearer ones are walked
+                            if nxt >= 0:
+                                prefetch_row(A[1], nxt, 2)
+                            else:
+                                prefetch_row(A[2], (-1 - nxt) >> 16, 1)
+                    sp -= 1
+                    cur = st_node[sp]
                     continue
             else:
                 code = -1 - cur
                 first = code >> 16
                 for k in range(first, first + (code & 0xFFFF)):
-                    pid = prims[k]
-                    t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
+                    pid = rec[k, 0]
+                    if rec[k, 1] >= 0:
+                        t, u, v = intersect_triangle_prim(S, pid, rec[k, 1], rec[k, 2],
+                                                          rec[k, 3], o, d, tmin, tmax, cull,
+                                                          cnt)
+                    else:
+                        t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
                     if t < math.inf and closer(t, pid, best_t, best_pid):
                         best_t = t
                         best_pid = pid
@@ -379,33 +372,32 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, tmax)
     if not r0 <= r1:
         return -1
-    bx = A[1].view(np.float32)
-    kid = A[1].view(np.int32)
-    prims = A[3].view(np.int32)
+    rec = A[2].view(np.int32)
     st_node = stack_i64(STACK)
-    e0 = stack_f64(4)
-    e1 = stack_f64(4)
     sp = 0
     cur = np.int64(0)
     while True:
         cnt[NODES] += 1
         if cur >= 0:
             # every child hit goes on the stack (any order finds a blocker)
+            mask, _, codes, _ = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy,
+                                      iz, tmin, tmax)
             for c in range(4):
-                e0[c], e1[c] = _slab(bx, cur, c, ox, oy, oz, ix, iy, iz, nx, ny, nz, fx, fy,
-                                     fz, tmin, tmax)
-            for c in range(4):
-                if e0[c] <= e1[c]:
-                    st_node[sp] = _child(kid, cur, c)
+                if mask >> c & 1:
+                    st_node[sp] = codes[c]
                     sp += 1
         else:
             code = -1 - cur
             first = code >> 16
             for k in range(first, first + (code & 0xFFFF)):
-                pid = prims[k]
+                pid = rec[k, 0]
                 if opaque_only and not is_opaque(S, pid):
                     continue
-                t, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
+                if rec[k, 1] >= 0:
+                    t, _, _ = intersect_triangle_prim(S, pid, rec[k, 1], rec[k, 2], rec[k, 3],
+                                                      o, d, tmin, tmax, False, cnt)
+                else:
+                    t, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
                 if t < math.inf:
                     return pid
         if sp == 0:
