@@ -38,24 +38,34 @@ load without it (:class:`_LazyCache`), after telling LLVM only where the C funct
 Numba's runtime (NRT) are, which the loaded code calls (:func:`_runtime_symbols`), and
 without Numba's scan for extensions. A cache miss still compiles as before: Numba's
 compiler refreshes the context, runtime and extensions included, before typing anything.
+
+Two imports a load does not need are left out: Numba modules that only the loaded code's
+environments name (``numba.np.arrayobj``, ``numba.cpython.unicode``, ...;
+:func:`_rebuild_env`), and NumPy's ``numpy.ma``, which Numba's typing of an array argument
+imported to rule out a masked array (:func:`_typeof_ndarray`).
 """
 
 import hashlib
+import importlib.util
 import os
 import re
 import shutil
 import struct
+import sys
 import time
 import types
 from pathlib import Path
 
 import numba
 import numba.core.event
+import numpy as np
 from llvmlite import binding as ll
 from numba import njit as _njit
-from numba.core import entrypoints
+from numba.core import entrypoints, environment, errors
 from numba.core.caching import FunctionCache
 from numba.core.codegen import JITCodeLibrary
+from numba.core.typing import typeof as _typeof
+from numba.np import numpy_support
 
 from scanray import _inlining
 
@@ -204,12 +214,14 @@ class _LazyCache:
         lazy = type(codegen)._library_class is JITCodeLibrary
         if lazy:  # this load only; under Numba's compiler lock (Dispatcher.compile)
             codegen.unserialize_library = lambda state: _unserialize(codegen, state)
+            environment._rebuild_env = _rebuild_env
         try:
             with cache._guard_against_spurious_io_errors():
                 cres = cache._load_overload(sig, target_context)
         finally:
             if lazy:
                 del codegen.unserialize_library
+                environment._rebuild_env = _numba_rebuild_env
         if cres is None:  # a miss: compile as Numba would, its extensions loaded first
             entrypoints.init_all()
         return cres
@@ -250,7 +262,12 @@ def _unserialize(codegen, state):
     name, kind, data = state
     symbols = _elf_symbols(data[0]) if kind == "object" else None
     if symbols is None:
+        _import_the_environments_modules()
         return type(codegen).unserialize_library(codegen, state)
+    symbols, wanted = symbols
+    wanted -= symbols | codegen._engine._defined_symbols
+    if _not_imported and any(ll.address_of_symbol(s) is None for s in wanted):
+        _import_the_environments_modules()  # as Numba's load would have: their C symbols too
     lib = _LazyBitcodeLibrary(codegen, name)
     lib.enable_object_caching()
     lib._set_compiled_object(data[0])
@@ -260,10 +277,11 @@ def _unserialize(codegen, state):
     return lib
 
 
-def _elf_symbols(obj: bytes) -> set[str] | None:
-    """Names of the functions and data an object file defines (its symbol table), or None
-    if it is not a 64-bit little-endian ELF file. These are the names of the library's
-    bitcode that are not declarations, less its private ones (never linked against)."""
+def _elf_symbols(obj: bytes) -> tuple[set[str], set[str]] | None:
+    """Names of the functions and data an object file defines, and the names it refers to
+    without defining them (its symbol table), or None if it is not a 64-bit little-endian
+    ELF file. The defined ones are the names of the library's bitcode that are not
+    declarations, less its private ones (never linked against)."""
     if obj[:6] != b"\x7fELF\x02\x01":
         return None
     shoff, = struct.unpack_from("<Q", obj, 0x28)
@@ -271,7 +289,7 @@ def _elf_symbols(obj: bytes) -> set[str] | None:
     # section header: name, type, flags, addr, offset, size, link, info, align, entsize
     sections = [struct.unpack_from("<IIQQQQIIQQ", obj, shoff + i * shentsize)
                 for i in range(shnum)]
-    names = set()
+    names, wanted = set(), set()
     for sec in sections:
         if sec[1] != 2:  # SHT_SYMTAB
             continue
@@ -282,7 +300,67 @@ def _elf_symbols(obj: bytes) -> set[str] | None:
             if section != 0 and info & 0xF in (1, 2):  # defined; STT_OBJECT or STT_FUNC
                 end = obj.index(b"\0", strings + name)
                 names.add(obj[strings + name:end].decode())
-    return names
+            elif section == 0 and name:  # undefined: resolved by the JIT when linked
+                end = obj.index(b"\0", strings + name)
+                wanted.add(obj[strings + name:end].decode())
+    return names, wanted
+
+
+_numba_rebuild_env = environment._rebuild_env
+#: modules the environments of loaded code name that were left unimported (_rebuild_env)
+_not_imported: set[str] = set()
+
+
+def _rebuild_env(modname, consts, env_name):
+    """Numba's ``environment._rebuild_env`` (an environment read from the cache), without
+    importing the environment's module where it is not imported yet.
+
+    An environment keeps the globals of the module that defined a function, and its
+    constants. Numba imports the module to give the environment its ``__dict__``: for the
+    overloads of Numba's own that the kernels inline, ``numba.np.arrayobj``,
+    ``numba.cpython.unicode`` and what they import (~25 ms of a warm render). Compiled code
+    reads those globals only in object mode, which neither those overloads nor the kernels
+    (``njit``) use, so such an environment gets a dict with the module's name alone (what
+    caching it again reads) and the module is imported only when something else imports
+    it: a compile (Numba's target refresh imports them all), or :func:`_unserialize`, for
+    object code that needs a C symbol this process lacks (an import can add some:
+    ``numba.cpython.hashing``)."""
+    if (modname is None or modname in sys.modules
+            or environment.lookup_environment(env_name) is not None
+            or importlib.util.find_spec(modname) is None):  # then fails as Numba's does
+        return _numba_rebuild_env(modname, consts, env_name)
+    env = environment.Environment({"__name__": modname})
+    env.consts[:] = consts
+    env.env_name = env_name
+    environment.Environment._memo[env_name] = env
+    _not_imported.add(modname)
+    return env
+
+
+def _import_the_environments_modules() -> None:
+    """Import the modules :func:`_rebuild_env` left unimported."""
+    while _not_imported:
+        importlib.import_module(_not_imported.pop())
+
+
+def _typeof_ndarray(val, c):
+    """Numba's typing of an array argument (``typeof.typeof_impl`` for ``np.ndarray``),
+    which rules out a masked array before anything else: ``np.ma.MaskedArray`` imports
+    ``numpy.ma`` (~10 ms of a warm render) where no masked array can exist, since making
+    one imports it. Otherwise the same steps and errors as Numba's (0.59-0.68)."""
+    if "numpy.ma" in sys.modules and isinstance(val, np.ma.MaskedArray):
+        raise errors.NumbaTypeError("Unsupported array type: numpy.ma.MaskedArray.")
+    try:
+        dtype = numpy_support.from_dtype(val.dtype)
+    except errors.NumbaNotImplementedError:
+        raise errors.NumbaValueError(f"Unsupported array dtype: {val.dtype}")  # noqa: B904
+    layout = numpy_support.map_layout(val)
+    readonly = not val.flags.writeable
+    return numba.types.Array(dtype, val.ndim, layout, readonly=readonly)
+
+
+if _typeof.typeof_impl.dispatch(np.ndarray) is getattr(_typeof, "_typeof_ndarray", None):
+    _typeof.typeof_impl.register(np.ndarray, _typeof_ndarray)
 
 
 _runtime_ready = False
