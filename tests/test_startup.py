@@ -16,7 +16,14 @@ NOT_FOR_A_RENDER = ("dask", "distributed", "trimesh", "scipy", "imageio", "OpenE
                     # Numba's lowering registries: a refresh of its target context, which a
                     # load from the cache does not need (_jit.py)
                     "numba.np.linalg", "numba.typed.typeddict", "numba.np.random",
-                    "numba.cpython.cmathimpl", "numba.misc.cffiimpl")
+                    "numba.cpython.cmathimpl", "numba.misc.cffiimpl",
+                    # the modules only the loaded code's environments name, NumPy's masked
+                    # arrays (_jit._rebuild_env, _typeof_ndarray), what Numba imports for rare
+                    # cases (cli.import_numba), the threads' fork lock
+                    # (cli.threads_start_unforked), the parsers of the other commands
+                    "numba.np.arrayobj", "numba.cpython.unicode", "numpy.ma", "yaml",
+                    "importlib.metadata", "multiprocessing", "scanray.commands.info",
+                    "scanray.commands.convert")
 
 #: run as the ``scanray`` command runs, then report the process's state as JSON
 PROBE = """
@@ -58,6 +65,43 @@ def test_warm_render_imports_and_initialises_only_what_it_needs(tmp_path):
     # loads registered the runtime's C functions only, and kept the bitcode unparsed
     assert st["nrt_module_compiled"] is False
     assert st["libraries"] == ["_LazyBitcodeLibrary"]
+
+
+AFTER_A_LOAD = """
+import sys
+import numba
+import numpy as np
+from scanray.cli import main
+main(["render", "-o", sys.argv[1], "--quiet", "--width", "8", "--height", "8"])
+unimported = "numba.np.arrayobj" not in sys.modules
+
+@numba.njit
+def f(n):  # arrays and strings: what the modules the load left unimported implement
+    a = np.empty(n)
+    a[:] = 1.5
+    return a.sum(), len("ab" + str(n)), hash("ab") == hash("a" + "b")
+
+print(unimported, f(3))
+"""
+
+
+def test_a_compile_after_a_load_finds_what_the_load_left_unimported(tmp_path):
+    r = subprocess.run([sys.executable, "-c", AFTER_A_LOAD, str(tmp_path / "a.png")],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split("\n")[-2] == "True (4.5, 3, True)"
+
+
+def test_one_command_parser_is_the_same_command():
+    from scanray.cli import build_parser
+
+    def render_help(p):
+        sub = next(a for a in p._actions if a.__class__.__name__ == "_SubParsersAction")
+        return sub.choices["render"].format_help()
+
+    one, every = build_parser("render"), build_parser()
+    assert render_help(one) == render_help(every)
+    assert build_parser("no-such-command").format_help() == every.format_help()
 
 
 def test_import_and_help_do_not_load_numba():

@@ -9,8 +9,10 @@ from __future__ import annotations
 import argparse
 import gc
 import importlib
+import importlib.util
 import os
 import sys
+import types
 import warnings
 
 from scanray import __version__
@@ -25,19 +27,30 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"scanray: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The command line's parser, with every command's sub-parser, or with only
+    ``command``'s when it is one of :data:`COMMANDS` (what :func:`main` parses: the other
+    commands' modules and arguments, ~10 ms, are not needed to run one command)."""
     p = _Parser(prog="scanray", description="Whitted ray tracer and z-buffer rasteriser.")
     p.add_argument("--version", action="version", version=f"scanray {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    if command in COMMANDS and _add_command(sub, command):
+        return p
     for name in COMMANDS:
-        try:
-            mod = importlib.import_module(f"scanray.commands.{name}")
-        except ModuleNotFoundError as e:
-            if e.name != f"scanray.commands.{name}":
-                raise
-            continue
-        mod.add_parser(sub)
+        _add_command(sub, name)
     return p
+
+
+def _add_command(sub, name: str) -> bool:
+    """Add command ``name``'s sub-parser; False when its module is not there."""
+    try:
+        mod = importlib.import_module(f"scanray.commands.{name}")
+    except ModuleNotFoundError as e:
+        if e.name != f"scanray.commands.{name}":
+            raise
+        return False
+    mod.add_parser(sub)
+    return True
 
 
 def _one_line(show):
@@ -56,6 +69,60 @@ def _one_line(show):
 
 #: True while :func:`entry` holds the cyclic garbage collector back (see there)
 _collector_held = False
+#: True once :func:`entry` runs: this process is the scanray program, not a Python caller's
+_as_program = False
+
+
+def threads_start_unforked() -> None:
+    """Say that this process forks no child while Numba starts its threads (the first
+    parallel kernel's call), so Numba starts them under its lock for processes that do not
+    fork (a no-op), not a ``multiprocessing`` RLock shared with forked children.
+
+    Where processes start by fork (Linux before Python 3.14), Numba guards the start of its
+    threading layer with such a lock, against a child forked by another thread meanwhile
+    starting its own threads from a half-made state; making it imports ``multiprocessing``
+    and ``subprocess`` and creates a semaphore, ~10 ms of a warm render. A ``render``
+    without a cluster starts the threads on its main thread and forks nothing meanwhile.
+    Does nothing outside the scanray program (:func:`entry`: a Python caller's other
+    threads may fork), or once the lock is made or the threads have started."""
+    if not _as_program:
+        return
+    from numba.np.ufunc import parallel
+
+    if parallel._backend_init_process_lock is None and not parallel._is_initialized:
+        parallel._backend_init_process_lock = parallel._nop()
+
+
+class _OnFirstUse(types.ModuleType):
+    """Stands in for a module (``numba.core.config``'s ``yaml``, ...) until one of its
+    attributes is read, which imports the module and reads it there."""
+
+    def __getattr__(self, name):
+        return getattr(importlib.import_module(self.__name__), name)
+
+
+#: modules ``import numba`` imports that only rare cases use: PyYAML for a
+#: ``.numba_config.yaml`` in the working folder, importlib.metadata for the scan of
+#: installed packages' extensions (before a first compile, see _jit)
+NUMBA_DEFERS = ("yaml", "importlib.metadata")
+
+
+def import_numba() -> None:
+    """Import Numba with the modules of :data:`NUMBA_DEFERS` imported when Numba first uses
+    them (~10 ms of a warm render's start-up): while Numba imports, each is a stand-in
+    (:class:`_OnFirstUse`), which only Numba keeps; later imports get the module itself."""
+    if "numba" in sys.modules:
+        return
+    stand_ins = {}
+    for name in NUMBA_DEFERS:
+        if name not in sys.modules and importlib.util.find_spec(name) is not None:
+            stand_ins[name] = sys.modules[name] = _OnFirstUse(name)
+    try:
+        import numba  # noqa: F401
+    finally:
+        for name, m in stand_ins.items():
+            if sys.modules.get(name) is m:
+                del sys.modules[name]
 
 
 def entry() -> int:
@@ -71,7 +138,8 @@ def entry() -> int:
     kept for good, never walked again) and turns the collector back on for the rest, a
     long animation or server included.
     Commands that do not call it get it before they run."""
-    global _collector_held
+    global _collector_held, _as_program
+    _as_program = True
     _collector_held = gc.isenabled()
     gc.disable()
     try:
@@ -115,7 +183,10 @@ def started() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    # the command comes first (the parser's own options are -h and --version): only its
+    # sub-parser is built, unless argv starts otherwise (then all, for help and errors)
+    parser = build_parser(argv[0] if argv else None)
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)

@@ -214,11 +214,15 @@ def run(args: argparse.Namespace) -> int:
                          "options", "exposure")
     # what a render runs (NumPy, Numba, the kernels' modules), imported while the collector
     # is held back (cli.entry); then the collector runs again, for the render and after
+    from scanray.cli import import_numba, started, threads_start_unforked
+
+    import_numba()
     import scanray.api  # noqa: F401
     import scanray.renderer  # noqa: F401
-    from scanray.cli import started
 
     started()
+    if not args.scheduler:  # a cluster's local workers are processes of this one
+        threads_start_unforked()
     opts = options_from_args(args)
     from scanray.commands import render_tiled as tiled
     from scanray.inspect.heatmap import requested
