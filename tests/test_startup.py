@@ -92,6 +92,29 @@ def test_a_compile_after_a_load_finds_what_the_load_left_unimported(tmp_path):
     assert r.stdout.split("\n")[-2] == "True (4.5, 3, True)"
 
 
+def test_the_program_exits_with_the_commands_code_and_output(tmp_path):
+    run = [sys.executable, "-m", "scanray", "render", *SMALL]
+    ok = subprocess.run([*run, "-o", str(tmp_path / "a.png"), "--stats",
+                         str(tmp_path / "a.json")], capture_output=True, text=True,
+                        timeout=600)
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stderr.startswith(f"{tmp_path / 'a.png'}: 32x24, ")
+    assert json.loads((tmp_path / "a.json").read_text())["width"] == 32
+    assert (tmp_path / "a.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "a.png"]  # no temp files
+    bad = subprocess.run([*run, "-o", str(tmp_path / "a.xyz")], capture_output=True,
+                         text=True, timeout=600)
+    assert bad.returncode == 2 and bad.stderr.startswith("scanray: error: ")
+    # atexit handlers still run, after the command, and the exit code is the command's
+    code = ("import atexit, sys; from scanray import cli; "
+            "atexit.register(lambda: print('atexit ran', flush=True)); "
+            "sys.argv = ['scanray', 'render', '-o', sys.argv[1], '--quiet', '--width', '8', "
+            "'--height', '8']; sys.exit(cli.console())")
+    r = subprocess.run([sys.executable, "-c", code, str(tmp_path / "b.png")],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and r.stdout == "atexit ran\n", r.stderr
+
+
 def test_one_command_parser_is_the_same_command():
     from scanray.cli import build_parser
 

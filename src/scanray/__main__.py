@@ -2,6 +2,6 @@
 
 import sys
 
-from scanray.cli import entry
+from scanray.cli import console
 
-sys.exit(entry())
+sys.exit(console())

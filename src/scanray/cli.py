@@ -7,6 +7,7 @@ Ctrl-C exits with 130.
 from __future__ import annotations
 
 import argparse
+import atexit
 import gc
 import importlib
 import importlib.util
@@ -71,6 +72,52 @@ def _one_line(show):
 _collector_held = False
 #: True once :func:`entry` runs: this process is the scanray program, not a Python caller's
 _as_program = False
+#: set by a command whose outputs are all written and closed when it returns (see console)
+_exit_when_done = False
+
+
+def console() -> int:
+    """The ``scanray`` program (the console script and ``python -m scanray``): :func:`entry`,
+    then the end of the process.
+
+    A command that has written and closed all its outputs says so (:func:`done_with_outputs`;
+    ``render`` of a still image does), and its process then ends with the command's exit
+    code without the interpreter's teardown (:func:`_exit_now`): freeing every module,
+    Numba's types and LLVM's JIT one object at a time, ~20-30 ms of a warm render, for
+    memory the process hands back anyway."""
+    global _exit_when_done
+    _exit_when_done = False
+    code = entry()
+    if _exit_when_done:
+        _exit_now(code)
+    return code
+
+
+def done_with_outputs() -> None:
+    """Called by a command: everything it writes is written and closed (see :func:`console`)."""
+    global _exit_when_done
+    _exit_when_done = True
+
+
+def _exit_now(code: int) -> None:
+    """End the process with ``code`` as the interpreter's exit would, less its teardown:
+    the ``atexit`` handlers run, then stdout and stderr are flushed. Returns instead (the
+    interpreter then exits as usual) while another non-daemon thread runs, which the
+    interpreter would wait for, or when a flush fails, which it would report."""
+    import threading
+
+    main_thread = threading.main_thread()
+    if any(t is not main_thread and not t.daemon and t.is_alive()
+           for t in threading.enumerate()):
+        return
+    atexit._run_exitfuncs()  # they run once: the interpreter's exit would find none left
+    try:
+        for f in (sys.stdout, sys.stderr):
+            if f is not None:
+                f.flush()
+    except Exception:
+        return
+    os._exit(code)
 
 
 def threads_start_unforked() -> None:
@@ -206,4 +253,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(entry())
+    sys.exit(console())

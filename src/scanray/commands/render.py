@@ -214,7 +214,7 @@ def run(args: argparse.Namespace) -> int:
                          "options", "exposure")
     # what a render runs (NumPy, Numba, the kernels' modules), imported while the collector
     # is held back (cli.entry); then the collector runs again, for the render and after
-    from scanray.cli import import_numba, started, threads_start_unforked
+    from scanray.cli import done_with_outputs, import_numba, started, threads_start_unforked
 
     import_numba()
     import scanray.api  # noqa: F401
@@ -259,4 +259,6 @@ def run(args: argparse.Namespace) -> int:
                   file=sys.stderr)
         for p in extra:
             print(f"  wrote {p}", file=sys.stderr)
+    if not (tiled.animating(args) or args.scheduler):
+        done_with_outputs()  # a still here: written, closed, fsynced (a cluster: its workers)
     return 0
