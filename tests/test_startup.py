@@ -115,6 +115,16 @@ def test_the_program_exits_with_the_commands_code_and_output(tmp_path):
     assert r.returncode == 0 and r.stdout == "atexit ran\n", r.stderr
 
 
+def test_a_profiled_program_ends_the_usual_way(tmp_path):
+    """Under cProfile the program returns to the profiler, which writes its statistics."""
+    prof = tmp_path / "render.prof"
+    r = subprocess.run([sys.executable, "-m", "cProfile", "-o", str(prof), "-m", "scanray",
+                        "render", *SMALL, "-o", str(tmp_path / "a.png"), "--quiet"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert prof.stat().st_size > 0 and (tmp_path / "a.png").exists()
+
+
 def test_one_command_parser_is_the_same_command():
     from scanray.cli import build_parser
 

@@ -103,9 +103,13 @@ def _exit_now(code: int) -> None:
     """End the process with ``code`` as the interpreter's exit would, less its teardown:
     the ``atexit`` handlers run, then stdout and stderr are flushed. Returns instead (the
     interpreter then exits as usual) while another non-daemon thread runs, which the
-    interpreter would wait for, or when a flush fails, which it would report."""
+    interpreter would wait for, when a flush fails, which it would report, and under a
+    profiler, tracer or debugger (``python -m cProfile -m scanray ...`` writes its
+    statistics after the program returns)."""
     import threading
 
+    if sys.getprofile() is not None or sys.gettrace() is not None:
+        return
     main_thread = threading.main_thread()
     if any(t is not main_thread and not t.daemon and t.is_alive()
            for t in threading.enumerate()):
