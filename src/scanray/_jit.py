@@ -431,9 +431,16 @@ def with_globals(fn, replace: dict, suffix: str):
     g.update(replace)
     new = renamed(py, suffix, g)
     opts = {k: v for k, v in fn.targetoptions.items() if k != "nopython"}
-    if _llvm_inline.is_marked(py):
-        _llvm_inline.mark(new)
-    return _typed_plainly(_cached(_njit(**opts)(new)))
+    return _dispatcher(new, opts, llvm=_llvm_inline.is_marked(py))
+
+
+def _dispatcher(py_func, opts: dict, llvm: bool):
+    """The project's dispatcher of ``py_func`` (Numba options ``opts``): cached
+    (:class:`_LazyCache`), typed plainly (:func:`_typed_plainly`), and with ``llvm``
+    inlined by LLVM at every call (:mod:`scanray._llvm_inline`)."""
+    if llvm:
+        _llvm_inline.mark(py_func)
+    return _typed_plainly(_cached(_njit(**opts)(py_func)))
 
 
 def _typed_plainly(dispatcher):
@@ -468,8 +475,6 @@ def jit(fn=None, *, nrt: bool = False, **extra):
     opts = dict(OPTIONS, _nrt=nrt, **extra)
 
     def make(f):
-        if llvm:
-            _llvm_inline.mark(f)
-        return _typed_plainly(_cached(_njit(**opts)(f)))
+        return _dispatcher(f, opts, llvm)
 
     return make if fn is None else make(fn)

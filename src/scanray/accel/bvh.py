@@ -259,6 +259,16 @@ def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
     return _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax)
 
 
+@jit(inline="always")
+def _test_record(S, rec, k, o, d, tmin, tmax, cull, cnt):
+    """``(t, u, v)`` of the ray with the primitive of leaf record ``k``: a triangle from the
+    vertex rows the record keeps, any other kind through its pid (module doc)."""
+    if rec[k, 1] >= 0:
+        return intersect_triangle_prim(S, rec[k, 0], rec[k, 1], rec[k, 2], rec[k, 3], o, d,
+                                       tmin, tmax, cull, cnt)
+    return intersect_prim(S, rec[k, 0], o, d, tmin, tmax, cull, cnt)
+
+
 @jit
 def closest(A, S, o, d, tmin, tmax, cull, cnt):
     """(t, pid, u, v) of the closest hit of (o, d) in (tmin, tmax); pid -1, t inf if none.
@@ -326,12 +336,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
                 first = code >> 16
                 for k in range(first, first + (code & 0xFFFF)):
                     pid = rec[k, 0]
-                    if rec[k, 1] >= 0:
-                        t, u, v = intersect_triangle_prim(S, pid, rec[k, 1], rec[k, 2],
-                                                          rec[k, 3], o, d, tmin, tmax, cull,
-                                                          cnt)
-                    else:
-                        t, u, v = intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt)
+                    t, u, v = _test_record(S, rec, k, o, d, tmin, tmax, cull, cnt)
                     if t < math.inf and closer(t, pid, best_t, best_pid):
                         best_t = t
                         best_pid = pid
@@ -393,11 +398,7 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
                 pid = rec[k, 0]
                 if opaque_only and not is_opaque(S, pid):
                     continue
-                if rec[k, 1] >= 0:
-                    t, _, _ = intersect_triangle_prim(S, pid, rec[k, 1], rec[k, 2], rec[k, 3],
-                                                      o, d, tmin, tmax, False, cnt)
-                else:
-                    t, _, _ = intersect_prim(S, pid, o, d, tmin, tmax, False, cnt)
+                t, _, _ = _test_record(S, rec, k, o, d, tmin, tmax, False, cnt)
                 if t < math.inf:
                     return pid
         if sp == 0:
