@@ -14,6 +14,11 @@
     cells mean fewer tests per ray but more cells to step through; octree ``max_prims`` and
     grid ``grid_lambda`` are swept on the bunny and the 10k-sphere scene.
 
+(c) ``--auto``: where the default ``accel = "auto"`` switches from brute force to the BVH
+    (scanray.accel.BRUTE_FORCE_MAX): whole Whitted renders (shadows, mirrors, glass) of
+    N = 2 .. 32 random spheres over a checkered plane, ``none`` against ``bvh``, one
+    thread, best of ``--repeat``; only this part runs.
+
 Timings are the best of ``--repeat`` (5) casts after one untimed cast (which also loads or
 compiles the kernel); build time is one build. Casts of a few milliseconds are at the mercy
 of the scheduler on a busy machine; the test and node counts per ray are exact and do not
@@ -251,16 +256,62 @@ def plot(a_rows, m_rows, b_rows, out: Path):
     plt.close(fig)
 
 
+AUTO_NS = (2, 3, 4, 6, 8, 12, 16, 32)
+
+
+def auto_scene(n: int) -> dict:
+    """N random spheres (mirror, glass or checkered) over the Whitted scene's floor."""
+    import copy
+
+    from scanray.scene.builtin import DEFAULT_SCENE
+
+    scene = copy.deepcopy(DEFAULT_SCENE)
+    rng = np.random.default_rng(n)
+    objs = [o for o in scene["objects"] if o["kind"] == "plane"]
+    for _ in range(n):
+        objs.append({"kind": "sphere", "radius": float(rng.uniform(0.2, 0.6)),
+                     "center": [float(rng.uniform(-2.5, 2.5)), float(rng.uniform(0.3, 2.5)),
+                                float(rng.uniform(-1, 4))],
+                     "material": str(rng.choice(["mirror", "glass", "floor"]))})
+    scene["objects"] = objs
+    return scene
+
+
+def part_c(args) -> None:
+    import scanray
+    from scanray.accel import BRUTE_FORCE_MAX
+
+    w, h = (240, 180) if args.quick else (480, 360)
+    print(f"\n(c) Whitted renders {w}x{h}, 1 thread: brute force against the BVH "
+          f"(auto picks none up to {BRUTE_FORCE_MAX} bounded primitives)")
+    print(f"{'spheres':>8} {'none ms':>9} {'bvh ms':>9} {'none/bvh':>9}")
+    for n in AUTO_NS:
+        scene = auto_scene(n)
+        best = {}
+        for kind in ("none", "bvh"):
+            scanray.render(scene, accel=kind, threads=1, width=w, height=h)  # kernel load
+            best[kind] = min(scanray.render(scene, accel=kind, threads=1, width=w,
+                                            height=h).stats["seconds"]
+                             for _ in range(args.repeat))
+        print(f"{n:>8} {best['none'] * 1e3:>9.1f} {best['bvh'] * 1e3:>9.1f} "
+              f"{best['none'] / best['bvh']:>9.2f}")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller images and scenes (~1 min)")
     ap.add_argument("--repeat", type=int, default=None, help="timed casts per case (best of)")
     ap.add_argument("--out", type=Path, default=PLOTS, help="folder for the PNG plots")
     ap.add_argument("--threads", type=int, default=None, help="Numba threads (default: all)")
+    ap.add_argument("--auto", action="store_true",
+                    help="only (c): where auto switches from brute force to the BVH")
     models.add_argument(ap)
     args = ap.parse_args(argv)
     models.use(args)
     args.repeat = args.repeat or 5
+    if args.auto:
+        part_c(args)
+        return
     if args.threads:
         numba.set_num_threads(args.threads)
     width, height = (128, 96) if args.quick else (320, 240)

@@ -15,7 +15,7 @@ from scanray import stats
 from scanray.accel import traverse
 from scanray.accel.traverse import specialised
 from scanray.camera import pack_camera
-from scanray.options import ACCEL_OPTIONS, validate
+from scanray.options import ACCEL_OPTIONS, resolve_accel, validate
 from scanray.raytrace.kernel import (
     AOV_N,
     empty_acc,
@@ -168,6 +168,7 @@ def prepare(scene, **options) -> Job:
 
         numba.set_num_threads(min(o["threads"], numba.config.NUMBA_NUM_THREADS))
     packed = pack(scene)
+    o["accel"] = resolve_accel(o["accel"], packed)
     if o["renderer"] == "raytrace" and scene.render.indirect == "radiosity":
         from scanray.radiosity.hybrid import with_radiosity
         from scanray.radiosity.render import solve_scene

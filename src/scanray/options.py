@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from scanray.accel import NAMES as ACCELS
+from scanray.accel import AUTO
+from scanray.accel import CHOICES as ACCELS
 from scanray.errors import SceneError
 from scanray.scene.load import INDIRECT, MAX_DEPTH, MAX_LIGHT_SAMPLES, MAX_SIDE, MAX_SPP
 
@@ -14,7 +15,7 @@ AOVS = ("depth", "normal", "albedo", "id", "cost", "tests", "nodes", "tree_depth
 #: option -> default; None means "from the scene file".
 CORE_OPTIONS: dict[str, Any] = {
     "width": None, "height": None, "max_depth": None, "spp": None, "aa": None,
-    "accel": "bvh", "renderer": "raytrace", "aov": (), "tile_size": 16, "threads": None,
+    "accel": AUTO, "renderer": "raytrace", "aov": (), "tile_size": 16, "threads": None,
     "jitter": True, "seed": 0, "aa_levels": 2, "aa_threshold": None,
     "quiet": True, "progress": None, "light_samples": None, "indirect": None,
 }
@@ -23,6 +24,15 @@ ACCEL_OPTIONS: dict[str, Any] = {
     "leaf_size": None, "bins": None, "grid_lambda": None, "grid_resolution": None,
     "max_prims": None, "octree_depth": None,
 }
+
+
+def resolve_accel(name: str, packed) -> str:
+    """The accelerator option ``name`` stands for over the packed scene ``packed``
+    (``auto``: by its count of bounded primitives, :func:`scanray.accel.resolve`)."""
+    from scanray.accel import resolve
+    from scanray.scene.layout import S_BOUNDED
+
+    return resolve(name, len(packed.arrays[S_BOUNDED]))
 
 
 def all_defaults() -> dict[str, Any]:

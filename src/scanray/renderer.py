@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from scanray.api import RenderResult
-from scanray.options import ACCEL_OPTIONS, validate
+from scanray.options import ACCEL_OPTIONS, resolve_accel, validate
 from scanray.scene.load import camera_from_dict, load_scene
 from scanray.scene.model import Camera, Scene
 
@@ -182,9 +182,12 @@ class Renderer:
     # -- per render -----------------------------------------------------------------------
 
     def options_for(self, **overrides: Any) -> dict:
-        """The validated options of a render: the constructor's, then ``overrides``."""
-        return self._validated({**self._given,
-                                **{k: v for k, v in overrides.items() if v is not None}})
+        """The validated options of a render: the constructor's, then ``overrides``; an
+        ``auto`` accelerator resolved for the kept scene."""
+        o = self._validated({**self._given,
+                             **{k: v for k, v in overrides.items() if v is not None}})
+        o["accel"] = resolve_accel(o["accel"], self.packed)
+        return o
 
     def camera(self, camera: dict | Camera | None = None) -> Camera:
         """The scene's camera with ``camera``'s keys (a ``[camera]`` dict) over it."""

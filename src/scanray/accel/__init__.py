@@ -38,6 +38,26 @@ KINDS = {name: tag for name, (tag, _) in REGISTRY.items()}
 #: the accelerator names, in the registry's order
 NAMES = tuple(REGISTRY)
 
+#: The default choice: brute force for a scene of at most BRUTE_FORCE_MAX bounded primitives,
+#: the BVH above (POV-Ray's Bounding_Threshold does the same: no hierarchy below a count).
+AUTO = "auto"
+#: Measured (benchmarks/accel.py --auto): with 2-6 spheres over a plane, brute force and the
+#: BVH trace within 10 % of each other; at 8 the BVH is 1.4x faster, at 32 2.9x. Brute
+#: force also compiles ~14 s less on a first run: no BVH build kernels, no BVH walk.
+BRUTE_FORCE_MAX = 4
+#: what ``accel`` accepts (option, CLI, scene): auto and every accelerator
+CHOICES = (AUTO, *NAMES)
+
+
+def resolve(name: str, n_bounded: int) -> str:
+    """The accelerator ``name`` stands for in a scene of ``n_bounded`` bounded primitives
+    (planes are outside every hierarchy and do not count): itself, or for ``auto`` brute
+    force (``none``) up to BRUTE_FORCE_MAX and the BVH above. Every accelerator returns the
+    same closest hit, so the choice changes the speed, never the image."""
+    if name != AUTO:
+        return name
+    return "none" if n_bounded <= BRUTE_FORCE_MAX else "bvh"
+
 
 def module(name: str) -> ModuleType:
     """The module implementing accelerator ``name`` (build, closest, any_hit, describe)."""

@@ -7,7 +7,8 @@ import json
 import sys
 from pathlib import Path
 
-from scanray.accel import NAMES as ACCEL_NAMES
+from scanray.accel import BRUTE_FORCE_MAX
+from scanray.accel import CHOICES as ACCEL_NAMES
 from scanray.errors import SceneError
 
 
@@ -43,7 +44,8 @@ def add_common_scene_arguments(p: argparse.ArgumentParser) -> None:
     r.add_argument("--tile-size", dest="tile_size", type=int, help="tile side in pixels")
     g = p.add_argument_group("accelerators (ray tracer)")
     g.add_argument("--accel", choices=ACCEL_NAMES,
-                   help="ray-tracing accelerator (default bvh)")
+                   help="ray-tracing accelerator (default auto: none up to "
+                   f"{BRUTE_FORCE_MAX} bounded primitives, bvh above)")
     g.add_argument("--leaf-size", dest="leaf_size", type=int, help="BVH: most primitives a leaf")
     g.add_argument("--bins", type=int, help="BVH: SAH bins per axis")
     g.add_argument("--grid-lambda", dest="grid_lambda", type=float,

@@ -45,6 +45,7 @@ from typing import Any
 
 from aiohttp import WSMsgType, web
 
+from scanray.accel import AUTO
 from scanray.errors import SceneError
 from scanray.view import protocol
 from scanray.view.display import VIEWS
@@ -101,7 +102,7 @@ class ViewServer:
         self.moved = False
         o = self.options
         self.view_options = {"renderer": o.get("renderer", "raytrace"),
-                             "accel": o.get("accel", "bvh"),
+                             "accel": o.get("accel", AUTO),
                              "max_depth": self.renderer.scene.render.max_depth,
                              "spp": o.get("spp") or self.renderer.scene.render.spp,
                              "shadows": o.get("shadows", True),
