@@ -49,7 +49,7 @@ def offset_scale(p):
     return max(ORIGIN_OFFSET_ABS, ORIGIN_OFFSET_REL * m)
 
 
-@jit
+@jit(inline="llvm")
 def shadow_transmittance(A, S, st, o, l, tmax, cnt):
     """Light let through along the shadow ray (o, l) up to tmax, and the first blocker.
 
@@ -260,9 +260,14 @@ def _put3(rec, row, col, v):
         rec[row, col + 2] = v[2]
 
 
-@jit
+@jit(inline="llvm")
 def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
     """Colour of the camera ray (o0, d0) and its primary-hit AOVs.
+
+    Inlined by LLVM where it is called (the render kernel's one call site): as a call,
+    the scene tuple (~40 arrays, ~300 machine words) was copied for every camera sample,
+    and the 1080p Whitted render took 0.42 s against 0.22 s inlined (2 threads).
+    :func:`trace_call` is the call, for the callers that trace at several sites.
 
     stk_f : (m, 9) float64 scratch stack (origin, direction, weight)
     stk_i : (m, 3) int64 scratch stack (ray kind, depth, parent record row)
@@ -438,4 +443,12 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             elif row >= 0:
                 rec[row, R.REC_STOP] = R.STOP_WEIGHT
     return (r, g, b), t_primary, pid_primary, n_primary, alb_primary, tree_depth, nrec
+
+
+@jit
+def trace_call(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
+    """:func:`trace` as a function of its own (inlined here once), for kernels that trace
+    at several sites (adaptive supersampling: six) or rarely (``explain``): each inlined
+    copy of ``trace`` costs seconds of the first run's compile."""
+    return trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt)
 

@@ -1,13 +1,15 @@
 """The tiled render kernel: prange over tiles, each writing only its own pixels and its
 own counter row."""
 
+import math
+
 import numpy as np
 from numba import prange
 
 from scanray import stats
 from scanray._jit import jit
 from scanray.camera import primary_ray
-from scanray.raytrace.integrator import STACK_PER_DEPTH, trace
+from scanray.raytrace.integrator import STACK_PER_DEPTH, trace, trace_call
 from scanray.raytrace.record import REC_N
 from scanray.raytrace.samples import stratified_offset
 from scanray.raytrace.settings import (
@@ -40,9 +42,10 @@ ADAPTIVE_STACK = 64
 
 @jit(inline="always")
 def _trace_at(A, S, cam, st, x, y, stk_f, stk_i, rec, cnt):
+    """The camera ray through image point (x, y), traced by a call (:func:`trace_call`)."""
     o, d = primary_ray(cam, x, y)
     cnt[stats.SAMPLES] += 1
-    return trace(A, S, st, o, d, stk_f, stk_i, rec, cnt)
+    return trace_call(A, S, st, o, d, stk_f, stk_i, rec, cnt)
 
 
 @jit
@@ -128,8 +131,7 @@ def _adaptive_pixel(A, S, cam, st, px, py, c00, c10, c01, c11, stk_f, stk_i, rec
 
 
 @jit
-def _write_aov(S, aov, y, x, res, tests, nodes):
-    rgb, t, pid, nrm, alb, depth, _ = res
+def _write_aov(S, aov, y, x, t, pid, nrm, alb, depth, tests, nodes):
     aov[y, x, AOV_DEPTH] = t
     aov[y, x, AOV_ID] = S[S_PRIM_OBJ][pid] if pid >= 0 else -1
     for k in range(3):
@@ -181,20 +183,38 @@ def render_tiles(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i, 
             for px in range(x0, x1):
                 t0 = cnt[stats.TESTS]
                 n0 = cnt[stats.NODES]
-                ox, oy = stratified_offset(px, py, s_begin, spp, jitter, seed)
-                first = _trace_at(A, S, cam, st, px + ox, py + oy, stk_f, stk_i, rec, cnt)
-                r, g, b = first[0]
-                if s_begin > 0:
-                    # the same additions, in the same order, as one render of all samples
-                    r = acc[py, px, 0] + r
-                    g = acc[py, px, 1] + g
-                    b = acc[py, px, 2] + b
-                for si in range(s_begin + 1, s_end):
+                r = 0.0
+                g = 0.0
+                b = 0.0
+                # the range's first sample's AOVs
+                f_t = math.inf
+                f_pid = -1
+                f_n = (0.0, 0.0, 0.0)
+                f_a = (0.0, 0.0, 0.0)
+                f_dep = 0
+                # one call site: trace is inlined here (and only here, for the compile)
+                for si in range(s_begin, max(s_end, s_begin + 1)):
                     ox, oy = stratified_offset(px, py, si, spp, jitter, seed)
-                    res = _trace_at(A, S, cam, st, px + ox, py + oy, stk_f, stk_i, rec, cnt)
-                    r += res[0][0]
-                    g += res[0][1]
-                    b += res[0][2]
+                    o, d = primary_ray(cam, px + ox, py + oy)
+                    cnt[stats.SAMPLES] += 1
+                    res = trace(A, S, st, o, d, stk_f, stk_i, rec, cnt)
+                    c = res[0]
+                    if si == s_begin:
+                        f_t, f_pid, f_n, f_a, f_dep = res[1], res[2], res[3], res[4], res[5]
+                        if s_begin > 0:
+                            # the same additions, in the same order, as one render of all
+                            # samples
+                            r = acc[py, px, 0] + c[0]
+                            g = acc[py, px, 1] + c[1]
+                            b = acc[py, px, 2] + c[2]
+                        else:
+                            r = c[0]
+                            g = c[1]
+                            b = c[2]
+                    else:
+                        r += c[0]
+                        g += c[1]
+                        b += c[2]
                 if want_acc:
                     acc[py, px, 0] = r
                     acc[py, px, 1] = g
@@ -204,8 +224,8 @@ def render_tiles(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i, 
                 image[py, px, 1] = g * inv
                 image[py, px, 2] = b * inv
                 if want_aov:
-                    _write_aov(S, aov, py, px, first, cnt[stats.TESTS] - t0,
-                               cnt[stats.NODES] - n0)
+                    _write_aov(S, aov, py, px, f_t, f_pid, f_n, f_a, f_dep,
+                               cnt[stats.TESTS] - t0, cnt[stats.NODES] - n0)
 
 
 @jit(parallel=True)
@@ -247,8 +267,8 @@ def render_tiles_adaptive(A, S, cam, st, tiles, image, aov, acc, counters, scr_f
                 if want_aov:
                     res = _trace_at(A, S, cam, st, px + 0.5, py + 0.5, stk_f, stk_i, rec,
                                     cnt)
-                    _write_aov(S, aov, py, px, res, cnt[stats.TESTS] - t0,
-                               cnt[stats.NODES] - n0)
+                    _write_aov(S, aov, py, px, res[1], res[2], res[3], res[4], res[5],
+                               cnt[stats.TESTS] - t0, cnt[stats.NODES] - n0)
 
 
 def tile_buffers(n_tiles: int, tile_size: int, max_depth: int, adaptive: bool) -> tuple:
