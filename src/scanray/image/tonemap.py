@@ -65,16 +65,11 @@ def to_8bit(img: np.ndarray) -> np.ndarray:
     """Linear float RGB to sRGB uint8, through a 65536-entry table of the exact transfer
     function (one table step is 1/20 of an 8-bit step even in the darkest, linear part:
     the result equals the direct formula's except where a value lies within 1/65535 of a
-    rounding boundary). The viewer's frames use a one-pass kernel of the same steps
-    (``view/srgb.py``)."""
-    lut = lut8()
-    # clip to [0, 1] with NaN -> 0, +inf -> 1, -inf -> 0: fmax and fmin take the number
-    # over a NaN, so two passes do what nan_to_num and clip did in six (49.7 -> 23.7 ms a
-    # 1080p image, the same bytes)
-    idx = np.fmax(np.asarray(img, dtype=np.float32), np.float32(0.0))
-    np.fmin(idx, np.float32(1.0), out=idx)
-    idx *= np.float32(_LUT_SIZE - 1)
-    return lut[idx.astype(np.uint16)]
+    rounding boundary), in one pass (:mod:`scanray.image.srgb8`, a kernel: imported here
+    when first used, so that importing this module does not import Numba)."""
+    from scanray.image import srgb8
+
+    return srgb8.to_8bit(img)
 
 
 def to_16bit(img: np.ndarray) -> np.ndarray:

@@ -11,8 +11,8 @@ import io
 
 import numpy as np
 
+from scanray.image.srgb8 import to_8bit
 from scanray.inspect.heatmap import false_colour
-from scanray.view.srgb import to_8bit
 
 #: what the page can show: the colour, or one AOV / cost map
 VIEWS = ("color", "depth", "normal", "albedo", "id", "tests", "nodes", "tree_depth")

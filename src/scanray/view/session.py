@@ -35,10 +35,10 @@ from typing import Any
 import numpy as np
 
 from scanray.errors import SceneError
+from scanray.image.srgb8 import to_8bit
 from scanray.raytrace.settings import AA_ADAPTIVE, SET_AA
 from scanray.view import display, orbit
 from scanray.view.protocol import ProtocolError, check_size, pack_frame
-from scanray.view.srgb import to_8bit
 
 log = logging.getLogger("scanray.view")
 
