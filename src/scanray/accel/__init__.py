@@ -41,9 +41,10 @@ NAMES = tuple(REGISTRY)
 #: The default choice: brute force for a scene of at most BRUTE_FORCE_MAX bounded primitives,
 #: the BVH above (POV-Ray's Bounding_Threshold does the same: no hierarchy below a count).
 AUTO = "auto"
-#: Measured (benchmarks/accel.py --auto): with 2-6 spheres over a plane, brute force and the
-#: BVH trace within 10 % of each other; at 8 the BVH is 1.4x faster, at 32 2.9x. Brute
-#: force also compiles ~14 s less on a first run: no BVH build kernels, no BVH walk.
+#: Measured (benchmarks/accel.py --auto, docs/accel.md): with 2-4 spheres over a plane,
+#: brute force traces within 10 % of the BVH (faster on the default scene, slower on
+#: random spheres); at 8 the BVH is 1.2x faster, at 32 2.4x. Brute force also compiles
+#: ~14 s less on a first run: no BVH build kernels, no BVH walk.
 BRUTE_FORCE_MAX = 4
 #: what ``accel`` accepts (option, CLI, scene): auto and every accelerator
 CHOICES = (AUTO, *NAMES)
