@@ -46,7 +46,7 @@ AUTO = "auto"
 #: random spheres); at 8 the BVH is 1.2x faster, at 32 2.4x. Brute force also compiles
 #: ~14 s less on a first run: no BVH build kernels, no BVH walk.
 BRUTE_FORCE_MAX = 4
-#: what ``accel`` accepts (option, CLI, scene): auto and every accelerator
+#: what the ``accel`` option accepts (API, CLI, viewer): auto and every accelerator
 CHOICES = (AUTO, *NAMES)
 
 

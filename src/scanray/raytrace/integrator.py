@@ -266,7 +266,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
 
     Inlined by LLVM where it is called (the render kernel's one call site): as a call,
     the scene tuple (~40 arrays, ~300 machine words) was copied for every camera sample,
-    and the 1080p Whitted render took 0.42 s against 0.22 s inlined (2 threads).
+    and the 1080p Whitted render took 0.42 s against 0.24 s inlined (2 threads).
     :func:`trace_call` is the call, for the callers that trace at several sites.
 
     stk_f : (m, 9) float64 scratch stack (origin, direction, weight)
@@ -451,4 +451,3 @@ def trace_call(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
     at several sites (adaptive supersampling: six) or rarely (``explain``): each inlined
     copy of ``trace`` costs seconds of the first run's compile."""
     return trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt)
-
