@@ -34,6 +34,10 @@ def test_page_draws_drags_and_explains(server, driver, tmp_path):
     wait_for(driver, "window.scanray && window.scanray.frames > 0")
     wait_for(driver, CANVAS_NOT_BLANK)
     wait_for(driver, FINAL)
+    # the accelerator that ran, not the "auto" the menu shows: brute force, 2 spheres
+    assert driver.execute_script("return document.getElementById('accel').value") == "auto"
+    assert "accelerator\tnone" in driver.find_element(By.ID, "stats").get_attribute(
+        "innerText")
     before = driver.execute_script("return " + PIXELS)
     canvas = driver.find_element(By.ID, "view")
 

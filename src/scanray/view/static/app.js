@@ -131,6 +131,7 @@ function hideError() { $("error").hidden = true; }
 
 const STAT_ROWS = [
   ["fps", (s) => state.fps], ["pass", (s) => s.pass], ["renderer", (s) => s.renderer],
+  ["accelerator", (s) => s.accel],  // what ran: "auto" resolves per scene
   ["frame s", (s) => s.frame_seconds?.toFixed(3)], ["render s", (s) => s.seconds?.toFixed(3)],
   ["Mrays/s", (s) => s.mrays_per_s?.toFixed(2)], ["rays", (s) => s.rays_total],
   ["primary", (s) => s.rays_primary], ["shadow", (s) => s.rays_shadow],
