@@ -36,8 +36,8 @@ def test_page_draws_drags_and_explains(server, driver, tmp_path):
     wait_for(driver, FINAL)
     # the accelerator that ran, not the "auto" the menu shows: brute force, 2 spheres
     assert driver.execute_script("return document.getElementById('accel').value") == "auto"
-    assert "accelerator\tnone" in driver.find_element(By.ID, "stats").get_attribute(
-        "innerText")
+    # (the statistics come in a message of their own, after the frame)
+    wait_for(driver, "document.getElementById('stats').innerText.includes('accelerator\\tnone')")
     before = driver.execute_script("return " + PIXELS)
     canvas = driver.find_element(By.ID, "view")
 
