@@ -39,9 +39,13 @@ CELL_PAD_REL = 1e-9
 #: of |o - v0| outside its exact box; the margin keeps such hits inside the box, so the BVH
 #: finds every hit brute force finds (rays starting within ~1e6 scene sizes of the scene).
 BVH_PAD_REL = 1e-9
-#: Slab exits are scaled by 1 + 2 gamma(3) (Ize 2013, "Robust BVH Ray Traversal", JCGT 2(2)):
-#: the rounding of (bound - o) * inv can then never cut off a ray that exactly grazes a box.
-SLAB_ROBUST = 2.0 * (3 * 2.0**-53) / (1.0 - 3 * 2.0**-53)
+#: Slab exits are computed with the inverse direction scaled by 1 + 2 gamma(4) (Ize 2013,
+#: "Robust BVH Ray Traversal", JCGT 2(2), where the exit itself is scaled by 1 + 2 gamma(3)):
+#: the rounding of (bound - o) * inv, which puts a computed entry at most (1 + u)^3 above the
+#: exact one, and that of the scaling, which puts the exit at most (1 - u)^4 below, can then
+#: never cut off a ray that exactly grazes a box. Scaling the inverse once a ray keeps the
+#: widening off each node visit's chain of dependent operations.
+SLAB_ROBUST = 2.0 * (4 * 2.0**-53) / (1.0 - 4 * 2.0**-53)
 #: Bounding spheres (accel ``bsphere``) are grown, in the ray test, by this fraction of
 #: (radius + distance from the ray origin to the centre): it covers the rounding of the
 #: ray-sphere test (errors ~ eps |c - o|) and hits that the primitive routine reports a few

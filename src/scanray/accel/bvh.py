@@ -216,46 +216,49 @@ def describe(A: tuple) -> dict:
 
 @jit(inline="always")
 def _ray_setup(d):
-    """1/d per axis (a -0.0 component made +0.0 first, so its inverse is +inf) and the
-    columns of the four children's near planes and far planes per axis (module doc)."""
+    """1/d per axis (a -0.0 component made +0.0 first, so its inverse is +inf) for the near
+    planes, the same scaled by 1 + SLAB_ROBUST for the far ones (so that rounding never
+    puts an exit before the entry of a box the ray grazes, tolerances.py), and the columns
+    of the four children's near planes and far planes per axis (module doc)."""
     ix = 1.0 / (d[0] + 0.0)
     iy = 1.0 / (d[1] + 0.0)
     iz = 1.0 / (d[2] + 0.0)
     nx = 0 if ix >= 0.0 else 12
     ny = 4 if iy >= 0.0 else 16
     nz = 8 if iz >= 0.0 else 20
-    return ix, iy, iz, nx, ny, nz, 12 - nx, 20 - ny, 28 - nz
+    s = 1.0 + SLAB_ROBUST
+    return ix, iy, iz, ix * s, iy * s, iz * s, nx, ny, nz, 12 - nx, 20 - ny, 28 - nz
 
 
 @jit(inline="always")
 def _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax):
     """The slabs' near and far plane distances to (entry, exit), clipped to [tmin, tmax];
-    the exit is widened by SLAB_ROBUST (Ize 2013) so a hit on a box face is never lost;
-    entry > exit: miss. A NaN slab (origin on a plane, direction parallel to it) fails
-    every comparison and so leaves the interval as it was: the ray counts as inside that
-    slab. The child boxes of a node take the same steps four lanes at a time
-    (:func:`scanray.accel.bvh_simd.slab4`)."""
+    the far distances come from the inverse direction scaled by 1 + SLAB_ROBUST (Ize 2013,
+    :func:`_ray_setup`) so a hit on a box face is never lost; entry > exit: miss. A NaN
+    slab (origin on a plane, direction parallel to it) fails every comparison and so
+    leaves the interval as it was: the ray counts as inside that slab. The child boxes of
+    a node take the same steps four lanes at a time (:func:`scanray.accel.bvh_simd.slab4`).
+    """
     t0 = tx0 if tx0 > tmin else tmin
     t0 = ty0 if ty0 > t0 else t0
     t0 = tz0 if tz0 > t0 else t0
     tf = tx1 if tx1 < math.inf else math.inf
     tf = ty1 if ty1 < tf else tf
     tf = tz1 if tz1 < tf else tf
-    tf += abs(tf) * SLAB_ROBUST
     tf = tmax if tmax < tf else tf
     return t0, tf
 
 
 @jit(inline="always")
-def _root_slab(fp, ox, oy, oz, ix, iy, iz, tmin, tmax):
+def _root_slab(fp, ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, tmax):
     """(entry, exit) of the ray in the root's float64 box ``fp[2:8]``, clipped to
     [tmin, tmax], by the rules of :func:`_interval`."""
     tx0 = ((fp[2] if ix >= 0.0 else fp[5]) - ox) * ix
     ty0 = ((fp[3] if iy >= 0.0 else fp[6]) - oy) * iy
     tz0 = ((fp[4] if iz >= 0.0 else fp[7]) - oz) * iz
-    tx1 = ((fp[5] if ix >= 0.0 else fp[2]) - ox) * ix
-    ty1 = ((fp[6] if iy >= 0.0 else fp[3]) - oy) * iy
-    tz1 = ((fp[7] if iz >= 0.0 else fp[4]) - oz) * iz
+    tx1 = ((fp[5] if ix >= 0.0 else fp[2]) - ox) * jx
+    ty1 = ((fp[6] if iy >= 0.0 else fp[3]) - oy) * jy
+    tz1 = ((fp[7] if iz >= 0.0 else fp[4]) - oz) * jz
     return _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax)
 
 
@@ -289,8 +292,8 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     ox = o[0]
     oy = o[1]
     oz = o[2]
-    ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
-    r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, best_t)
+    ix, iy, iz, jx, jy, jz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
+    r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, best_t)
     if A[1].shape[0] > 0 and r0 <= r1:
         rec = A[2].view(np.int32)
         st_node = stack_i64(STACK)
@@ -302,13 +305,21 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
             visited += 1
             if cur >= 0:
                 # the four slab tests as one vector test, then the children hit, nearest
-                # entry first: one hit goes straight on; more are pushed kept in order
-                # (nearest on top, ties in slot order) and the top one taken
-                mask, te, codes, first = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz,
-                                               ix, iy, iz, tmin, best_t)
+                # entry first: one hit goes straight on (a branch on its slot, predicted:
+                # bvh_simd's doc); more are pushed kept in order (nearest on top, ties in
+                # slot order) and the top one taken
+                mask, te, codes = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy,
+                                        iz, jx, jy, jz, tmin, best_t)
                 if mask != 0:
                     if mask & (mask - 1) == 0:
-                        cur = first
+                        if mask == 1:
+                            cur = codes[0]
+                        elif mask == 2:
+                            cur = codes[1]
+                        elif mask == 4:
+                            cur = codes[2]
+                        else:
+                            cur = codes[3]
                         continue
                     base = sp
                     for c in range(4):
@@ -373,24 +384,36 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     ox = o[0]
     oy = o[1]
     oz = o[2]
-    ix, iy, iz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
-    r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, tmin, tmax)
+    ix, iy, iz, jx, jy, jz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
+    r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, tmax)
     if not r0 <= r1:
         return -1
     rec = A[2].view(np.int32)
     st_node = stack_i64(STACK)
     sp = 0
     cur = np.int64(0)
+    visited = 0
+    blocker = -1
     while True:
-        cnt[NODES] += 1
+        visited += 1
         if cur >= 0:
-            # every child hit goes on the stack (any order finds a blocker)
-            mask, _, codes, _ = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy,
-                                      iz, tmin, tmax)
-            for c in range(4):
-                if mask >> c & 1:
-                    st_node[sp] = codes[c]
-                    sp += 1
+            # the children hit, in slot order (any order finds a blocker): the last one is
+            # walked next, the others wait on the stack (the order of pushing all of them
+            # and popping one, without the round trip through memory)
+            mask, _, codes = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy,
+                                      iz, jx, jy, jz, tmin, tmax)
+            if mask != 0:
+                nxt = np.int64(0)
+                have = False
+                for c in range(4):
+                    if mask >> c & 1:
+                        if have:
+                            st_node[sp] = nxt
+                            sp += 1
+                        nxt = codes[c]
+                        have = True
+                cur = nxt
+                continue
         else:
             code = -1 - cur
             first = code >> 16
@@ -400,8 +423,13 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
                     continue
                 t, _, _ = _test_record(S, rec, k, o, d, tmin, tmax, False, cnt)
                 if t < math.inf:
-                    return pid
+                    blocker = pid
+                    break
+            if blocker >= 0:
+                break
         if sp == 0:
-            return -1
+            break
         sp -= 1
         cur = st_node[sp]
+    cnt[NODES] += visited
+    return blocker
