@@ -31,11 +31,16 @@ def fuzz_settings(examples: int):
 def warm_up() -> None:
     """Load (or compile) the render kernels before the first timed example: a compile is
     not the input's fault, and the deadline would count it."""
+    from scanray.accel import BRUTE_FORCE_MAX
     from scanray.scene.load import scene_from_dict
 
+    # brute force (accel "auto" for a few objects) and the BVH (for more: an input mesh
+    # of more triangles than BRUTE_FORCE_MAX)
+    many = [{"kind": "sphere", "center": [i, 0, 0], "radius": 0.4}
+            for i in range(BRUTE_FORCE_MAX + 1)]
     for objects in ([], [{"kind": "sphere"}], [{"kind": "mesh", "vertices": [[0, 0, 0], [1, 0, 0],
                                                                               [0, 1, 0]],
-                                               "faces": [[0, 1, 2]]}]):
+                                               "faces": [[0, 1, 2]]}], many):
         renders_or_refuses(lambda o=objects: scene_from_dict({"objects": o}))
 
 

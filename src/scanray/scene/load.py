@@ -595,25 +595,29 @@ def _spheres(ctx, w, d, common, materials) -> m.Spheres:
 
 
 def _material_names(ctx, where, names, n, materials) -> tuple[list[str], np.ndarray]:
-    """Per-sphere material names as (distinct names, (n,) index into them), checked."""
-    try:
-        a = np.asarray(names) if A.is_sequence(names) else None
-    except (TypeError, ValueError):  # ragged nesting
-        a = None
-    if a is None or a.ndim != 1 or len(a) != n:
+    """Per-sphere material names as (distinct names in order of first use, (n,) index into
+    them), checked. C-level passes over the names (a dict of them, then a map through it):
+    100,000 names take ~8 ms, against ~25 ms for a NumPy string array and np.unique."""
+    if isinstance(names, np.ndarray) and names.ndim == 1:
+        names = names.tolist()
+    if not A.is_sequence(names) or len(names) != n:
         got = f"{len(names)} items" if A.is_sequence(names) else A.short(names)
         raise ctx.fail(where, f"expected a list of {n} material names (one a center), got "
                               f"{got}")
-    if a.dtype.kind != "U":
+    try:
+        distinct = dict.fromkeys(names)
+    except TypeError:  # a list or a mapping among them
+        distinct = None
+    if distinct is None or not all(map(isinstance, distinct, repeat(str))):
         i = next(i for i, x in enumerate(names) if not isinstance(x, str))
         raise ctx.fail(f"{where}[{i}]", f"expected a material name, got {A.short(names[i])}")
-    palette, index = np.unique(a, return_inverse=True)
-    for p in palette.tolist():
+    for p in distinct:
         if p not in materials:
-            i = int(np.flatnonzero(a == p)[0])
+            i = names.index(p)
             raise ctx.fail(f"{where}[{i}]", f"unknown material {p!r} (defined: "
                                             f"{', '.join(sorted(materials))})")
-    return palette.tolist(), index.astype(np.int64).reshape(-1)
+    slot = {p: k for k, p in enumerate(distinct)}
+    return list(distinct), np.fromiter(map(slot.__getitem__, names), np.int64, n)
 
 
 def _faces(ctx, where, faces, n_vertices) -> np.ndarray:

@@ -104,7 +104,8 @@ def prim_bounds(S: tuple, pids: np.ndarray | None = None) -> np.ndarray:
 
 def scene_bounds(S: tuple) -> np.ndarray:
     """(2, 3) min and max over the bounded primitives (zeros if none), without a box per
-    triangle: a mesh contributes the vertices its faces use."""
+    triangle or sphere: a mesh contributes the vertices its faces use, the spheres their
+    table."""
     bounded = S[L.S_BOUNDED]
     if not len(bounded):
         return np.zeros((2, 3))
@@ -117,7 +118,12 @@ def scene_bounds(S: tuple) -> np.ndarray:
         pts = V if used.all() else V[used]
         lo = np.minimum(lo, pts.min(axis=0))
         hi = np.maximum(hi, pts.max(axis=0))
-    others = bounded[S[L.S_PRIM_KIND][bounded] != L.TRIANGLE]
+    sph = S[L.S_SPH]  # every row a sphere primitive's: their boxes without a table of them
+    if len(sph):
+        lo = np.minimum(lo, (sph[:, :3] - sph[:, 3:4]).min(axis=0))
+        hi = np.maximum(hi, (sph[:, :3] + sph[:, 3:4]).max(axis=0))
+    kinds = S[L.S_PRIM_KIND][bounded]
+    others = bounded[(kinds != L.TRIANGLE) & (kinds != L.SPHERE)]
     if len(others):
         pb = prim_bounds(S, others)
         lo = np.minimum(lo, pb[:, :3].min(axis=0))
@@ -324,6 +330,7 @@ def _pack(scene: m.Scene) -> PackedScene:
     # expanded to per-primitive arrays once at the end (a scene of 100,000 spheres must not
     # build 500,000 tiny arrays)
     runs: list[tuple[int, int, int, int, int, int]] = []
+    run_blocks: list[np.ndarray] = []  # (k, 6) runs made in bulk, in order with runs'
     n_poly_verts = 0
     n_tris = 0
 
@@ -359,9 +366,16 @@ def _pack(scene: m.Scene) -> PackedScene:
                 cut = np.flatnonzero(np.diff(mats)) + 1
                 first = np.concatenate([[0], cut])
                 size = np.diff(np.concatenate([first, [k]]))
-                runs.extend(zip(np.full(len(first), L.SPHERE).tolist(), (first + n_sph).tolist(),
-                                size.tolist(), mats[first].tolist(),
-                                [oi] * len(first), [L.FLAG_CLOSED] * len(first), strict=True))
+                block = np.empty((len(first), 6), np.int64)
+                block[:, 0] = L.SPHERE
+                block[:, 1] = first + n_sph
+                block[:, 2] = size
+                block[:, 3] = mats[first]
+                block[:, 4] = oi
+                block[:, 5] = L.FLAG_CLOSED
+                run_blocks.append(np.asarray(runs, np.int64).reshape(-1, 6))
+                run_blocks.append(block)
+                runs.clear()
             n_sph += k
         elif isinstance(o, m.Plane):
             p = _xform_points(xf, np.array([o.point]))[0]
@@ -428,7 +442,7 @@ def _pack(scene: m.Scene) -> PackedScene:
         return np.ascontiguousarray(np.asarray(rows, dtype=dtype).reshape(-1, cols))
 
     # the runs expanded to per-primitive kind and row
-    r = np.asarray(runs, dtype=np.int64).reshape(-1, 6)
+    r = np.concatenate([*run_blocks, np.asarray(runs, dtype=np.int64).reshape(-1, 6)])
     counts = r[:, 2]
     prim_kind = np.repeat(r[:, 0], counts)
     # row within the kind's table: the run's first row plus the offset inside the run
