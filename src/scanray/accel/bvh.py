@@ -57,7 +57,13 @@ import numpy as np
 from scanray._jit import jit
 from scanray._stack import stack_f64, stack_i64
 from scanray.accel import BVH
-from scanray.accel.bvh_build import MAX_DEPTH, build_kernel, collapse4, prim_boxes
+from scanray.accel.bvh_build import (
+    MAX_DEPTH,
+    build_kernel,
+    build_kernel_parallel,
+    collapse4,
+    prim_boxes,
+)
 from scanray.accel.bvh_simd import prefetch_row, slab4
 from scanray.accel.prims import (
     any_unbounded,
@@ -77,6 +83,12 @@ DEFAULTS = {"leaf_size": 4, "bins": 16, "traversal_cost": 1.0}
 STACK = 3 * MAX_DEPTH + 4
 #: Child slots a node.
 WIDTH = 4
+#: Primitives from which the binary tree is built on every thread; below it one thread
+#: builds it (a parallel build's serial top and its setup cost more than they save).
+PARALLEL_MIN = 32_768
+#: The parallel build's top is built down to ranges of n / PARALLEL_TASKS records or fewer,
+#: which the threads then share.
+PARALLEL_TASKS = 8
 
 
 def _options(options: dict) -> dict:
@@ -134,8 +146,8 @@ def build(packed, **options) -> tuple:
         boxes[:, :3] -= pad
         boxes[:, 3:] += pad
         # (boxes end partitioned in leaf order: no longer needed)
-        fa, ia, order, _ = build_kernel(boxes, int(o["bins"]), int(o["leaf_size"]),
-                                        float(o["traversal_cost"]))
+        fa, ia, order, _ = binary_tree(boxes, int(o["bins"]), int(o["leaf_size"]),
+                                       float(o["traversal_cost"]))
         del boxes
         m2 = len(fa)
         root = fa[0].copy()
@@ -150,6 +162,24 @@ def build(packed, **options) -> tuple:
     ip = np.array([depth, leaves, o["leaf_size"], o["bins"], m2], np.int64)
     return (np.int64(BVH), node_rows(box32, kids), recs.view(np.int64), np.zeros(0, np.int64),
             fp, ip)
+
+
+def binary_tree(boxes: np.ndarray, bins: int, leaf_size: int, trav_cost: float) -> tuple:
+    """:func:`scanray.accel.bvh_build.build_kernel`'s tree, built on every thread for
+    PARALLEL_MIN primitives or more (``build_kernel_parallel``: the same tree, its nodes
+    numbered in another order, which :func:`collapse4` does not see)."""
+    import numba
+
+    n = len(boxes)
+    if n < PARALLEL_MIN or numba.get_num_threads() < 2:
+        return build_kernel(boxes, bins, leaf_size, trav_cost)
+    # subtrees taken by whichever thread is free: they differ in size
+    previous = numba.set_parallel_chunksize(1)
+    try:
+        return build_kernel_parallel(boxes, bins, leaf_size, trav_cost,
+                                     max(n // PARALLEL_TASKS, PARALLEL_MIN // 16))
+    finally:
+        numba.set_parallel_chunksize(previous)
 
 
 def leaf_records(S: tuple, pids: np.ndarray) -> np.ndarray:

@@ -19,6 +19,15 @@ split cheaper than testing them all. A node whose centroids all coincide cannot 
 it is halved by position (any split is valid, only its quality varies). Below
 ``sah_depth`` levels the same halving is used, which bounds the depth of any tree by
 ``sah_depth + log2(N)`` so that a fixed traversal stack always suffices.
+
+On more than one thread, :func:`build_kernel_parallel` builds the same tree (Wald 2007,
+section 4.3: the top levels on one thread, then independent subtrees): the splits down to
+ranges of a given size on one thread, then those subtrees shared out, each partitioning
+its own stretch of the records in place and numbering its nodes in a stretch of its own,
+which are closed up at the end. Every split is the one a single thread chooses (it depends
+only on the range's records), so the trees differ only in how their nodes are numbered.
+1.04M triangles: 0.84-0.91 s on one thread, 0.62-0.69 s on two; 100,000 spheres 61-70 ms
+against 49-59 ms (the top levels, the widest, stay on one thread).
 """
 
 from __future__ import annotations
@@ -141,33 +150,19 @@ def _range_bounds(bx, s, e, out_box, out_cb):
 
 
 @jit(nrt=True)
-def build_kernel(boxes, bins, leaf_size, trav_cost):
-    """Build the hierarchy over ``boxes``.
+def _build_range(bx, order, node_box, node_ia, root, s0, e0, depth0, cb0, first_free, bins,
+                 leaf_size, trav_cost, emit_below, out_task, out_cb):
+    """Build the subtree of records [s0, e0) below node ``root`` (its box already in
+    ``node_box``), at depth ``depth0``, ``cb0`` the bounds of those records' centroids
+    (lo + hi, as :func:`_range_bounds` gives them); new nodes are numbered from
+    ``first_free``. With ``emit_below`` > 0 a range of at most that many records is not
+    built but written to ``out_task`` (node, first, end, depth) and ``out_cb`` for later.
 
-    boxes     : (n, 6) float64, min xyz, max xyz of every primitive (n >= 1); its rows are
-                partitioned in place (they end in leaf order), so that a build of n
-                primitives does not hold a second copy
-    bins      : int, SAH bins per axis
-    leaf_size : int, most primitives a leaf may hold when a split is possible
-    trav_cost : float, cost of a node visit relative to one primitive test
-
-    Returns ``(node_box (m, 6) float64, node_ia (m, 2) int64, order (n,) int64, depth)``:
-    ``node_ia[i] = (first child, 0)`` for an inner node, ``(first record, count)`` for a
-    leaf; ``order[r]`` is the row of ``boxes`` that ended at record r (leaf order).
-    """
-    n = boxes.shape[0]
-    cap = 2 * n - 1
-    node_box = np.empty((cap, 6))
-    node_ia = np.zeros((cap, 2), np.int64)
-    # primitive records, partitioned in place: sequential reads at every level
-    bx = boxes
-    order = np.arange(n)
-
+    Returns (next free node, deepest level built, tasks written)."""
     # per-axis bins: box (6), count; the SAH sweep's right-side areas
     bin_box = np.empty((3 * bins, 6))  # row a * bins + b: bin b of axis a
     bin_cnt = np.empty(3 * bins, np.int64)
     right_area = np.empty(bins)
-    root_cb = np.empty(6)
     tmp_box = np.empty(6)
 
     # task stack: node, first record, end record, depth; centroid bounds of the range
@@ -176,19 +171,15 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
     t_e = np.empty(MAX_DEPTH + 2, np.int64)
     t_d = np.empty(MAX_DEPTH + 2, np.int64)
     t_cb = np.empty((MAX_DEPTH + 2, 6))
-
-    # the root node and its task
-    _range_bounds(bx, 0, n, tmp_box, root_cb)
-    node_box[0, :] = tmp_box
-    n_nodes = 1
-    max_depth = 1
-    sp = 0
-    t_node[0] = 0
-    t_s[0] = 0
-    t_e[0] = n
-    t_d[0] = 1
-    t_cb[0, :] = root_cb
+    t_node[0] = root
+    t_s[0] = s0
+    t_e[0] = e0
+    t_d[0] = depth0
+    t_cb[0, :] = cb0
     sp = 1
+    n_nodes = first_free
+    max_depth = depth0
+    n_out = 0
     cb = np.empty(6)
     lcb = np.empty(6)
     rcb = np.empty(6)
@@ -200,9 +191,18 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
         e = t_e[sp]
         depth = t_d[sp]
         cb[:] = t_cb[sp]
+        count = e - s
+        if count <= emit_below:
+            # a subtree for another thread (build_kernel_parallel)
+            out_task[n_out, 0] = node
+            out_task[n_out, 1] = s
+            out_task[n_out, 2] = e
+            out_task[n_out, 3] = depth
+            out_cb[n_out, :] = cb
+            n_out += 1
+            continue
         if depth > max_depth:
             max_depth = depth
-        count = e - s
         if count == 1:
             node_ia[node, 0] = s
             node_ia[node, 1] = 1
@@ -375,7 +375,101 @@ def build_kernel(boxes, bins, leaf_size, trav_cost):
         t_cb[sp, :] = lcb
         sp += 1
 
+    return n_nodes, max_depth, n_out
+
+
+@jit(nrt=True)
+def build_kernel(boxes, bins, leaf_size, trav_cost):
+    """Build the hierarchy over ``boxes``, on one thread.
+
+    boxes     : (n, 6) float64, min xyz, max xyz of every primitive (n >= 1); its rows are
+                partitioned in place (they end in leaf order), so that a build of n
+                primitives does not hold a second copy
+    bins      : int, SAH bins per axis
+    leaf_size : int, most primitives a leaf may hold when a split is possible
+    trav_cost : float, cost of a node visit relative to one primitive test
+
+    Returns ``(node_box (m, 6) float64, node_ia (m, 2) int64, order (n,) int64, depth)``:
+    ``node_ia[i] = (first child, 0)`` for an inner node, ``(first record, count)`` for a
+    leaf; ``order[r]`` is the row of ``boxes`` that ended at record r (leaf order).
+    """
+    n = boxes.shape[0]
+    node_box, node_ia, order, cb = _root(boxes)
+    none_t = np.empty((0, 4), np.int64)
+    none_cb = np.empty((0, 6))
+    n_nodes, max_depth, _ = _build_range(boxes, order, node_box, node_ia, 0, 0, n, 1, cb, 1,
+                                         bins, leaf_size, trav_cost, 0, none_t, none_cb)
     # views, not copies: the caller only reads them once (collapse4) and lets them go
+    return node_box[:n_nodes], node_ia[:n_nodes], order, max_depth
+
+
+@jit(nrt=True)
+def _root(boxes):
+    """Node arrays for a tree over ``boxes`` (2 n - 1 rows, the most a binary tree of n
+    leaves has), the root's box in row 0, the identity order, and the root's centroid
+    bounds."""
+    n = boxes.shape[0]
+    cap = 2 * n - 1
+    node_box = np.empty((cap, 6))
+    node_ia = np.zeros((cap, 2), np.int64)
+    tmp_box = np.empty(6)
+    cb = np.empty(6)
+    _range_bounds(boxes, 0, n, tmp_box, cb)
+    node_box[0, :] = tmp_box
+    return node_box, node_ia, np.arange(n), cb
+
+
+@jit(nrt=True, parallel=True)
+def build_kernel_parallel(boxes, bins, leaf_size, trav_cost, task_size):
+    """:func:`build_kernel`'s tree (the same nodes, numbered in another order) built on
+    every thread: the top of the tree on one, down to ranges of at most ``task_size``
+    records, then those subtrees shared out, largest first (each partitions its own
+    stretch of the records and writes nodes in a stretch of its own), then the stretches
+    closed up. Same arguments and results as :func:`build_kernel`."""
+    n = boxes.shape[0]
+    node_box, node_ia, order, cb = _root(boxes)
+    # at most one task per record; the top is small, so this is a loose bound
+    out_task = np.empty((n, 4), np.int64)
+    out_cb = np.empty((n, 6))
+    top, max_depth, n_out = _build_range(boxes, order, node_box, node_ia, 0, 0, n, 1, cb, 1,
+                                         bins, leaf_size, trav_cost, task_size, out_task,
+                                         out_cb)
+    # largest first (longest processing time first: the threads end close together), and
+    # a stretch of 2 c - 2 node rows for a subtree of c records (a root's box is in already)
+    by_size = np.argsort(out_task[:n_out, 1] - out_task[:n_out, 2])
+    start = np.empty(n_out, np.int64)
+    used = np.empty(n_out, np.int64)
+    depth = np.empty(n_out, np.int64)
+    nxt = top
+    for j in range(n_out):
+        k = by_size[j]
+        start[k] = nxt
+        nxt += 2 * (out_task[k, 2] - out_task[k, 1]) - 2
+    none_t = np.empty((0, 4), np.int64)
+    none_cb = np.empty((0, 6))
+    for j in prange(n_out):
+        k = by_size[j]
+        end, dk, _ = _build_range(boxes, order, node_box, node_ia, out_task[k, 0],
+                                  out_task[k, 1], out_task[k, 2], out_task[k, 3], out_cb[k],
+                                  start[k], bins, leaf_size, trav_cost, 0, none_t, none_cb)
+        used[k] = end - start[k]
+        depth[k] = dk
+    # close the stretches up: node rows and child links move down by the gap before them
+    n_nodes = top
+    for j in range(n_out):
+        k = by_size[j]
+        shift = start[k] - n_nodes
+        root = out_task[k, 0]
+        if node_ia[root, 1] == 0:
+            node_ia[root, 0] -= shift
+        for i in range(start[k], start[k] + used[k]):
+            for c in range(6):
+                node_box[i - shift, c] = node_box[i, c]
+            node_ia[i - shift, 1] = node_ia[i, 1]
+            node_ia[i - shift, 0] = node_ia[i, 0] - shift if node_ia[i, 1] == 0 \
+                else node_ia[i, 0]
+        n_nodes += used[k]
+        max_depth = max(max_depth, depth[k])
     return node_box[:n_nodes], node_ia[:n_nodes], order, max_depth
 
 
