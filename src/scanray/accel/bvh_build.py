@@ -27,7 +27,10 @@ its own stretch of the records in place and numbering its nodes in a stretch of 
 which are closed up at the end. Every split is the one a single thread chooses (it depends
 only on the range's records), so the trees differ only in how their nodes are numbered.
 1.04M triangles: 0.84-0.91 s on one thread, 0.62-0.69 s on two; 100,000 spheres 61-70 ms
-against 49-59 ms (the top levels, the widest, stay on one thread).
+against 49-59 ms (the top levels, the widest, stay on one thread). The node stretches
+are sized for the worst case (2 c - 2 rows for c records), and closing them up writes
+pages a one-thread build leaves untouched: ~22 B a triangle more of peak memory at 1M
+triangles, nothing more kept.
 """
 
 from __future__ import annotations
@@ -428,9 +431,12 @@ def build_kernel_parallel(boxes, bins, leaf_size, trav_cost, task_size):
     closed up. Same arguments and results as :func:`build_kernel`."""
     n = boxes.shape[0]
     node_box, node_ia, order, cb = _root(boxes)
-    # at most one task per record; the top is small, so this is a loose bound
-    out_task = np.empty((n, 4), np.int64)
-    out_cb = np.empty((n, 6))
+    # the ranges of more than task_size records at one depth are disjoint, so fewer than
+    # n / task_size of them are split there: at most that many a level, MAX_DEPTH levels,
+    # two tasks a split (one task a record at most, for tiny task sizes)
+    cap = min(n, 2 * (n // max(task_size, 1)) * MAX_DEPTH + 1)
+    out_task = np.empty((cap, 4), np.int64)
+    out_cb = np.empty((cap, 6))
     top, max_depth, n_out = _build_range(boxes, order, node_box, node_ia, 0, 0, n, 1, cb, 1,
                                          bins, leaf_size, trav_cost, task_size, out_task,
                                          out_cb)
