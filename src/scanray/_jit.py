@@ -47,6 +47,7 @@ environments name (``numba.np.arrayobj``, ``numba.cpython.unicode``, ...;
 imported to rule out a masked array (:func:`_typeof_ndarray`).
 """
 
+import contextlib
 import hashlib
 import importlib.util
 import os
@@ -460,6 +461,18 @@ def _typed_plainly(dispatcher):
 
     dispatcher.get_call_template = get_call_template
     return dispatcher
+
+
+@contextlib.contextmanager
+def one_at_a_time():
+    """Parallel loops run in this block hand out one iteration at a time to whichever
+    thread is free (``numba.set_parallel_chunksize(1)``, restored after), for iterations
+    that differ in cost: the render's tiles, the BVH build's subtrees."""
+    previous = numba.set_parallel_chunksize(1)
+    try:
+        yield
+    finally:
+        numba.set_parallel_chunksize(previous)
 
 
 def jit(fn=None, *, nrt: bool = False, **extra):

@@ -8,10 +8,10 @@ import dataclasses
 import time
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
 from scanray import stats
+from scanray._jit import one_at_a_time
 from scanray.accel import traverse
 from scanray.accel.traverse import specialised
 from scanray.camera import pack_camera
@@ -125,17 +125,12 @@ class Job:
         adaptive = self.settings[SET_AA] == AA_ADAPTIVE
         scr = tile_buffers(len(tile_rows), self.options["tile_size"],
                            int(self.settings[SET_MAX_DEPTH]), adaptive)
-        # one tile at a time to whichever thread is free (tiles differ in cost)
-        previous = numba.set_parallel_chunksize(1)
-        try:
-            # this accelerator's code only, and only the anti-aliasing loop the render uses
-            kernel = specialised(render_tiles_adaptive if adaptive else render_tiles,
-                                 self.accel)
+        # this accelerator's code only, and only the anti-aliasing loop the render uses
+        kernel = specialised(render_tiles_adaptive if adaptive else render_tiles, self.accel)
+        with one_at_a_time():  # tiles differ in cost
             kernel(self.accel, self.packed.arrays, self.cam, st,
                    np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, acc, counters,
                    *scr)
-        finally:
-            numba.set_parallel_chunksize(previous)
         return counters
 
 

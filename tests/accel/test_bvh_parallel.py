@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from scanray._jit import one_at_a_time
 from scanray.accel import bvh
 from scanray.accel.bvh_build import build_kernel, build_kernel_parallel, collapse4
 
@@ -30,11 +31,8 @@ def _boxes(rng: np.random.Generator, n: int, kind: str) -> np.ndarray:
 def _both(boxes: np.ndarray, task: int) -> tuple[tuple, tuple]:
     b1, b2 = boxes.copy(), boxes.copy()
     fa, ia, o1, d1 = build_kernel(b1, 16, 4, 1.0)
-    previous = numba.set_parallel_chunksize(1)
-    try:
+    with one_at_a_time():
         ga, ja, o2, d2 = build_kernel_parallel(b2, 16, 4, 1.0, task)
-    finally:
-        numba.set_parallel_chunksize(previous)
     return ((len(fa), fa[0], o1, d1, b1, *collapse4(fa, ia)),
             (len(ga), ga[0], o2, d2, b2, *collapse4(ga, ja)))
 

@@ -52,9 +52,10 @@ from __future__ import annotations
 import math
 import time
 
+import numba
 import numpy as np
 
-from scanray._jit import jit
+from scanray._jit import jit, one_at_a_time
 from scanray._stack import stack_f64, stack_i64
 from scanray.accel import BVH
 from scanray.accel.bvh_build import (
@@ -168,18 +169,12 @@ def binary_tree(boxes: np.ndarray, bins: int, leaf_size: int, trav_cost: float) 
     """:func:`scanray.accel.bvh_build.build_kernel`'s tree, built on every thread for
     PARALLEL_MIN primitives or more (``build_kernel_parallel``: the same tree, its nodes
     numbered in another order, which :func:`collapse4` does not see)."""
-    import numba
-
     n = len(boxes)
     if n < PARALLEL_MIN or numba.get_num_threads() < 2:
         return build_kernel(boxes, bins, leaf_size, trav_cost)
-    # subtrees taken by whichever thread is free: they differ in size
-    previous = numba.set_parallel_chunksize(1)
-    try:
+    with one_at_a_time():  # subtrees differ in size
         return build_kernel_parallel(boxes, bins, leaf_size, trav_cost,
                                      max(n // PARALLEL_TASKS, PARALLEL_MIN // 16))
-    finally:
-        numba.set_parallel_chunksize(previous)
 
 
 def leaf_records(S: tuple, pids: np.ndarray) -> np.ndarray:
