@@ -432,6 +432,7 @@ def with_globals(fn, replace: dict, suffix: str):
     g.update(replace)
     new = renamed(py, suffix, g)
     opts = {k: v for k, v in fn.targetoptions.items() if k != "nopython"}
+    opts["pipeline_class"] = fn._compiler.pipeline_class
     return _dispatcher(new, opts, llvm=_llvm_inline.is_marked(py))
 
 

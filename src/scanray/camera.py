@@ -59,7 +59,7 @@ def pack_camera(cam: Camera) -> np.ndarray:
     return a
 
 
-@jit
+@jit(inline="llvm")  # per camera sample: inlined into the tile loops (a call cost ~8 % of a render)
 def primary_ray(cam, x, y):
     """Origin and unit direction of the ray through image point (x, y) in pixels.
 

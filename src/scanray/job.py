@@ -9,9 +9,11 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba.types import int64
 
 from scanray import stats
 from scanray._jit import one_at_a_time
+from scanray._native_call import address
 from scanray.accel import traverse
 from scanray.accel.traverse import specialised
 from scanray.camera import pack_camera
@@ -20,8 +22,9 @@ from scanray.raytrace.kernel import (
     AOV_N,
     empty_acc,
     empty_aov,
+    render_tile,
+    render_tile_adaptive,
     render_tiles,
-    render_tiles_adaptive,
     tile_buffers,
 )
 from scanray.raytrace.settings import (
@@ -126,11 +129,12 @@ class Job:
         scr = tile_buffers(len(tile_rows), self.options["tile_size"],
                            int(self.settings[SET_MAX_DEPTH]), adaptive)
         # this accelerator's code only, and only the anti-aliasing loop the render uses
-        kernel = specialised(render_tiles_adaptive if adaptive else render_tiles, self.accel)
+        tile = specialised(render_tile_adaptive if adaptive else render_tile, self.accel)
+        args = (self.accel, self.packed.arrays, self.cam, st,
+                np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, acc, counters,
+                *scr)
         with one_at_a_time():  # tiles differ in cost
-            kernel(self.accel, self.packed.arrays, self.cam, st,
-                   np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, acc, counters,
-                   *scr)
+            render_tiles(address(tile, args, int64), *args)
         return counters
 
 

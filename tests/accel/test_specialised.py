@@ -26,15 +26,17 @@ def _globals(fn):
 @pytest.mark.parametrize("name", sorted(KINDS))
 def test_copies_call_their_accelerator_only(packed, name):
     A = traverse.build(packed, name)
-    rt = traverse.specialised(kernel.render_tiles, A)
-    assert rt is not kernel.render_tiles and rt.py_func.__qualname__ == f"render_tiles__{name}"
+    rt = traverse.specialised(kernel.render_tile, A)
+    assert rt is not kernel.render_tile and rt.py_func.__qualname__ == f"render_tile__{name}"
+    # the parallel loop calls the tile loops by address: one kernel for every accelerator
+    assert traverse.specialised(kernel.render_tiles, A) is kernel.render_tiles
     trace = _globals(rt)["trace"]
     shadow = _globals(_globals(trace)["direct_light"])["shadow_transmittance"]
     assert trace is not integrator.trace and shadow is not integrator.shadow_transmittance
-    # inlined by LLVM into the render kernel; the adaptive kernel calls the same copy
+    # inlined by LLVM into the tile loop; the adaptive loop calls the same copy
     # through trace_call, a function of its own
     assert _llvm_inline.is_marked(trace.py_func) and _llvm_inline.is_marked(shadow.py_func)
-    adaptive = traverse.specialised(kernel.render_tiles_adaptive, A)
+    adaptive = traverse.specialised(kernel.render_tile_adaptive, A)
     call = _globals(_globals(adaptive)["_trace_at"])["trace_call"]
     assert call is not integrator.trace_call and _globals(call)["trace"] is trace
     assert not _llvm_inline.is_marked(call.py_func)
@@ -55,8 +57,8 @@ def test_copies_are_made_once_per_kernel_and_kind(packed):
     a, b = traverse.build(packed, "bvh"), traverse.build(packed, "grid")
     assert traverse.specialised(closest_batch, a) is traverse.specialised(closest_batch, a)
     assert traverse.specialised(closest_batch, a) is not traverse.specialised(closest_batch, b)
-    assert _globals(traverse.specialised(kernel.render_tiles_adaptive, a))["_trace_at"] is \
+    assert _globals(traverse.specialised(kernel.render_tile_adaptive, a))["_trace_at"] is \
         _globals(traverse.specialised(kernel.trace_sample, a))["_trace_at"]
-    assert _globals(traverse.specialised(kernel.render_tiles, a))["trace"] is \
+    assert _globals(traverse.specialised(kernel.render_tile, a))["trace"] is \
         _globals(_globals(_globals(traverse.specialised(kernel.trace_sample, a))["_trace_at"])
                  ["trace_call"])["trace"]

@@ -11,7 +11,7 @@ bounding spheres and brute force).
 and of every jitted function on its way to ``closest_hit`` / ``any_hit``, whose calls to
 those two go straight to that accelerator's queries: copies of them named for the kind
 (``closest__bvh``), compiled once and inlined by LLVM at each call (``jit(inline="llvm")``,
-:mod:`scanray._llvm_inline`). Each copy is named for its kind (``render_tiles__bvh``)
+:mod:`scanray._llvm_inline`). Each copy is named for its kind (``render_tile__bvh``)
 and so has its own entries in Numba's on-disk cache. No jitted function is passed to a
 cached kernel (which misses the cache in every new process, see DESIGN.md). Choosing by
 type instead (one tuple class per kind and ``numba.extending.overload``) was measured and

@@ -1,5 +1,6 @@
-"""The tiled render kernel: prange over tiles, each writing only its own pixels and its
-own counter row."""
+"""The tiled render kernel: prange over tiles (:func:`render_tiles`), each tile rendered by
+a tile loop (:func:`render_tile`, :func:`render_tile_adaptive`) that writes only its own
+pixels and its own counter row."""
 
 import math
 
@@ -8,6 +9,7 @@ from numba import prange
 
 from scanray import stats
 from scanray._jit import jit
+from scanray._native_call import NoAliasCompiler, call_at
 from scanray.camera import primary_ray
 from scanray.raytrace.integrator import STACK_PER_DEPTH, trace, trace_call
 from scanray.raytrace.record import REC_N
@@ -150,18 +152,22 @@ def _tile(tiles, counters, scr_f, scr_i, ti):
             scr_i[ti])
 
 
-@jit(parallel=True)
-def render_tiles(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i, corners,
-                 reg_f, reg_i, norec):
-    """Render ``tiles`` ((n, 4) int64: x0, y0, x1, y1, exclusive ends) into ``image``
-    ((H, W, 3) float32 linear RGB) and, when it has rows, ``aov`` ((H, W, AOV_N) float32),
-    with stratified samples (settings ``aa`` none or stratified; adaptive supersampling is
-    :func:`render_tiles_adaptive`, a kernel of its own so that a render compiles only the
-    loop it uses: the adaptive loop cost ~4 s of the first render's compile whether it ran
-    or not). ``counters`` ((n, N_COUNTERS) int64) gets one row per tile. The rest is
-    per-tile buffers from :func:`tile_buffers` (kernels cannot allocate, see _jit.py), the
-    same for both kernels; ``norec`` is an empty (0, REC_N) record buffer: the render
-    records no ray trees.
+@jit(pipeline_class=NoAliasCompiler)
+def render_tile(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i, corners,
+                reg_f, reg_i, norec, ti):
+    """Render tile ``ti`` of ``tiles`` ((n, 4) int64: x0, y0, x1, y1, exclusive ends) into
+    ``image`` ((H, W, 3) float32 linear RGB) and, when it has rows, ``aov`` ((H, W, AOV_N)
+    float32), with stratified samples (settings ``aa`` none or stratified; adaptive
+    supersampling is :func:`render_tile_adaptive`, a loop of its own so that a render
+    compiles only the loop it uses: the adaptive loop cost ~4 s of the first render's
+    compile whether it ran or not). ``counters`` ((n, N_COUNTERS) int64) has one row per
+    tile. The rest is per-tile buffers from :func:`tile_buffers` (kernels cannot allocate,
+    see _jit.py), the same for both loops; ``norec`` is an empty (0, REC_N) record buffer:
+    the render records no ray trees.
+
+    Compiled with its array arguments ``noalias`` (:class:`NoAliasCompiler`), as Numba
+    compiles a ``prange`` body whose arrays it found not to alias: every array it writes
+    (image, AOVs, sums, counters, scratch) is one of its own.
 
     It traces the samples [st[SET_SAMPLE_BEGIN], st[SET_SAMPLE_END]) of the spp-sample
     pattern (all of them unless a progressive render says otherwise). ``acc`` ((H, W, 3)
@@ -176,103 +182,115 @@ def render_tiles(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i, 
     jitter = st[SET_JITTER] > 0.0
     seed = int(st[SET_SEED])
     want_aov = aov.shape[0] > 0
-    for ti in prange(tiles.shape[0]):
-        x0, y0, x1, y1, cnt, stk_f, stk_i = _tile(tiles, counters, scr_f, scr_i, ti)
-        rec = norec
-        for py in range(y0, y1):
-            for px in range(x0, x1):
-                t0 = cnt[stats.TESTS]
-                n0 = cnt[stats.NODES]
-                r = 0.0
-                g = 0.0
-                b = 0.0
-                # the range's first sample's AOVs
-                f_t = math.inf
-                f_pid = -1
-                f_n = (0.0, 0.0, 0.0)
-                f_a = (0.0, 0.0, 0.0)
-                f_dep = 0
-                # one call site: trace is inlined here (and only here, for the compile)
-                for si in range(s_begin, max(s_end, s_begin + 1)):
-                    ox, oy = stratified_offset(px, py, si, spp, jitter, seed)
-                    o, d = primary_ray(cam, px + ox, py + oy)
-                    cnt[stats.SAMPLES] += 1
-                    res = trace(A, S, st, o, d, stk_f, stk_i, rec, cnt)
-                    c = res[0]
-                    if si == s_begin:
-                        f_t, f_pid, f_n, f_a, f_dep = res[1], res[2], res[3], res[4], res[5]
-                        if s_begin > 0:
-                            # the same additions, in the same order, as one render of all
-                            # samples
-                            r = acc[py, px, 0] + c[0]
-                            g = acc[py, px, 1] + c[1]
-                            b = acc[py, px, 2] + c[2]
-                        else:
-                            r = c[0]
-                            g = c[1]
-                            b = c[2]
+    x0, y0, x1, y1, cnt, stk_f, stk_i = _tile(tiles, counters, scr_f, scr_i, ti)
+    rec = norec
+    for py in range(y0, y1):
+        for px in range(x0, x1):
+            t0 = cnt[stats.TESTS]
+            n0 = cnt[stats.NODES]
+            r = 0.0
+            g = 0.0
+            b = 0.0
+            # the range's first sample's AOVs
+            f_t = math.inf
+            f_pid = -1
+            f_n = (0.0, 0.0, 0.0)
+            f_a = (0.0, 0.0, 0.0)
+            f_dep = 0
+            # one call site: trace is inlined here (and only here, for the compile)
+            for si in range(s_begin, max(s_end, s_begin + 1)):
+                ox, oy = stratified_offset(px, py, si, spp, jitter, seed)
+                o, d = primary_ray(cam, px + ox, py + oy)
+                cnt[stats.SAMPLES] += 1
+                res = trace(A, S, st, o, d, stk_f, stk_i, rec, cnt)
+                c = res[0]
+                if si == s_begin:
+                    f_t, f_pid, f_n, f_a, f_dep = res[1], res[2], res[3], res[4], res[5]
+                    if s_begin > 0:
+                        # the same additions, in the same order, as one render of all
+                        # samples
+                        r = acc[py, px, 0] + c[0]
+                        g = acc[py, px, 1] + c[1]
+                        b = acc[py, px, 2] + c[2]
                     else:
-                        r += c[0]
-                        g += c[1]
-                        b += c[2]
-                if want_acc:
-                    acc[py, px, 0] = r
-                    acc[py, px, 1] = g
-                    acc[py, px, 2] = b
-                inv = 1.0 / s_end
-                image[py, px, 0] = r * inv
-                image[py, px, 1] = g * inv
-                image[py, px, 2] = b * inv
-                if want_aov:
-                    _write_aov(S, aov, py, px, f_t, f_pid, f_n, f_a, f_dep,
-                               cnt[stats.TESTS] - t0, cnt[stats.NODES] - n0)
+                        r = c[0]
+                        g = c[1]
+                        b = c[2]
+                else:
+                    r += c[0]
+                    g += c[1]
+                    b += c[2]
+            if want_acc:
+                acc[py, px, 0] = r
+                acc[py, px, 1] = g
+                acc[py, px, 2] = b
+            inv = 1.0 / s_end
+            image[py, px, 0] = r * inv
+            image[py, px, 1] = g * inv
+            image[py, px, 2] = b * inv
+            if want_aov:
+                _write_aov(S, aov, py, px, f_t, f_pid, f_n, f_a, f_dep,
+                           cnt[stats.TESTS] - t0, cnt[stats.NODES] - n0)
 
 
-@jit(parallel=True)
-def render_tiles_adaptive(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i,
-                          corners, reg_f, reg_i, norec):
-    """:func:`render_tiles` with adaptive supersampling (settings ``aa`` adaptive): rays at
+@jit(pipeline_class=NoAliasCompiler)
+def render_tile_adaptive(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i,
+                         corners, reg_f, reg_i, norec, ti):
+    """:func:`render_tile` with adaptive supersampling (settings ``aa`` adaptive): rays at
     the pixel corners, shared between neighbouring pixels of a tile, and pixels whose
     corners differ subdivided (:func:`_adaptive_pixel`). Same arguments; adaptive sampling
     has no sample indices, so it ignores the sample range and ``acc``."""
     want_aov = aov.shape[0] > 0
+    x0, y0, x1, y1, cnt, stk_f, stk_i = _tile(tiles, counters, scr_f, scr_i, ti)
+    rec = norec
+    # corner colours shared between neighbouring pixels of the tile
+    tw = x1 - x0
+    th = y1 - y0
+    cn = corners[ti]
+    for j in range(th + 1):
+        for i in range(tw + 1):
+            res = _trace_at(A, S, cam, st, float(x0 + i), float(y0 + j), stk_f, stk_i,
+                            rec, cnt)
+            for k in range(3):
+                cn[j, i, k] = res[0][k]
+    for py in range(y0, y1):
+        for px in range(x0, x1):
+            j = py - y0
+            i = px - x0
+            t0 = cnt[stats.TESTS]
+            n0 = cnt[stats.NODES]
+            c00 = (cn[j, i, 0], cn[j, i, 1], cn[j, i, 2])
+            c10 = (cn[j, i + 1, 0], cn[j, i + 1, 1], cn[j, i + 1, 2])
+            c01 = (cn[j + 1, i, 0], cn[j + 1, i, 1], cn[j + 1, i, 2])
+            c11 = (cn[j + 1, i + 1, 0], cn[j + 1, i + 1, 1], cn[j + 1, i + 1, 2])
+            r, g, b = _adaptive_pixel(A, S, cam, st, px, py, c00, c10, c01, c11,
+                                      stk_f, stk_i, rec, cnt, reg_f[ti], reg_i[ti])
+            image[py, px, 0] = r
+            image[py, px, 1] = g
+            image[py, px, 2] = b
+            if want_aov:
+                res = _trace_at(A, S, cam, st, px + 0.5, py + 0.5, stk_f, stk_i, rec,
+                                cnt)
+                _write_aov(S, aov, py, px, res[1], res[2], res[3], res[4], res[5],
+                           cnt[stats.TESTS] - t0, cnt[stats.NODES] - n0)
+
+
+@jit(parallel=True)
+def render_tiles(tile, A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i,
+                 corners, reg_f, reg_i, norec):
+    """Run the tile loop ``tile`` (the :func:`scanray._native_call.address` of
+    :func:`render_tile` or :func:`render_tile_adaptive`, specialised for the accelerator)
+    on every tile, tiles spread over the threads; the other arguments are that loop's (all
+    but the tile index). The loop is called by address so that Numba's parallel
+    machinery, which makes four libraries of a ``prange`` loop, copies a call into each
+    rather than the inlined trace (the first render's compile, docs/startup.md)."""
     for ti in prange(tiles.shape[0]):
-        x0, y0, x1, y1, cnt, stk_f, stk_i = _tile(tiles, counters, scr_f, scr_i, ti)
-        rec = norec
-        # corner colours shared between neighbouring pixels of the tile
-        tw = x1 - x0
-        th = y1 - y0
-        cn = corners[ti]
-        for j in range(th + 1):
-            for i in range(tw + 1):
-                res = _trace_at(A, S, cam, st, float(x0 + i), float(y0 + j), stk_f, stk_i,
-                                rec, cnt)
-                for k in range(3):
-                    cn[j, i, k] = res[0][k]
-        for py in range(y0, y1):
-            for px in range(x0, x1):
-                j = py - y0
-                i = px - x0
-                t0 = cnt[stats.TESTS]
-                n0 = cnt[stats.NODES]
-                c00 = (cn[j, i, 0], cn[j, i, 1], cn[j, i, 2])
-                c10 = (cn[j, i + 1, 0], cn[j, i + 1, 1], cn[j, i + 1, 2])
-                c01 = (cn[j + 1, i, 0], cn[j + 1, i, 1], cn[j + 1, i, 2])
-                c11 = (cn[j + 1, i + 1, 0], cn[j + 1, i + 1, 1], cn[j + 1, i + 1, 2])
-                r, g, b = _adaptive_pixel(A, S, cam, st, px, py, c00, c10, c01, c11,
-                                          stk_f, stk_i, rec, cnt, reg_f[ti], reg_i[ti])
-                image[py, px, 0] = r
-                image[py, px, 1] = g
-                image[py, px, 2] = b
-                if want_aov:
-                    res = _trace_at(A, S, cam, st, px + 0.5, py + 0.5, stk_f, stk_i, rec,
-                                    cnt)
-                    _write_aov(S, aov, py, px, res[1], res[2], res[3], res[4], res[5],
-                               cnt[stats.TESTS] - t0, cnt[stats.NODES] - n0)
+        call_at(tile, (A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i,
+                       corners, reg_f, reg_i, norec), ti)
 
 
 def tile_buffers(n_tiles: int, tile_size: int, max_depth: int, adaptive: bool) -> tuple:
-    """Per-tile scratch for :func:`render_tiles`: ray stacks, adaptive corner grids and
+    """Per-tile scratch for the tile loops: ray stacks, adaptive corner grids and
     region stacks (empty when not adaptive)."""
     m = STACK_PER_DEPTH * max_depth + 4
     scr_f = np.empty((n_tiles, m, 9))

@@ -35,7 +35,7 @@ def strata(spp):
     return kx, ky
 
 
-@jit
+@jit(inline="llvm")  # per camera sample, like camera.primary_ray
 def stratified_offset(px, py, i, spp, jitter, seed):
     """Offset in [0, 1)^2 inside pixel (px, py) of sample i of spp: the centre of stratum i,
     or a uniform point in it when jittering. spp == 1 gives the pixel centre."""
