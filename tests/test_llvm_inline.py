@@ -8,7 +8,7 @@ import pytest
 from numba import config
 
 from scanray import _llvm_inline
-from scanray._jit import jit, renamed
+from scanray._jit import jit, jit_only, renamed
 
 pytestmark = pytest.mark.skipif(config.DISABLE_JIT, reason="compiled code only")
 
@@ -55,14 +55,16 @@ def _calls(ir: str, name: str) -> int:
 
 def test_compiled_once_and_inlined_at_every_site():
     assert _two_sites(1.5, True) == _series_py(1.5, False) + _series_py(2.5, True)
-    assert len(_scaled.signatures) == 1  # the literal False typed as bool
-    assert _llvm_inline.is_marked(_scaled.py_func)
+    # jitted code calls the twin without a CPython wrapper (_jit.jit_only), marked as well
+    scaled = jit_only(_scaled)
+    assert len(scaled.signatures) == 1  # the literal False typed as bool
+    assert _llvm_inline.is_marked(_scaled.py_func) and _llvm_inline.is_marked(scaled.py_func)
     ir = _two_sites.inspect_llvm(_two_sites.signatures[0])
     assert _calls(ir, "_series_py__marked") == 0
     # every project function is typed plainly: one compile for a literal and a variable
     assert _two_plain_sites(1.5, True) == _series_py(1.5, True) + _series_py(2.5, True)
     _literal_plain(1.5)
-    assert len(_plain.signatures) == 1
+    assert len(jit_only(_plain).signatures) == 1
     # where Numba itself compiles again for the literal
     _numba_literal(1.5)
     assert len(_numba_plain.signatures) == 2

@@ -35,7 +35,8 @@ from numba.core.runtime import rtsys
 from scanray.accel import traverse
 jitted = [v for m in list(sys.modules.values()) if m and m.__name__.startswith("scanray")
           for v in vars(m).values() if isinstance(v, Dispatcher)]
-jitted += list(traverse._copies.values())  # the render kernel's copy for the BVH
+jitted += list(traverse._copies.values())  # the tile loop's copy for the accelerator
+jitted += [d.__dict__["_jit_twin"] for d in jitted if "_jit_twin" in d.__dict__]
 print(json.dumps({
     "code": code, "modules": sorted(sys.modules), "gc_enabled": gc.isenabled(),
     "frozen": gc.get_freeze_count(), "nrt_module_compiled": rtsys._init,

@@ -65,8 +65,10 @@ import numpy as np
 from llvmlite import binding as ll
 from numba import njit as _njit
 from numba.core import entrypoints, environment, errors
+from numba.core import types as nbtypes
 from numba.core.caching import FunctionCache
 from numba.core.codegen import JITCodeLibrary
+from numba.core.registry import CPUDispatcher
 from numba.core.types import unliteral
 from numba.core.typing import typeof as _typeof
 from numba.np import numpy_support
@@ -186,7 +188,9 @@ class _OnFirstCompile(numba.core.event.Listener):
 
 numba.core.event.register("numba:compile", _OnFirstCompile())
 
-OPTIONS = {"error_model": "numpy", "fastmath": False, "nogil": True}
+# no_cfunc_wrapper: nothing takes a kernel's C-callable address (Numba's cfunc wrapper,
+# ~1.9 MB of the ~9 MB of LLVM IR a first default render optimised)
+OPTIONS = {"error_model": "numpy", "fastmath": False, "nogil": True, "no_cfunc_wrapper": True}
 
 
 class _LazyCache:
@@ -436,13 +440,50 @@ def with_globals(fn, replace: dict, suffix: str):
     return _dispatcher(new, opts, llvm=_llvm_inline.is_marked(py))
 
 
-def _dispatcher(py_func, opts: dict, llvm: bool):
+def _dispatcher(py_func, opts: dict, llvm: bool, twinned: bool = True):
     """The project's dispatcher of ``py_func`` (Numba options ``opts``): cached
-    (:class:`_LazyCache`), typed plainly (:func:`_typed_plainly`), and with ``llvm``
-    inlined by LLVM at every call (:mod:`scanray._llvm_inline`)."""
+    (:class:`_LazyCache`), typed plainly (:func:`_typed_plainly`), with ``llvm``
+    inlined by LLVM at every call (:mod:`scanray._llvm_inline`), and, if ``twinned``,
+    called from jitted code through its :func:`jit_only` twin."""
     if llvm:
         _llvm_inline.mark(py_func)
-    return _typed_plainly(_cached(_njit(**opts)(py_func)))
+    d = _typed_plainly(_cached(_njit(**opts)(py_func)))
+    if twinned and type(d) is CPUDispatcher:
+        d.__class__ = _Twinned
+    return d
+
+
+class _Twinned(CPUDispatcher):
+    """A dispatcher that jitted code sees as its :func:`jit_only` twin (Numba types a
+    global by its ``_numba_type_``); Python calls it as it is."""
+
+    @property
+    def _numba_type_(self):
+        return nbtypes.Dispatcher(jit_only(self))
+
+
+def jit_only(dispatcher):
+    """The dispatcher that jitted code calls in place of ``dispatcher`` (made on first use):
+    the same function and options, compiled without Numba's CPython wrapper, the code that
+    unboxes each argument from Python objects. A function taking the scene tuple got a
+    wrapper of ~40 arrays' unboxing, as much LLVM IR as the function itself for the
+    smaller ones (half of the ~9 MB of IR a first default render optimised, cfunc
+    wrappers included; ``OPTIONS`` leaves those out everywhere), which only a Python call
+    runs. Its name has a ``__jit`` suffix (:func:`renamed`): its own cache entries and
+    machine-code symbols, beside those of the dispatcher that Python calls (tests call
+    many functions both ways). ``dispatcher`` itself if it is not a :class:`_Twinned`."""
+    if not isinstance(dispatcher, _Twinned):
+        return dispatcher
+    twin = dispatcher.__dict__.get("_jit_twin")
+    if twin is None:
+        py = dispatcher.py_func
+        opts = {k: v for k, v in dispatcher.targetoptions.items() if k != "nopython"}
+        opts["no_cpython_wrapper"] = True
+        opts["pipeline_class"] = dispatcher._compiler.pipeline_class
+        twin = _dispatcher(renamed(py, "jit"), opts, llvm=_llvm_inline.is_marked(py),
+                           twinned=False)
+        dispatcher._jit_twin = twin
+    return twin
 
 
 def _typed_plainly(dispatcher):

@@ -27,6 +27,8 @@ from numba._dispatcher import compute_fingerprint
 from numba.core import cgutils, compiler
 from numba.extending import intrinsic
 
+from scanray._jit import jit_only
+
 
 class NoAliasCompiler(compiler.Compiler):
     """Numba's compiler, with the function's array arguments marked ``noalias``: what
@@ -51,6 +53,7 @@ def address(body, args: tuple, *extra) -> int:
     render's arguments took ~1 ms, and a render runs its tiles in ~30 batches."""
     if config.DISABLE_JIT:
         return body
+    body = jit_only(body)  # called by address: no CPython wrapper needed
     try:
         key = (body, compute_fingerprint(args), extra)
     except (TypeError, ValueError):  # a value without a fingerprint: typed every time
