@@ -41,6 +41,11 @@ Numba's runtime (NRT) are, which the loaded code calls (:func:`_runtime_symbols`
 without Numba's scan for extensions. A cache miss still compiles as before: Numba's
 compiler refreshes the context, runtime and extensions included, before typing anything.
 
+Jitted code calls a project function through its twin compiled without Numba's CPython
+wrapper (:func:`jit_only`): a wrapper unboxes every argument, ~40 arrays for a function
+taking the scene tuple, and only a Python call runs it (half of a first render's LLVM IR
+was wrappers). Python calls the function itself, wrapper and all.
+
 Two imports a load does not need are left out: Numba modules that only the loaded code's
 environments name (``numba.np.arrayobj``, ``numba.cpython.unicode``, ...;
 :func:`_rebuild_env`), and NumPy's ``numpy.ma``, which Numba's typing of an array argument
