@@ -440,9 +440,15 @@ def with_globals(fn, replace: dict, suffix: str):
     g = dict(py.__globals__)
     g.update(replace)
     new = renamed(py, suffix, g)
+    return _dispatcher(new, _options_of(fn), llvm=_llvm_inline.is_marked(py))
+
+
+def _options_of(fn) -> dict:
+    """The options ``fn`` (a dispatcher) was made with, to make another of its function:
+    its Numba target options and its compiler pipeline."""
     opts = {k: v for k, v in fn.targetoptions.items() if k != "nopython"}
     opts["pipeline_class"] = fn._compiler.pipeline_class
-    return _dispatcher(new, opts, llvm=_llvm_inline.is_marked(py))
+    return opts
 
 
 def _dispatcher(py_func, opts: dict, llvm: bool, twinned: bool = True):
@@ -482,9 +488,7 @@ def jit_only(dispatcher):
     twin = dispatcher.__dict__.get("_jit_twin")
     if twin is None:
         py = dispatcher.py_func
-        opts = {k: v for k, v in dispatcher.targetoptions.items() if k != "nopython"}
-        opts["no_cpython_wrapper"] = True
-        opts["pipeline_class"] = dispatcher._compiler.pipeline_class
+        opts = dict(_options_of(dispatcher), no_cpython_wrapper=True)
         twin = _dispatcher(renamed(py, "jit"), opts, llvm=_llvm_inline.is_marked(py),
                            twinned=False)
         dispatcher._jit_twin = twin

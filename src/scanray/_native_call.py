@@ -40,13 +40,16 @@ class NoAliasCompiler(compiler.Compiler):
         super().__init__(typingctx, targetctx, library, args, return_type, flags, locals)
 
 
-_addresses: dict = {}  # (body, fingerprint of the arguments' types, extra) -> address
+#: the type of the index :func:`call_at` passes its body after the arguments
+INDEX = types.int64
+
+_addresses: dict = {}  # (body, fingerprint of the arguments' types) -> address
 
 
-def address(body, args: tuple, *extra) -> int:
-    """The address of ``body``'s native code for the types of ``args`` followed by the
-    Numba types ``extra`` (the loop index's), compiled or loaded from the cache first.
-    ``body`` itself under NUMBA_DISABLE_JIT.
+def address(body, args: tuple) -> int:
+    """The address of ``body``'s native code for the types of ``args`` followed by an
+    :data:`INDEX` (what :func:`call_at` calls it with), compiled or loaded from the cache
+    first. ``body`` itself under NUMBA_DISABLE_JIT.
 
     Remembered by the fingerprint Numba's dispatcher computes for its own type lookup
     (dtype, dimensions, layout, writability of every array): typing the ~50 arrays of a
@@ -55,17 +58,15 @@ def address(body, args: tuple, *extra) -> int:
         return body
     body = jit_only(body)  # called by address: no CPython wrapper needed
     try:
-        key = (body, compute_fingerprint(args), extra)
+        key = (body, compute_fingerprint(args))
     except (TypeError, ValueError):  # a value without a fingerprint: typed every time
         key = None
     else:
         if key in _addresses:
             return _addresses[key]
-    sig = tuple(body.typeof_pyval(a) for a in args) + extra
-    cres = body.overloads.get(sig)
-    if cres is None:
-        body.compile(sig)
-        cres = body.overloads[sig]
+    sig = (*(body.typeof_pyval(a) for a in args), INDEX)
+    body.compile(sig)  # a no-op once compiled
+    cres = body.overloads[sig]
     addr = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
     if key is not None:
         _addresses[key] = addr
@@ -83,17 +84,17 @@ else:
     @intrinsic
     def call_at(typingctx, fn, args, i):
         """``fn(*args, i)`` where ``fn`` is the :func:`address` of a jitted function that
-        returns nothing, typed for ``args``' types and an int64 ``i``."""
+        returns nothing, typed for ``args``' types and an :data:`INDEX` ``i``."""
         if not (isinstance(fn, types.Integer) and isinstance(args, types.BaseTuple)
                 and isinstance(i, types.Integer)):
             return None
-        argtys = (*args.types, types.int64)
+        argtys = (*args.types, INDEX)
 
         def codegen(context, builder, signature, llargs):
             fnty = context.call_conv.get_function_type(types.none, argtys)
             ptr = builder.inttoptr(llargs[0], fnty.as_pointer())
             vals = [*cgutils.unpack_tuple(builder, llargs[1], len(args.types)),
-                    context.cast(builder, llargs[2], i, types.int64)]
+                    context.cast(builder, llargs[2], i, INDEX)]
             context.call_conv.call_function(builder, ptr, types.none, argtys, vals)
             return context.get_dummy_value()
 

@@ -9,7 +9,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba.types import int64
 
 from scanray import stats
 from scanray._jit import one_at_a_time
@@ -134,7 +133,7 @@ class Job:
                 np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, acc, counters,
                 *scr)
         with one_at_a_time():  # tiles differ in cost
-            render_tiles(address(tile, args, int64), *args)
+            render_tiles(address(tile, args), *args)
         return counters
 
 
