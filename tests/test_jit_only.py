@@ -7,7 +7,8 @@ from numba import config
 
 from scanray._jit import jit, jit_only
 
-pytestmark = pytest.mark.skipif(config.DISABLE_JIT, reason="compiled code only")
+pytestmark = [pytest.mark.skipif(config.DISABLE_JIT, reason="compiled code only"),
+              pytest.mark.usefixtures("empty_kernel_cache")]  # they count compiles
 
 
 @jit

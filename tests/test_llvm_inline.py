@@ -10,7 +10,8 @@ from numba import config
 from scanray import _llvm_inline
 from scanray._jit import jit, jit_only, renamed
 
-pytestmark = pytest.mark.skipif(config.DISABLE_JIT, reason="compiled code only")
+pytestmark = [pytest.mark.skipif(config.DISABLE_JIT, reason="compiled code only"),
+              pytest.mark.usefixtures("empty_kernel_cache")]  # they count compiles
 
 
 def _series_py(x, flip):
