@@ -138,3 +138,16 @@ def test_notebook_view():
         assert run(get()) == 200
     finally:
         h.stop()
+
+
+def test_view_without_its_extra_names_the_extra(monkeypatch, capsys):
+    # a plain `pip install scanray` has no aiohttp: one line naming the extra, exit 2
+    import importlib.util
+
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "aiohttp" else find_spec(name, *a))
+    assert main(["view", "--no-browser"]) == 2
+    err = capsys.readouterr().err
+    assert "aiohttp" in err and "pip install 'scanray[view]'" in err
+    assert "Traceback" not in err

@@ -28,6 +28,9 @@ def run(args: argparse.Namespace) -> int:
 
     from scanray.commands.render import options_from_args, scene_from_args
     from scanray.errors import SceneError
+    from scanray.view import require_extra
+
+    require_extra()
     from scanray.view.server import ViewServer
 
     if not 0 <= args.port <= 65535:

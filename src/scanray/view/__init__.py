@@ -12,8 +12,24 @@
     static/      the page: HTML, JavaScript, CSS (no build step, no CDN)
 """
 
+import importlib.util
 import sys
 import types
+
+#: the viewer's own dependencies: the ``view`` extra (pyproject.toml), not installed by a
+#: plain ``pip install scanray``
+EXTRA = ("aiohttp", "watchfiles")
+
+
+def require_extra() -> None:
+    """Raise a SceneError (exit code 2 from the CLI) naming the ``view`` extra when any of
+    its packages is missing, before the server module imports them."""
+    missing = [m for m in EXTRA if importlib.util.find_spec(m) is None]
+    if missing:
+        from scanray.errors import SceneError
+
+        raise SceneError(f"the live viewer needs {' and '.join(missing)}: "
+                         "pip install 'scanray[view]'")
 
 
 class _ViewModule(types.ModuleType):

@@ -35,6 +35,9 @@ def view(scene: Any = None, *, port: int = 0, host: str = "127.0.0.1", display: 
     from pathlib import Path
 
     from scanray.scene.load import MESH_SUFFIXES
+    from scanray.view import require_extra
+
+    require_extra()
     from scanray.view.server import ViewServer
 
     watch = None
