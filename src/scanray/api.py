@@ -93,6 +93,8 @@ def summarize(counters: np.ndarray, seconds: float, job) -> dict[str, Any]:
              kernel_seconds=job.info.get("kernel_seconds", 0.0), accel=job.options["accel"],
              renderer=job.options["renderer"], primitives=job.packed.n_prims)
     d["mrays_per_s"] = d["rays_total"] / seconds / 1e6 if seconds > 0 else 0.0
+    if job.info.get("compile_helper", {}).get("helper"):  # a first run on two processes
+        d["compile_helper"] = job.info["compile_helper"]
     return d
 
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from scanray import stats
+from scanray._compile_ahead import compile_tile_kernels
 from scanray._jit import one_at_a_time
 from scanray._native_call import address
 from scanray.accel import traverse
@@ -86,7 +87,12 @@ class Job:
         cost out of the render's own time and rate."""
         t0 = time.perf_counter()
         # the kernel's argument types do not depend on the sizes: tiny buffers will do
-        self.run_tiles(np.zeros((0, 4), np.int64), np.zeros((1, 1, 3), np.float32), empty_aov())
+        none = (np.zeros((0, 4), np.int64), np.zeros((1, 1, 3), np.float32), empty_aov())
+        tile, args, _ = self._tile_call(*none)
+        # a first run compiles on two cores where it can (_compile_ahead.py)
+        self.info["compile_helper"] = compile_tile_kernels(tile, args, int(self.accel[0]),
+                                                           render_tiles)
+        self.run_tiles(*none)  # loads what is not loaded yet
         self.info["kernel_seconds"] = time.perf_counter() - t0
         return self.info["kernel_seconds"]
 
@@ -106,6 +112,16 @@ class Job:
         ``end``; ``image`` gets the mean of samples [0, end). Pieces [0, k1), [k1, k2), ...,
         [., spp) leave ``image`` bit for bit what one call with all samples leaves
         (stratified sampling; an adaptive job traces whole pixels each call)."""
+        tile, args, counters = self._tile_call(tile_rows, image, aov, samples=samples, acc=acc)
+        with one_at_a_time():  # tiles differ in cost
+            render_tiles(address(tile, args), *args)
+        return counters
+
+    def _tile_call(self, tile_rows: np.ndarray, image: np.ndarray, aov: np.ndarray, *,
+                   samples: tuple[int, int] | None = None,
+                   acc: np.ndarray | None = None) -> tuple:
+        """(tile loop, its arguments, the counters among them) for :meth:`run_tiles`'
+        arguments, checked."""
         if self.accel is None:
             raise ValueError("a raster job has no accelerator to trace tiles with")
         st = self.settings
@@ -132,9 +148,7 @@ class Job:
         args = (self.accel, self.packed.arrays, self.cam, st,
                 np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, acc, counters,
                 *scr)
-        with one_at_a_time():  # tiles differ in cost
-            render_tiles(address(tile, args), *args)
-        return counters
+        return tile, args, counters
 
 
 def apply_overrides(scene: Scene, o: dict) -> Scene:

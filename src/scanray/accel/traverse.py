@@ -102,9 +102,16 @@ def specialised(kernel, A):
     """``kernel`` (a jitted function taking the accelerator tuple ``A``), compiled for
     ``A``'s kind only: same arguments, same results (``kernel`` itself under
     NUMBA_DISABLE_JIT)."""
+    return for_kind(kernel, int(A[0]))
+
+
+def for_kind(fn, kind: int):
+    """``fn``'s copy for accelerator tag ``kind`` (:func:`specialised`), or ``fn`` itself
+    where it does not reach the queries; ``closest_hit`` / ``any_hit`` give that kind's
+    query."""
     if config.DISABLE_JIT:
-        return kernel
-    return _copy(kernel, int(A[0]))
+        return fn
+    return _copy(fn, kind)
 
 
 def _jitted_globals(fn):

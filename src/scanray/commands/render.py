@@ -162,8 +162,9 @@ FIRST_RUN_NOTE_SECONDS = 2.0
 def summary_line(out: str, s: dict) -> str:
     first = ""
     if s.get("kernel_seconds", 0.0) > FIRST_RUN_NOTE_SECONDS:
-        first = (f"; first run: compiled the kernels in {s['kernel_seconds']:.0f} s (later runs "
-                 f"load them from the cache)")
+        two = " on two processes" if "compile_helper" in s else ""
+        first = (f"; first run: compiled the kernels in {s['kernel_seconds']:.0f} s{two} (later "
+                 f"runs load them from the cache)")
     if s.get("renderer") == "radiosity":
         return (f"{out}: {s['width']}x{s['height']} radiosity, {s['seconds']:.3f} s, "
                 f"{s['shots']:,} shots, {s['patches']:,} patches, {s['elements']:,} elements, "

@@ -1,0 +1,62 @@
+"""A first run compiles on two processes (scanray._compile_ahead): the helper's kernels load
+in the render, none is compiled twice, and the pixels are those of kernels compiled alone."""
+
+import json
+import os
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from numba import config
+from numba.core import types as nb
+
+import scanray
+from scanray import _compile_ahead as ca
+from scanray.cli import main
+
+pytestmark = pytest.mark.skipif(config.DISABLE_JIT, reason="compiled code only")
+
+SRC = str(Path(scanray.__file__).resolve().parents[1])
+SMALL = ["--width", "16", "--height", "12", "--quiet"]
+
+
+def _env(**extra: str) -> dict:
+    return {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", ""),
+            **extra}
+
+
+@pytest.mark.skipif(ca._cores() < 2, reason="the helper runs on a second core")
+def test_a_first_render_compiles_on_two_processes_and_renders_the_same(tmp_path):
+    # an empty kernel cache: the default scene's tile loop is compiled, with the helper
+    out, stats = tmp_path / "first.png", tmp_path / "first.json"
+    r = subprocess.run([sys.executable, "-m", "scanray", "render", *SMALL, "-o", str(out),
+                        "--stats", str(stats)], env=_env(SCANRAY_CACHE_DIR=str(tmp_path / "c")),
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    helper = json.loads(stats.read_text())["compile_helper"]
+    assert helper["helper"] and helper["helper_ok"]
+    # every planned callee was compiled once, by one of the two processes: the plan's
+    # signatures are those the tile loop asks for
+    assert helper["compiled_again"] == []
+    # the same pixels as this process's kernels (compiled here or loaded from its cache)
+    assert main(["render", *SMALL, "-o", str(tmp_path / "here.png")]) == 0
+    assert out.read_bytes() == (tmp_path / "here.png").read_bytes()
+
+
+def test_the_helper_reports_each_callee_and_survives_a_stale_one(tmp_path):
+    v3 = nb.UniTuple(nb.float64, 3)
+    job = [("dot", "scanray.raytrace.integrator", False, (v3, v3), 0),
+           ("dot", "scanray.raytrace.integrator", False, (nb.int64,), 0)]  # no such call
+    par = ("scanray.geometry.vec", "madd", (v3, v3, nb.float64))
+    r = subprocess.run([sys.executable, "-m", "scanray._compile_ahead"],
+                       input=pickle.dumps((job, par)), capture_output=True, timeout=300,
+                       env=_env(NUMBA_CACHE_DIR=str(tmp_path)))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.decode().split() == ["done", "dot", "done", "dot"]
+
+
+def test_no_helper_when_turned_off(monkeypatch):
+    monkeypatch.setenv("SCANRAY_COMPILE_AHEAD", "0")
+    assert ca.compile_tile_kernels(None, (), 0, None) == {"helper": False}
