@@ -7,12 +7,15 @@ listening to Numba's ``numba:compile`` events: for every function compiled, its 
 seconds including the functions it compiled on the way (``incl``) and without them
 (``excl``; functions inlined into it count as its own). CPU seconds, not wall time: on a
 shared machine they hold still while the wall time doubles with the load. With a warm
-cache nothing compiles and the table is empty.
+cache nothing compiles and the table is empty. The first run's helper process
+(scanray/_compile_ahead.py) is turned off here, so that every function is compiled, and
+timed, in this process; ``--helper`` leaves it on and prints what it did.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections import defaultdict
@@ -49,7 +52,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--width", type=int, default=64)
     ap.add_argument("--height", type=int, default=48)
     ap.add_argument("--top", type=int, default=25, help="rows to print")
+    ap.add_argument("--helper", action="store_true",
+                    help="leave the first run's helper process on (the wall time it gives)")
     a = ap.parse_args(argv)
+    if not a.helper:
+        os.environ["SCANRAY_COMPILE_AHEAD"] = "0"
     times = CompileTimes()
     event.register("numba:compile", times)
     c0, w0 = time.process_time(), time.perf_counter()
@@ -60,6 +67,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{time.perf_counter() - w0:.1f} s wall, kernel load/compile "
           f"{r.stats['kernel_seconds']:.1f} s wall; compiled functions: {len(times.excl)}, "
           f"{sum(times.excl.values()):.1f} s CPU")
+    if "compile_helper" in r.stats:
+        print("helper process:", r.stats["compile_helper"])
     print(f"{'excl s':>7} {'incl s':>7}  n  function")
     for k in sorted(times.excl, key=lambda k: -times.excl[k])[:a.top]:
         print(f"{times.excl[k]:7.2f} {times.incl[k]:7.2f} {times.count[k]:2d}  {k}")

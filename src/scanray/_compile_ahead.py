@@ -20,8 +20,10 @@ The two lists are split so that the two processes take about as long (their seco
 measured in docs/startup.md) and share no expensive callee: ``closest`` and the shadow
 rays' ``any_hit`` both call ``intersect_prim``, so both are here. A signature that has gone
 stale (a call site changed its arguments) costs time, never correctness: this process then
-compiles what it needs itself, as it would without a helper. :func:`plan_signatures` lists
-what a compile really asked for, and tests/test_compile_ahead.py compares it with the plan.
+compiles what it needs itself, as it would without a helper. What happened is returned
+(``--stats``: ``compile_helper``), ``compiled_again`` naming the planned callees this
+process compiled while typing the tile loop: tests/test_compile_ahead.py checks that it is
+empty for the default scene.
 
 ``SCANRAY_COMPILE_AHEAD=0`` turns the helper off; it is not used on one core, under
 NUMBA_DISABLE_JIT, or without an on-disk cache.
@@ -110,6 +112,7 @@ def _loaded(disp, sig: tuple) -> bool:
         cres = disp._cache.load_overload(sig, disp.targetctx)
         if cres is None:
             return False
+        disp._cache_hits[sig] += 1
         disp.targetctx.insert_user_function(cres.entry_point, cres.fndesc, [cres.library])
         disp.add_overload(cres)
     return True
@@ -157,7 +160,8 @@ def compile_tile_kernels(tile, args: tuple, kind: int, parallel) -> dict:
         body.compile(sig)  # the tile loop and trace: the helper's callees load from the cache
     done = helper.wait_exit()
     return {"helper": True, "here_seconds": here, "waited_seconds": waited,
-            "helper_ok": done, "compiled_again": sorted(again.names),
+            "helper_ok": done, "helper_done_at": helper.done_at,
+            "compiled_again": sorted(again.names),
             "seconds": time.perf_counter() - t0}
 
 
@@ -179,13 +183,29 @@ class _Compiles(event.Listener):
 
 
 class _Helper:
-    """The helper process and the names it has said it compiled ("done NAME" lines)."""
+    """The helper process and the names it has said it compiled ("done NAME" lines, read
+    by a thread: portable where ``select`` does not take pipes)."""
 
     def __init__(self, proc, deadline: float) -> None:
+        import queue
+        import threading
+
         self.proc = proc
         self.deadline = deadline
         self.done: set[str] = set()
         self.ended = False
+        self._lines: queue.Queue = queue.Queue()
+        self.t0 = time.perf_counter()
+        self.done_at: dict[str, float] = {}  # seconds from the start, by name
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self) -> None:
+        for line in self.proc.stdout:
+            if line.startswith(b"done "):
+                name = line[5:].strip().decode()
+                self.done_at[name] = round(time.perf_counter() - self.t0, 3)
+                self._lines.put(name)
+        self._lines.put(None)  # the helper has ended
 
     @classmethod
     def start(cls, job: list, parallel, psig: tuple, deadline: float) -> _Helper | None:
@@ -211,19 +231,19 @@ class _Helper:
         return cls(proc, deadline)
 
     def wait_for(self, names) -> None:
-        """Read the helper's lines until it has compiled ``names``, ends or runs late."""
-        import select
+        """Wait until the helper has compiled ``names``, has ended, or runs late (then it
+        is left to finish on its own)."""
+        import queue
 
         while not self.ended and not self.done.issuperset(names):
-            left = self.deadline - time.perf_counter()
-            if left <= 0 or not select.select([self.proc.stdout], [], [], left)[0]:
-                self.ended = True  # late: left to finish on its own
-                break
-            line = self.proc.stdout.readline()
-            if not line:
+            try:
+                name = self._lines.get(timeout=max(self.deadline - time.perf_counter(), 0.0))
+            except queue.Empty:
+                name = None
+            if name is None:
                 self.ended = True
-            elif line.startswith(b"done "):
-                self.done.add(line[5:].strip().decode())
+            else:
+                self.done.add(name)
 
     def wait_exit(self) -> bool:
         """Wait for the helper to end (``render_tiles`` compiled); whether it ended well."""
@@ -233,13 +253,6 @@ class _Helper:
             return self.proc.wait(max(self.deadline - time.perf_counter(), 0.0)) == 0
         except subprocess.TimeoutExpired:
             return False
-
-
-def plan_signatures(kind: int, A, S) -> dict[str, tuple]:
-    """The signatures the plan compiles for accelerator ``kind`` and tuple types ``A`` and
-    ``S``, by the name of the twin they are compiled for (``surface_at__jit``)."""
-    return {_resolve(n, m, p, kind).py_func.__name__: argtys
-            for n, (m, p, argtys) in _callees(A, S).items()}
 
 
 def _helper_main() -> int:
