@@ -45,18 +45,23 @@ def test_a_first_render_compiles_on_two_processes_and_renders_the_same(tmp_path)
     assert out.read_bytes() == (tmp_path / "here.png").read_bytes()
 
 
-def test_the_helper_reports_each_callee_and_survives_a_stale_one(tmp_path):
+def test_the_helper_compiles_what_it_claims_and_survives_a_stale_signature(tmp_path):
     v3 = nb.UniTuple(nb.float64, 3)
-    job = [("dot", "scanray.raytrace.integrator", False, (v3, v3), 0),
-           ("dot", "scanray.raytrace.integrator", False, (nb.int64,), 0)]  # no such call
+    it = "scanray.raytrace.integrator"
+    calls = {"sky_color": (it, False, (nb.Array(nb.float64, 2, "C"), v3, v3)),
+             "surface_color": (it, False, (nb.int64,))}  # no such call: fails to compile
+    claims = tmp_path / "claims"
+    claims.mkdir()
+    (claims / "sky_color.claim").touch()  # taken by the render: the helper leaves it
     par = ("scanray.geometry.vec", "madd", (v3, v3, nb.float64))
     r = subprocess.run([sys.executable, "-m", "scanray._compile_ahead"],
-                       input=pickle.dumps((job, par)), capture_output=True, timeout=300,
-                       env=_env(NUMBA_CACHE_DIR=str(tmp_path)))
+                       input=pickle.dumps((str(claims), 0, calls, par)), capture_output=True,
+                       timeout=300, env=_env(NUMBA_CACHE_DIR=str(tmp_path / "cache")))
     assert r.returncode == 0, r.stderr
-    assert r.stdout.decode().split() == ["done", "dot", "done", "dot"]
+    assert (claims / "surface_color.claim").exists() and (claims / "surface_color.done").exists()
+    assert not (claims / "sky_color.done").exists()  # the render's to mark
 
 
 def test_no_helper_when_turned_off(monkeypatch):
     monkeypatch.setenv("SCANRAY_COMPILE_AHEAD", "0")
-    assert ca.compile_tile_kernels(None, (), 0, None) == {"helper": False}
+    assert ca.begin(None, (), 0, None) is None

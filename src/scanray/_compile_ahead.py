@@ -1,29 +1,33 @@
 """A first run's compile on two cores: a second process compiles part of the ray tracer's
-kernels while this one compiles the rest.
+kernels while this one builds the accelerator or compiles the rest.
 
 Numba compiles on one thread, and a first render spent ~18.5 s of CPU compiling the tile
 loop, ``trace`` and the functions ``trace`` calls, with the machine's other core idle
 (docs/startup.md). The functions ``trace`` calls are compiled, one after the other, while
 ``trace`` is typed; their signatures do not depend on the scene, only on the accelerator
-and scene tuples' types. So, when the tile loop is not in the on-disk cache:
+and scene tuples' types, which are the same for every scene and accelerator. So, when the
+tile loop is not in the on-disk cache (:func:`begin`, before the accelerator is built):
 
-1. a helper process (``python -m scanray._compile_ahead``) is started with the callees of
-   :data:`HELPER`, for the types of this render's tuples, and then the parallel kernel
-   ``render_tiles``;
-2. this process compiles those of :data:`HERE` meanwhile, then waits for the helper's
-   callees;
-3. it compiles the tile loop: typing ``trace`` finds every callee compiled, the helper's
-   loaded from the cache the helper wrote them to;
-4. it waits for the helper to finish ``render_tiles``, which the render then loads.
+1. a helper process (``python -m scanray._compile_ahead``) is started on the list
+   :data:`CALLEES`, for the types of this render's tuples;
+2. the helper takes callees from the front of the list, this process -- once it has built
+   the accelerator, whose own kernels may be compiling meanwhile -- from the back; each
+   claims a callee by creating its claim file (``O_EXCL``: one of the two wins), compiles
+   it, which writes it to the on-disk cache, and marks it done. A callee waits for those
+   it shares expensive code with (:data:`AFTER`: ``shadow_transmittance`` calls
+   ``surface_color`` and, through the shadow rays' ``any_hit``, ``intersect_prim``, which
+   ``closest`` calls too);
+3. with every callee done, this process compiles the tile loop (:func:`finish`): typing
+   ``trace`` finds each callee compiled here or in the helper's cache entries;
+4. the helper then compiles the parallel kernel ``render_tiles``, which the render loads.
 
-The two lists are split so that the two processes take about as long (their seconds are
-measured in docs/startup.md) and share no expensive callee: ``closest`` and the shadow
-rays' ``any_hit`` both call ``intersect_prim``, so both are here. A signature that has gone
-stale (a call site changed its arguments) costs time, never correctness: this process then
-compiles what it needs itself, as it would without a helper. What happened is returned
-(``--stats``: ``compile_helper``), ``compiled_again`` naming the planned callees this
-process compiled while typing the tile loop: tests/test_compile_ahead.py checks that it is
-empty for the default scene.
+A first default render (brute force, nothing to build) shares the list about evenly; a
+first BVH render leaves most of it to the helper while it compiles the build kernels. A
+signature that has gone stale (a call site changed its arguments) costs time, never
+correctness: this process then compiles what it needs itself, as it would without a
+helper. What happened is returned (``--stats``: ``compile_helper``), ``compiled_again``
+naming the planned callees this process compiled while typing the tile loop:
+tests/test_compile_ahead.py checks that it is empty for the default scene.
 
 ``SCANRAY_COMPILE_AHEAD=0`` turns the helper off; it is not used on one core, under
 NUMBA_DISABLE_JIT, or without an on-disk cache.
@@ -84,14 +88,15 @@ def _callees(A, S) -> dict[str, tuple[str, bool, tuple]]:
     }
 
 
-#: compiled here, in this order, each once the helper has compiled the callees named with
-#: it (``shadow_transmittance`` calls ``surface_color``, for filtered shadows), while the
-#: helper compiles :data:`HELPER` in its order (default scene, brute force: ~4 s each)
-HERE = (("closest_hit", ()), ("shadow_transmittance", ("surface_color",)), ("_record", ()),
-        ("stratified_offset", ()), ("primary_ray", ()))
-#: compiled by the helper
-HELPER = ("surface_color", "surface_at", "radiosity_at", "sample_emitter", "finish_terms",
-          "sky_color", "_record_area", "_write_aov")
+#: the callees in the order the helper takes them; this process takes them from the end,
+#: the largest (the accelerator's ``closest``) first, while the helper starts up
+CALLEES = ("surface_color", "surface_at", "radiosity_at", "sample_emitter", "finish_terms",
+           "sky_color", "shadow_transmittance", "_record", "_record_area",
+           "stratified_offset", "primary_ray", "_write_aov", "closest_hit")
+#: a callee taken only once these are done (they share code that is expensive to compile)
+AFTER = {"shadow_transmittance": ("closest_hit", "surface_color")}
+#: how often a process waiting for the other looks at the claim folder, in seconds
+POLL_S = 0.01
 
 
 def _resolve(name: str, module: str, per_kind: bool, kind: int):
@@ -125,44 +130,10 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
-def _wanted() -> bool:
+def wanted() -> bool:
+    """Whether a first run may start a helper (module doc)."""
     return (os.environ.get("SCANRAY_COMPILE_AHEAD", "1") != "0" and not config.DISABLE_JIT
             and bool(config.CACHE_DIR) and _cores() >= 2)
-
-
-def compile_tile_kernels(tile, args: tuple, kind: int, parallel) -> dict:
-    """Compile, or load from the cache, tile loop ``tile`` for ``args`` (what
-    ``render_tiles`` passes it, before the tile index) and ``parallel`` (``render_tiles``)
-    for the address and ``args``; on a miss with two cores, with the helper (module doc).
-    Returns what happened: {"helper": False} when no helper was used, else its seconds."""
-    if not _wanted():
-        return {"helper": False}
-    body = jit_only(tile)
-    sig = (*(body.typeof_pyval(a) for a in args), INDEX)
-    if _loaded(body, sig):
-        return {"helper": False}
-    t0 = time.perf_counter()
-    calls = _callees(sig[0], sig[1])
-    job = [(n, *calls[n], kind) for n in HELPER]
-    helper = _Helper.start(job, parallel, (nb.int64, *sig[:-1]), t0 + WAIT_S)
-    if helper is None:
-        return {"helper": False}
-    for n, deps in HERE:
-        helper.wait_for(deps)
-        m, per_kind, argtys = calls[n]
-        _resolve(n, m, per_kind, kind).compile(argtys)
-    here = time.perf_counter() - t0
-    helper.wait_for(HELPER)
-    waited = time.perf_counter() - t0 - here
-    planned = {_resolve(n, m, per_kind, kind) for n, (m, per_kind, _) in calls.items()}
-    again = _Compiles(planned)
-    with event.install_listener("numba:compile", again):
-        body.compile(sig)  # the tile loop and trace: the helper's callees load from the cache
-    done = helper.wait_exit()
-    return {"helper": True, "here_seconds": here, "waited_seconds": waited,
-            "helper_ok": done, "helper_done_at": helper.done_at,
-            "compiled_again": sorted(again.names),
-            "seconds": time.perf_counter() - t0}
 
 
 class _Compiles(event.Listener):
@@ -182,92 +153,153 @@ class _Compiles(event.Listener):
         pass
 
 
-class _Helper:
-    """The helper process and the names it has said it compiled ("done NAME" lines, read
-    by a thread: portable where ``select`` does not take pipes)."""
+class _Shared:
+    """The list of callees shared by the two processes through a claim folder: a callee is
+    claimed by creating ``NAME.claim`` (``O_EXCL``: one process wins) and done once
+    ``NAME.done`` exists (after its compile, which wrote it to the cache)."""
 
-    def __init__(self, proc, deadline: float) -> None:
-        import queue
-        import threading
+    def __init__(self, folder: str, kind: int, calls: dict) -> None:
+        self.folder = Path(folder)
+        self.kind = kind
+        self.calls = calls
 
-        self.proc = proc
-        self.deadline = deadline
-        self.done: set[str] = set()
-        self.ended = False
-        self._lines: queue.Queue = queue.Queue()
-        self.t0 = time.perf_counter()
-        self.done_at: dict[str, float] = {}  # seconds from the start, by name
-        threading.Thread(target=self._read, daemon=True).start()
-
-    def _read(self) -> None:
-        for line in self.proc.stdout:
-            if line.startswith(b"done "):
-                name = line[5:].strip().decode()
-                self.done_at[name] = round(time.perf_counter() - self.t0, 3)
-                self._lines.put(name)
-        self._lines.put(None)  # the helper has ended
-
-    @classmethod
-    def start(cls, job: list, parallel, psig: tuple, deadline: float) -> _Helper | None:
-        """The helper, given ``job`` and then ``parallel``'s signature ``psig``, or None if
-        it cannot be started."""
-        import subprocess
-
-        import scanray
-
-        root = str(Path(scanray.__file__).resolve().parents[1])
-        path = os.pathsep.join([root, *filter(None, [os.environ.get("PYTHONPATH")])])
-        env = {**os.environ, "NUMBA_CACHE_DIR": str(config.CACHE_DIR), "PYTHONPATH": path,
-               "SCANRAY_COMPILE_AHEAD": "0", "NUMBA_NUM_THREADS": "1"}
-        par = (parallel.py_func.__module__, parallel.py_func.__name__, psig)
+    def _claim(self, name: str) -> bool:
         try:
-            proc = subprocess.Popen([sys.executable, "-m", "scanray._compile_ahead"],
-                                    stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                    stderr=subprocess.DEVNULL, env=env)
-            proc.stdin.write(pickle.dumps((job, par)))
-            proc.stdin.close()
-        except OSError:
-            return None
-        return cls(proc, deadline)
-
-    def wait_for(self, names) -> None:
-        """Wait until the helper has compiled ``names``, has ended, or runs late (then it
-        is left to finish on its own)."""
-        import queue
-
-        while not self.ended and not self.done.issuperset(names):
-            try:
-                name = self._lines.get(timeout=max(self.deadline - time.perf_counter(), 0.0))
-            except queue.Empty:
-                name = None
-            if name is None:
-                self.ended = True
-            else:
-                self.done.add(name)
-
-    def wait_exit(self) -> bool:
-        """Wait for the helper to end (``render_tiles`` compiled); whether it ended well."""
-        import subprocess
-
-        try:
-            return self.proc.wait(max(self.deadline - time.perf_counter(), 0.0)) == 0
-        except subprocess.TimeoutExpired:
+            os.close(os.open(self.folder / f"{name}.claim", os.O_CREAT | os.O_EXCL))
+        except FileExistsError:
             return False
+        return True
+
+    def claimed(self, name: str) -> bool:
+        return (self.folder / f"{name}.claim").exists()
+
+    def done(self, name: str) -> bool:
+        return (self.folder / f"{name}.done").exists()
+
+    def work(self, order, alive, tolerate: bool = False) -> list[str]:
+        """Claim and compile the callees of ``order``: each time the first one still
+        unclaimed whose :data:`AFTER` are done, waiting while none is and ``alive()``; the
+        names compiled here. ``tolerate``: a callee that fails to compile is passed over
+        (it is left to the render, which then shows the error)."""
+        todo, mine = [n for n in order if n in self.calls], []
+        while todo and alive():
+            ready = [n for n in todo if all(self.done(d) for d in AFTER.get(n, ()))]
+            if not ready:
+                time.sleep(POLL_S)
+                continue
+            name = ready[0]
+            todo.remove(name)
+            if self.claimed(name) or not self._claim(name):
+                continue
+            module, per_kind, argtys = self.calls[name]
+            try:
+                _resolve(name, module, per_kind, self.kind).compile(argtys)
+                mine.append(name)
+            except Exception:  # noqa: BLE001 - a stale plan costs time, never the render
+                if not tolerate:
+                    raise
+            finally:
+                (self.folder / f"{name}.done").touch()
+        return mine
+
+
+class Ahead:
+    """A helper at work on a first run's kernels (:func:`begin`), finished by
+    :meth:`finish` once the accelerator is built."""
+
+    def __init__(self, proc, shared: _Shared, body, sig: tuple, t0: float) -> None:
+        self.proc = proc
+        self.shared = shared
+        self.body = body
+        self.sig = sig
+        self.t0 = t0
+
+    def _alive(self) -> bool:
+        return self.proc.poll() is None and time.perf_counter() < self.t0 + WAIT_S
+
+    def finish(self, tile, args: tuple) -> dict:
+        """Take the callees still unclaimed (from the end of the list), wait for the
+        helper's, compile tile loop ``tile`` for ``args`` (those of :func:`begin`, with the
+        accelerator built), wait for the helper to compile ``render_tiles``; what happened
+        (module doc)."""
+        import shutil
+        import subprocess
+
+        self.body = jit_only(tile)
+        self.sig = (*(self.body.typeof_pyval(a) for a in args), INDEX)
+
+        t1 = time.perf_counter()
+        mine = self.shared.work(reversed(CALLEES), self._alive)
+        t2 = time.perf_counter()
+        while not all(self.shared.done(n) for n in CALLEES) and self._alive():
+            time.sleep(POLL_S)
+        t3 = time.perf_counter()
+        planned = {_resolve(n, m, p, self.shared.kind)
+                   for n, (m, p, _) in self.shared.calls.items()}
+        again = _Compiles(planned)
+        with event.install_listener("numba:compile", again):
+            self.body.compile(self.sig)  # the tile loop and trace; the callees are compiled
+        try:
+            ok = self.proc.wait(max(self.t0 + WAIT_S - time.perf_counter(), 0.0)) == 0
+        except subprocess.TimeoutExpired:  # left to finish on its own
+            ok = False
+        else:
+            shutil.rmtree(self.shared.folder, ignore_errors=True)
+        return {"helper": True, "helper_ok": ok, "compiled_here": mine,
+                "before_seconds": round(t1 - self.t0, 3), "here_seconds": round(t2 - t1, 3),
+                "waited_seconds": round(t3 - t2, 3), "compiled_again": sorted(again.names),
+                "seconds": round(time.perf_counter() - self.t0, 3)}
+
+
+def begin(tile, args: tuple, kind: int, parallel) -> Ahead | None:
+    """A helper started on the callees of tile loop ``tile`` (accelerator ``kind``) and on
+    ``parallel`` (``render_tiles``) for ``args`` (the arguments ``render_tiles`` passes the
+    tile loop, before the tile index; any accelerator tuple of the same types will do), or
+    None: turned off, not needed (the tile loop is cached: then it is loaded now), or not
+    startable."""
+    if not wanted():
+        return None
+    body = jit_only(tile)
+    sig = (*(body.typeof_pyval(a) for a in args), INDEX)
+    if _loaded(body, sig):
+        return None
+    import subprocess
+    import tempfile
+
+    import scanray
+
+    t0 = time.perf_counter()
+    folder = tempfile.mkdtemp(prefix="scanray-compile-")
+    calls = _callees(sig[0], sig[1])
+    root = str(Path(scanray.__file__).resolve().parents[1])
+    path = os.pathsep.join([root, *filter(None, [os.environ.get("PYTHONPATH")])])
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(config.CACHE_DIR), "PYTHONPATH": path,
+           "SCANRAY_COMPILE_AHEAD": "0", "NUMBA_NUM_THREADS": "1"}
+    par = (parallel.py_func.__module__, parallel.py_func.__name__, (nb.int64, *sig[:-1]))
+    try:
+        proc = subprocess.Popen([sys.executable, "-m", "scanray._compile_ahead"],
+                                stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, env=env)
+        proc.stdin.write(pickle.dumps((folder, kind, calls, par)))
+        proc.stdin.close()
+    except OSError:
+        return None
+    return Ahead(proc, _Shared(folder, kind, calls), body, sig, t0)
 
 
 def _helper_main() -> int:
-    """The helper: compile the callees it was sent, saying "done NAME" after each (also
-    after one that failed to compile: the render then compiles it, and shows the error),
-    then the parallel kernel."""
-    job, (pmod, pname, psig) = pickle.loads(sys.stdin.buffer.read())
-    for n, m, per_kind, argtys, kind in job:
-        try:
-            _resolve(n, m, per_kind, kind).compile(argtys)
-        except Exception:  # noqa: BLE001 - a stale plan costs time, never the render
-            pass
-        sys.stdout.write(f"done {n}\n")
-        sys.stdout.flush()
-    getattr(importlib.import_module(pmod), pname).compile(psig)
+    """The helper: the shared callees from the front of the list, then the parallel
+    kernel."""
+    folder, kind, calls, (pmod, pname, psig) = pickle.loads(sys.stdin.buffer.read())
+    shared = _Shared(folder, kind, calls)
+    parent, deadline = os.getppid(), time.perf_counter() + WAIT_S
+
+    def alive() -> bool:  # the render still waits for this helper
+        return os.getppid() == parent and time.perf_counter() < deadline
+
+    shared.work(CALLEES, alive, tolerate=True)
+    if alive():  # else the render has ended, or stopped waiting
+        getattr(importlib.import_module(pmod), pname).compile(psig)
     return 0
 
 

@@ -10,11 +10,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from scanray import stats
-from scanray._compile_ahead import compile_tile_kernels
+from scanray import _compile_ahead, stats
 from scanray._jit import one_at_a_time
 from scanray._native_call import address
-from scanray.accel import traverse
+from scanray.accel import KINDS, traverse
+from scanray.accel.brute import empty_accel
 from scanray.accel.traverse import specialised
 from scanray.camera import pack_camera
 from scanray.options import ACCEL_OPTIONS, resolve_accel, validate
@@ -62,6 +62,8 @@ class Job:
     tiles: np.ndarray
     build_seconds: float
     info: dict = field(default_factory=dict)
+    #: a first run's helper, started before the accelerator was built (begin_compile)
+    ahead: _compile_ahead.Ahead | None = None
 
     @property
     def width(self) -> int:
@@ -86,13 +88,13 @@ class Job:
         tiles; seconds taken (tens of seconds the first time on a new machine). Keeps that
         cost out of the render's own time and rate."""
         t0 = time.perf_counter()
-        # the kernel's argument types do not depend on the sizes: tiny buffers will do
-        none = (np.zeros((0, 4), np.int64), np.zeros((1, 1, 3), np.float32), empty_aov())
-        tile, args, _ = self._tile_call(*none)
+        tile, args, _ = self._tile_call(*_no_tiles())
         # a first run compiles on two cores where it can (_compile_ahead.py)
-        self.info["compile_helper"] = compile_tile_kernels(tile, args, int(self.accel[0]),
-                                                           render_tiles)
-        self.run_tiles(*none)  # loads what is not loaded yet
+        ahead = self.ahead or _compile_ahead.begin(tile, args, int(self.accel[0]),
+                                                   render_tiles)
+        self.ahead = None
+        self.info["compile_helper"] = ahead.finish(tile, args) if ahead else {"helper": False}
+        self.run_tiles(*_no_tiles())  # loads what is not loaded yet
         self.info["kernel_seconds"] = time.perf_counter() - t0
         return self.info["kernel_seconds"]
 
@@ -149,6 +151,27 @@ class Job:
                 np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, acc, counters,
                 *scr)
         return tile, args, counters
+
+
+def _no_tiles() -> tuple:
+    """run_tiles' arguments for no tiles: the kernel's argument types do not depend on the
+    sizes, so tiny buffers will do."""
+    return np.zeros((0, 4), np.int64), np.zeros((1, 1, 3), np.float32), empty_aov()
+
+
+def begin_compile(scene: Scene, packed: PackedScene, o: dict) -> _compile_ahead.Ahead | None:
+    """A first run's helper (_compile_ahead.py) started before the accelerator ``o`` names
+    is built, where its kernels will compile: the helper's share of them overlaps the
+    build's own compile. Needs only the accelerator's kind: every accelerator tuple has the
+    same types. For a caller that then loads the tile loop (:meth:`Job.load_kernel`, with
+    the Job's ``ahead`` set to it); one that does not (``explain``, whose kernel is another)
+    would leave the helper's work unused."""
+    if o["renderer"] not in ("raytrace", None) or not _compile_ahead.wanted():
+        return None
+    kind = KINDS[o["accel"]]
+    job = job_for(scene, packed, o, empty_accel(kind), 0.0)
+    tile, args, _ = job._tile_call(*_no_tiles())
+    return _compile_ahead.begin(tile, args, kind, render_tiles)
 
 
 def apply_overrides(scene: Scene, o: dict) -> Scene:

@@ -216,13 +216,22 @@ class Renderer:
         """The ray tracer's prepared job (:class:`scanray.job.Job`) for ``camera``: what
         progressive refinement runs tile by tile, and :func:`scanray.raytrace.explain`
         follows."""
-        from scanray.job import job_for
 
         o = self.options_for(**overrides)
-        sc = self.frame_scene(camera, o, overrides)
-        A, build_s = self.accelerator(o)
+        return self.traced_job(self.frame_scene(camera, o, overrides), o)
+
+    def traced_job(self, sc: Scene, o: dict):
+        """The ray tracer's job for scene ``sc`` (framed) and options ``o``: the kept
+        accelerator, the kernels loaded (on a first run compiled, a helper process taking
+        part of it from before the accelerator is built: _compile_ahead.py)."""
+        from scanray.job import begin_compile, job_for
+
+        name = f"raytrace/{o['accel']}"
+        ahead = None if name in self._kernels else begin_compile(sc, self.packed, o)
+        A, build_s = self.accelerator(o)  # the hybrid's tables change no primitive: the same
         job = job_for(sc, self.traced_scene(sc, o), o, A, build_s)
-        job.info["kernel_seconds"] = self.kernels(f"raytrace/{o['accel']}", job.load_kernel)
+        job.ahead = ahead
+        job.info["kernel_seconds"] = self.kernels(name, job.load_kernel)
         return job
 
     def render(self, camera: dict | Camera | None = None, *, image_only: bool = False,
@@ -245,12 +254,9 @@ class Renderer:
 @kind("raytrace")
 def _raytrace(r: Renderer, sc: Scene, o: dict, image_only: bool) -> RenderResult:
     from scanray.api import aovs_from_buffer, run_with_progress, summarize
-    from scanray.job import job_for
 
     t_start = time.perf_counter()
-    A, build_s = r.accelerator(o)  # the hybrid's tables change no primitive: the same one
-    job = job_for(sc, r.traced_scene(sc, o), o, A, build_s)
-    job.info["kernel_seconds"] = r.kernels(f"raytrace/{o['accel']}", job.load_kernel)
+    job = r.traced_job(sc, o)
     img, aov = job.new_buffers()
     t0 = time.perf_counter()
     counters = run_with_progress(job, img, aov)
