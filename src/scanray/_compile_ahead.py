@@ -30,7 +30,8 @@ naming the planned callees this process compiled while typing the tile loop:
 tests/test_compile_ahead.py checks that it is empty for the default scene.
 
 ``SCANRAY_COMPILE_AHEAD=0`` turns the helper off; it is not used on one core, under
-NUMBA_DISABLE_JIT, or without an on-disk cache.
+NUMBA_DISABLE_JIT, without an on-disk cache, or where ``sys.executable`` is not a Python
+interpreter (an application embedding Python).
 """
 
 from __future__ import annotations
@@ -131,9 +132,12 @@ def _cores() -> int:
 
 
 def wanted() -> bool:
-    """Whether a first run may start a helper (module doc)."""
+    """Whether a first run may start a helper (module doc): on, two cores, a cache to share,
+    and an interpreter to start it with (an application embedding Python may name its own
+    program as ``sys.executable``)."""
     return (os.environ.get("SCANRAY_COMPILE_AHEAD", "1") != "0" and not config.DISABLE_JIT
-            and bool(config.CACHE_DIR) and _cores() >= 2)
+            and bool(config.CACHE_DIR) and _cores() >= 2
+            and Path(sys.executable or "").name.lower().startswith("python"))
 
 
 class _Compiles(event.Listener):
