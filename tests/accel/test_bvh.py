@@ -146,6 +146,14 @@ def check_tree(A, packed) -> None:
                     assert (lo <= b[:3]).all() and (hi >= b[3:]).all()
     assert (leaf_cover == 1).all()
     assert depth.max() == A[5][0] <= MAX_DEPTH
+    # a sphere's record points at its centre and radius, kept in leaf order in A[3]
+    rec = A[2].view(np.int32)
+    kind, ref = S[L.S_PRIM_KIND][rec[:, 0]], S[L.S_PRIM_REF][rec[:, 0]]
+    sph = kind == L.SPHERE
+    assert (rec[sph, 1] == bvh.SPHERE_RECORD).all()
+    assert (rec[sph, 2] == np.arange(np.count_nonzero(sph))).all()
+    np.testing.assert_array_equal(A[3].view(np.float64).reshape(-1, 4), S[L.S_SPH][ref[sph]])
+    assert (rec[~sph & (kind != L.TRIANGLE), 1:] == -1).all()
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)

@@ -32,12 +32,16 @@ the queries (``ndarray.view``, free):
   the root.
 - ``A[2]`` recs  : (n, 2) int64 holding (n, 4) int32 leaf records, one a bounded primitive
   in leaf order: its pid, then for a triangle the rows of its three vertices in the
-  scene's vertex table (-1 for any other kind). A triangle test then reads its record and
-  the vertices, instead of the record, the pid's kind and row, the triangle's row and the
-  vertices: two dependent loads fewer, each an L2 or L3 miss for incoherent rays
-  (Embree's leaves hold the triangles' vertices themselves, Wald et al. 2014; indices
-  keep the arithmetic on the very same float64 vertices and cost 12 bytes)
-- ``A[3]``       : (0,) int64, unused
+  scene's vertex table, for a sphere SPHERE_RECORD and its row in ``A[3]`` (-1 for any
+  other kind). A triangle test then reads its record and the vertices, instead of the
+  record, the pid's kind and row, the triangle's row and the vertices: two dependent
+  loads fewer, each an L2 or L3 miss for incoherent rays (Embree's leaves hold the
+  triangles' vertices themselves, Wald et al. 2014; indices keep the arithmetic on the
+  very same float64 vertices and cost 12 bytes)
+- ``A[3]``       : (4 k,) int64 holding the k spheres' (centre, radius) float64 rows in
+  leaf order, copied from the scene's: a sphere test reads its record and its row, the
+  rows of a leaf's spheres side by side, instead of the pid's kind, row and then the
+  sphere (spheres-100,000: the trace 3-6 % faster; 32 bytes a sphere)
 - ``A[4]`` fp    : (8,) float64, build seconds, box padding used, the root's box (min xyz,
   max xyz, float64): a ray that misses it (most primary rays of a small object) is done
   after one slab test instead of four
@@ -75,8 +79,9 @@ from scanray.accel.prims import (
     is_opaque,
 )
 from scanray.errors import SceneError
+from scanray.geometry.sphere import intersect_sphere
 from scanray.scene import layout as L
-from scanray.stats import NODES
+from scanray.stats import NODES, TEST_HITS, TESTS
 from scanray.tolerances import BVH_PAD_REL, SLAB_ROBUST
 
 DEFAULTS = {"leaf_size": 4, "bins": 16, "traversal_cost": 1.0}
@@ -84,6 +89,8 @@ DEFAULTS = {"leaf_size": 4, "bins": 16, "traversal_cost": 1.0}
 STACK = 3 * MAX_DEPTH + 4
 #: Child slots a node.
 WIDTH = 4
+#: A leaf record's second column for a sphere (its third: the sphere's row in ``A[3]``)
+SPHERE_RECORD = -2
 #: Primitives from which the binary tree is built on every thread; below it one thread
 #: builds it (a parallel build's serial top and its setup cost more than they save).
 PARALLEL_MIN = 32_768
@@ -156,13 +163,13 @@ def build(packed, **options) -> tuple:
         del fa, ia
         box32 = outward_f32(box64)
         del box64
-    recs = leaf_records(S, pids[order])
+    recs, spheres = leaf_records(S, pids[order])
     seconds = time.perf_counter() - t0
     leaves = int(np.count_nonzero(leaf_sizes(kids)))
     fp = np.array([seconds, pad, *root])
     ip = np.array([depth, leaves, o["leaf_size"], o["bins"], m2], np.int64)
-    return (np.int64(BVH), node_rows(box32, kids), recs.view(np.int64), np.zeros(0, np.int64),
-            fp, ip)
+    return (np.int64(BVH), node_rows(box32, kids), recs.view(np.int64),
+            spheres.ravel().view(np.int64), fp, ip)
 
 
 def binary_tree(boxes: np.ndarray, bins: int, leaf_size: int, trav_cost: float) -> tuple:
@@ -177,14 +184,20 @@ def binary_tree(boxes: np.ndarray, bins: int, leaf_size: int, trav_cost: float) 
                                      max(n // PARALLEL_TASKS, PARALLEL_MIN // 16))
 
 
-def leaf_records(S: tuple, pids: np.ndarray) -> np.ndarray:
+def leaf_records(S: tuple, pids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(n, 4) int32 leaf records of ``pids`` (leaf order): pid, and a triangle's three
-    vertex rows or -1 (module doc)."""
+    vertex rows, a sphere's SPHERE_RECORD and row in the spheres kept, or -1; and the
+    spheres kept, (k, 4) float64 centre and radius in leaf order (module doc)."""
     recs = np.full((len(pids), 4), -1, np.int32)
     recs[:, 0] = pids
-    tri = S[L.S_PRIM_KIND][pids] == L.TRIANGLE
-    recs[tri, 1:] = S[L.S_TRI][S[L.S_PRIM_REF][pids[tri]]]
-    return recs
+    kind = S[L.S_PRIM_KIND][pids]
+    ref = S[L.S_PRIM_REF][pids]
+    tri = kind == L.TRIANGLE
+    recs[tri, 1:] = S[L.S_TRI][ref[tri]]
+    sph = kind == L.SPHERE
+    recs[sph, 1] = SPHERE_RECORD
+    recs[sph, 2] = np.arange(np.count_nonzero(sph))
+    return recs, np.ascontiguousarray(S[L.S_SPH][ref[sph]], dtype=np.float64)
 
 
 def node_rows(box32: np.ndarray, kids: np.ndarray) -> np.ndarray:
@@ -288,12 +301,22 @@ def _root_slab(fp, ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, tmax):
 
 
 @jit(inline="always")
-def _test_record(S, rec, k, o, d, tmin, tmax, cull, cnt):
+def _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt):
     """``(t, u, v)`` of the ray with the primitive of leaf record ``k``: a triangle from the
-    vertex rows the record keeps, any other kind through its pid (module doc)."""
-    if rec[k, 1] >= 0:
-        return intersect_triangle_prim(S, rec[k, 0], rec[k, 1], rec[k, 2], rec[k, 3], o, d,
-                                       tmin, tmax, cull, cnt)
+    vertex rows the record keeps, a sphere from the spheres kept in leaf order ``sph``
+    (the same test and counts as :func:`intersect_prim`'s), any other kind through its pid
+    (module doc)."""
+    j = rec[k, 1]
+    if j >= 0:
+        return intersect_triangle_prim(S, rec[k, 0], j, rec[k, 2], rec[k, 3], o, d, tmin,
+                                       tmax, cull, cnt)
+    if j == SPHERE_RECORD:
+        cnt[TESTS] += 1
+        q = 4 * rec[k, 2]
+        t = intersect_sphere(sph[q], sph[q + 1], sph[q + 2], sph[q + 3], o, d, tmin, tmax)
+        if t < math.inf:
+            cnt[TEST_HITS] += 1
+        return t, 0.0, 0.0
     return intersect_prim(S, rec[k, 0], o, d, tmin, tmax, cull, cnt)
 
 
@@ -321,6 +344,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, best_t)
     if A[1].shape[0] > 0 and r0 <= r1:
         rec = A[2].view(np.int32)
+        sph = A[3].view(np.float64)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
         sp = 0
@@ -372,7 +396,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
                 first = code >> 16
                 for k in range(first, first + (code & 0xFFFF)):
                     pid = rec[k, 0]
-                    t, u, v = _test_record(S, rec, k, o, d, tmin, tmax, cull, cnt)
+                    t, u, v = _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt)
                     if t < math.inf and closer(t, pid, best_t, best_pid):
                         best_t = t
                         best_pid = pid
@@ -414,6 +438,7 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     if not r0 <= r1:
         return -1
     rec = A[2].view(np.int32)
+    sph = A[3].view(np.float64)
     st_node = stack_i64(STACK)
     sp = 0
     cur = np.int64(0)
@@ -446,7 +471,7 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
                 pid = rec[k, 0]
                 if opaque_only and not is_opaque(S, pid):
                     continue
-                t, _, _ = _test_record(S, rec, k, o, d, tmin, tmax, False, cnt)
+                t, _, _ = _test_record(S, rec, sph, k, o, d, tmin, tmax, False, cnt)
                 if t < math.inf:
                     blocker = pid
                     break
