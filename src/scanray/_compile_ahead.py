@@ -273,7 +273,6 @@ def begin(tile, args: tuple, kind: int, parallel) -> Ahead | None:
     import scanray
 
     t0 = time.perf_counter()
-    folder = tempfile.mkdtemp(prefix="scanray-compile-")
     calls = _callees(sig[0], sig[1])
     root = str(Path(scanray.__file__).resolve().parents[1])
     path = os.pathsep.join([root, *filter(None, [os.environ.get("PYTHONPATH")])])
@@ -281,6 +280,7 @@ def begin(tile, args: tuple, kind: int, parallel) -> Ahead | None:
            "SCANRAY_COMPILE_AHEAD": "0", "NUMBA_NUM_THREADS": "1"}
     par = (parallel.py_func.__module__, parallel.py_func.__name__, (nb.int64, *sig[:-1]))
     try:
+        folder = tempfile.mkdtemp(prefix="scanray-compile-")
         proc = subprocess.Popen([sys.executable, "-m", "scanray._compile_ahead"],
                                 stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL, env=env)
