@@ -75,13 +75,13 @@ from scanray.accel.prims import (
     closer,
     closest_unbounded,
     intersect_prim,
+    intersect_sphere_prim,
     intersect_triangle_prim,
     is_opaque,
 )
 from scanray.errors import SceneError
-from scanray.geometry.sphere import intersect_sphere
 from scanray.scene import layout as L
-from scanray.stats import NODES, TEST_HITS, TESTS
+from scanray.stats import NODES
 from scanray.tolerances import BVH_PAD_REL, SLAB_ROBUST
 
 DEFAULTS = {"leaf_size": 4, "bins": 16, "traversal_cost": 1.0}
@@ -304,19 +304,13 @@ def _root_slab(fp, ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, tmax):
 def _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt):
     """``(t, u, v)`` of the ray with the primitive of leaf record ``k``: a triangle from the
     vertex rows the record keeps, a sphere from the spheres kept in leaf order ``sph``
-    (the same test and counts as :func:`intersect_prim`'s), any other kind through its pid
-    (module doc)."""
+    ((k, 4)), any other kind through its pid (module doc)."""
     j = rec[k, 1]
     if j >= 0:
         return intersect_triangle_prim(S, rec[k, 0], j, rec[k, 2], rec[k, 3], o, d, tmin,
                                        tmax, cull, cnt)
     if j == SPHERE_RECORD:
-        cnt[TESTS] += 1
-        q = 4 * rec[k, 2]
-        t = intersect_sphere(sph[q], sph[q + 1], sph[q + 2], sph[q + 3], o, d, tmin, tmax)
-        if t < math.inf:
-            cnt[TEST_HITS] += 1
-        return t, 0.0, 0.0
+        return intersect_sphere_prim(sph, rec[k, 2], o, d, tmin, tmax, cnt)
     return intersect_prim(S, rec[k, 0], o, d, tmin, tmax, cull, cnt)
 
 
@@ -344,7 +338,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, best_t)
     if A[1].shape[0] > 0 and r0 <= r1:
         rec = A[2].view(np.int32)
-        sph = A[3].view(np.float64)
+        sph = A[3].view(np.float64).reshape(-1, 4)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
         sp = 0
@@ -438,7 +432,7 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     if not r0 <= r1:
         return -1
     rec = A[2].view(np.int32)
-    sph = A[3].view(np.float64)
+    sph = A[3].view(np.float64).reshape(-1, 4)
     st_node = stack_i64(STACK)
     sp = 0
     cur = np.int64(0)

@@ -29,13 +29,12 @@ def intersect_prim(S, pid, o, d, tmin, tmax, cull, cnt):
         tri = S[L.S_TRI]
         return intersect_triangle_prim(S, pid, tri[ref, 0], tri[ref, 1], tri[ref, 2], o, d,
                                        tmin, tmax, cull, cnt)
+    if kind == L.SPHERE:
+        return intersect_sphere_prim(S[L.S_SPH], ref, o, d, tmin, tmax, cnt)
     cnt[TESTS] += 1
     u = 0.0
     v = 0.0
-    if kind == L.SPHERE:
-        s = S[L.S_SPH]
-        t = intersect_sphere(s[ref, 0], s[ref, 1], s[ref, 2], s[ref, 3], o, d, tmin, tmax)
-    elif kind == L.PLANE:
+    if kind == L.PLANE:
         p = S[L.S_PLN]
         t = intersect_plane(p[ref, 0], p[ref, 1], p[ref, 2], p[ref, 3], p[ref, 4], p[ref, 5],
                             o, d, tmin, tmax)
@@ -80,6 +79,17 @@ def intersect_triangle_prim(S, pid, a, b, c, o, d, tmin, tmax, cull, cnt):
     if t < math.inf:
         cnt[TEST_HITS] += 1
     return t, u, v
+
+
+@jit(inline="always")
+def intersect_sphere_prim(sph, row, o, d, tmin, tmax, cnt):
+    """:func:`intersect_prim` for the sphere of row ``row`` of ``sph`` ((k, 4) centre and
+    radius: the scene's spheres, or the BVH's copy of them in leaf order), counted."""
+    cnt[TESTS] += 1
+    t = intersect_sphere(sph[row, 0], sph[row, 1], sph[row, 2], sph[row, 3], o, d, tmin, tmax)
+    if t < math.inf:
+        cnt[TEST_HITS] += 1
+    return t, 0.0, 0.0
 
 
 @jit(inline="always")
