@@ -49,7 +49,7 @@ from numba.core import types as nb
 from numba.core.compiler_lock import global_compiler_lock
 
 from scanray._jit import jit_only
-from scanray._native_call import INDEX
+from scanray._native_call import body_signature
 
 #: how long this process waits for the helper at most, in seconds: a helper slower than
 #: that (a loaded machine) is left to finish on its own and its work found in the cache
@@ -211,11 +211,9 @@ class Ahead:
     """A helper at work on a first run's kernels (:func:`begin`), finished by
     :meth:`finish` once the accelerator is built."""
 
-    def __init__(self, proc, shared: _Shared, body, sig: tuple, t0: float) -> None:
+    def __init__(self, proc, shared: _Shared, t0: float) -> None:
         self.proc = proc
         self.shared = shared
-        self.body = body
-        self.sig = sig
         self.t0 = t0
 
     def _alive(self) -> bool:
@@ -229,9 +227,7 @@ class Ahead:
         import shutil
         import subprocess
 
-        self.body = jit_only(tile)
-        self.sig = (*(self.body.typeof_pyval(a) for a in args), INDEX)
-
+        body = jit_only(tile)
         t1 = time.perf_counter()
         mine = self.shared.work(reversed(CALLEES), self._alive)
         t2 = time.perf_counter()
@@ -242,7 +238,7 @@ class Ahead:
                    for n, (m, p, _) in self.shared.calls.items()}
         again = _Compiles(planned)
         with event.install_listener("numba:compile", again):
-            self.body.compile(self.sig)  # the tile loop and trace; the callees are compiled
+            body.compile(body_signature(body, args))  # the tile loop and trace
         try:
             ok = self.proc.wait(max(self.t0 + WAIT_S - time.perf_counter(), 0.0)) == 0
         except subprocess.TimeoutExpired:  # left to finish on its own
@@ -264,7 +260,7 @@ def begin(tile, args: tuple, kind: int, parallel) -> Ahead | None:
     if not wanted():
         return None
     body = jit_only(tile)
-    sig = (*(body.typeof_pyval(a) for a in args), INDEX)
+    sig = body_signature(body, args)
     if _loaded(body, sig):
         return None
     import subprocess
@@ -288,7 +284,7 @@ def begin(tile, args: tuple, kind: int, parallel) -> Ahead | None:
         proc.stdin.close()
     except OSError:
         return None
-    return Ahead(proc, _Shared(folder, kind, calls), body, sig, t0)
+    return Ahead(proc, _Shared(folder, kind, calls), t0)
 
 
 def _helper_main() -> int:

@@ -46,6 +46,12 @@ INDEX = types.int64
 _addresses: dict = {}  # (body, fingerprint of the arguments' types) -> address
 
 
+def body_signature(body, args: tuple) -> tuple:
+    """The types ``body`` (a dispatcher) is compiled for to be called by :func:`call_at`
+    with ``args``: theirs, then :data:`INDEX`."""
+    return (*(body.typeof_pyval(a) for a in args), INDEX)
+
+
 def address(body, args: tuple) -> int:
     """The address of ``body``'s native code for the types of ``args`` followed by an
     :data:`INDEX` (what :func:`call_at` calls it with), compiled or loaded from the cache
@@ -64,7 +70,7 @@ def address(body, args: tuple) -> int:
     else:
         if key in _addresses:
             return _addresses[key]
-    sig = (*(body.typeof_pyval(a) for a in args), INDEX)
+    sig = body_signature(body, args)
     body.compile(sig)  # a no-op once compiled
     cres = body.overloads[sig]
     addr = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)

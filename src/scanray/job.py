@@ -88,13 +88,14 @@ class Job:
         tiles; seconds taken (tens of seconds the first time on a new machine). Keeps that
         cost out of the render's own time and rate."""
         t0 = time.perf_counter()
-        tile, args, _ = self._tile_call(*_no_tiles())
+        none = _no_tiles()
+        tile, args, _ = self._tile_call(*none)
         # a first run compiles on two cores where it can (_compile_ahead.py)
         ahead = self.ahead or _compile_ahead.begin(tile, args, int(self.accel[0]),
                                                    render_tiles)
         self.ahead = None
         self.info["compile_helper"] = ahead.finish(tile, args) if ahead else {"helper": False}
-        self.run_tiles(*_no_tiles())  # loads what is not loaded yet
+        self.run_tiles(*none)  # loads what is not loaded yet
         self.info["kernel_seconds"] = time.perf_counter() - t0
         return self.info["kernel_seconds"]
 

@@ -216,7 +216,6 @@ class Renderer:
         """The ray tracer's prepared job (:class:`scanray.job.Job`) for ``camera``: what
         progressive refinement runs tile by tile, and :func:`scanray.raytrace.explain`
         follows."""
-
         o = self.options_for(**overrides)
         return self.traced_job(self.frame_scene(camera, o, overrides), o)
 
