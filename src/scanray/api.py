@@ -10,7 +10,6 @@ from typing import Any
 import numpy as np
 
 from scanray.raytrace import kernel as K
-from scanray.schedule import spread_order
 from scanray.stats import new as new_counters
 from scanray.stats import to_dict as counters_dict
 
@@ -127,8 +126,12 @@ def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray |
     quiet; ``on_batch(rows, counters)`` is called after each batch (checkpoints)."""
     import numba
 
+    # in the order given (scanline): a batch is a band of neighbouring tiles, handed to
+    # the threads one at a time (Job.run_tiles), so no thread's share needs balancing;
+    # the golden-ratio stride of schedule.py put each tile far from the one before, and
+    # 1920x1080 traces 13-26 % faster without it (docs/accel.md, "Tiles in scanline
+    # order")
     tiles = job.tiles if tiles is None else tiles
-    tiles = tiles[spread_order(len(tiles))]
     # few, large batches: each kernel launch waits for its slowest thread
     batch = max(8 * numba.get_num_threads(), -(-len(tiles) // BATCHES), 1)
     show = job.options["progress"]

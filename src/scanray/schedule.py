@@ -3,7 +3,8 @@
 Numba's ``prange`` gives each thread one contiguous share of the iteration space, so a loop
 over image rows or tiles in order gives one thread the sky and the other the floor. Visiting
 them in :func:`spread_order` makes every contiguous share sample the whole image, so the
-shares cost about the same.
+shares cost about the same (the rasteriser's tiles and rows). The ray tracer hands its
+tiles out one at a time and keeps them in scanline order (api.run_with_progress).
 """
 
 from __future__ import annotations
