@@ -193,3 +193,26 @@ def test_mesh_scene_same_image_for_every_accelerator():
         r = scanray.render(bunny, accel=accel, **opts)
         assert np.array_equal(r.image, ref.image), accel
     assert ref.stats["tests_per_ray"] < 50  # far below 69,451: the hierarchy prunes
+
+
+def test_tiles_in_any_order_give_the_same_pixels_and_counters():
+    """run_with_progress hands tiles out in the order given (scanline by default, docs/
+    accel.md "Tiles in scanline order"): reversed, shuffled or strided, every pixel and
+    every counter total comes out the same, since a pixel's samples depend only on the
+    pixel."""
+    from scanray.api import run_with_progress
+    from scanray.job import prepare
+    from scanray.schedule import spread_order
+    from scanray.stats import to_dict
+
+    job = prepare(None, width=40, height=24, tile_size=8, quiet=True)
+    img, aov = job.new_buffers()
+    ref = to_dict(run_with_progress(job, img, aov))
+    n = len(job.tiles)
+    for order in (np.arange(n)[::-1], np.random.default_rng(7).permutation(n),
+                  spread_order(n)):
+        other, aov2 = job.new_buffers()
+        got = to_dict(run_with_progress(job, other, aov2, tiles=job.tiles[order]))
+        assert np.array_equal(other, img)
+        assert got == ref
+    assert ref["rays_primary"] == 40 * 24 and img.any()
