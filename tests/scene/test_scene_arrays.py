@@ -98,6 +98,31 @@ def test_bulk_sphere_tables_equal_the_per_object_validator():
         scene_from_dict({"materials": MATS, "objects": bad})
 
 
+def test_stretches_of_spheres_pack_as_one_sphere_at_a_time(monkeypatch):
+    """pack() takes a stretch of STRETCH_MIN or more untransformed spheres in one step:
+    the same arrays and names as its loop a sphere, around a plane, a named sphere and a
+    moved one that break the stretches."""
+    import scanray.scene.pack as P
+    from scanray.scene.model import Transform
+
+    tables = _tables() * 6  # 240 spheres
+    tables[70]["name"] = "named"
+    objs = [{"kind": "plane", "point": [0, 0, 0], "normal": [0, 1, 0]}, *tables[:150],
+            {"kind": "sphere", "radius": 0.5, "transform": {"translate": [1.0, 2.0, 3.0]}},
+            *tables[150:]]
+    sc = scene_from_dict({"lights": LIGHT, "materials": MATS, "objects": objs})
+    assert isinstance(sc.objects[151].transform, Transform)
+    assert sorted(P._sphere_stretches(sc.objects).items()) == [(1, 151), (152, 242)]
+    bulk = pack(sc)
+    monkeypatch.setattr(P, "STRETCH_MIN", len(objs) + 1)
+    assert P._sphere_stretches(sc.objects) == {}
+    one_by_one = pack(sc)
+    assert bulk.object_names == one_by_one.object_names and "named" in bulk.object_names
+    for a, b in zip(bulk.arrays, one_by_one.arrays, strict=True):
+        assert a.dtype == b.dtype and np.array_equal(a, b)
+    assert bulk.arrays[L.S_SPH].shape == (241, 4)
+
+
 def test_spheres_from_point_files(tmp_path):
     pts = np.column_stack([CENTERS, RADII])
     np.save(tmp_path / "p.npy", pts)

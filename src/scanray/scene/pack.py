@@ -292,6 +292,41 @@ def pack(scene: m.Scene) -> PackedScene:
         return _pack(scene)
 
 
+#: untransformed spheres in a row from which pack() takes them in one step
+STRETCH_MIN = 64
+
+
+def _sphere_stretches(objects: list) -> dict[int, int]:
+    """{first: end} of the stretches of STRETCH_MIN or more consecutive objects that are
+    spheres without a transform."""
+    plain = np.fromiter((type(o) is m.Sphere and o.transform is None for o in objects),
+                        bool, len(objects))
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], plain, [False]]).astype(np.int8)))
+    return {int(a): int(b) for a, b in zip(edges[::2], edges[1::2], strict=True)
+            if b - a >= STRETCH_MIN}
+
+
+def _sphere_stretch(objects: list, first: int, end: int, n_sph: int, mat_index: dict,
+                    names: list) -> tuple[np.ndarray, np.ndarray]:
+    """Objects [first, end) (untransformed spheres) as the (k, 4) rows of S_SPH and the
+    (k, 6) runs of _pack, one run a sphere as the loop would make them; their names are
+    appended to ``names``."""
+    run = objects[first:end]
+    k = len(run)
+    names.extend([o.name or f"{o.kind}[{i}]" for i, o in enumerate(run, first)])
+    block = np.empty((k, 4))
+    block[:, :3] = [o.center for o in run]
+    block[:, 3] = np.fromiter((o.radius for o in run), np.float64, k)
+    rb = np.empty((k, 6), np.int64)
+    rb[:, 0] = L.SPHERE
+    rb[:, 1] = np.arange(n_sph, n_sph + k)
+    rb[:, 2] = 1
+    rb[:, 3] = np.fromiter((mat_index[o.material] for o in run), np.int64, k)
+    rb[:, 4] = np.arange(first, end)
+    rb[:, 5] = L.FLAG_CLOSED
+    return block, rb
+
+
 def _pack(scene: m.Scene) -> PackedScene:
     # materials, and the textures they name (each image once)
     mat_names = list(scene.materials)
@@ -337,9 +372,23 @@ def _pack(scene: m.Scene) -> PackedScene:
     def add(kind, ref, mat, obj, flag=0, count=1):
         runs.append((kind, ref, count, mat, obj, flag))
 
-    # every object into its kind's rows, and one run of primitive ids
+    # every object into its kind's rows, and one run of primitive ids; a long stretch of
+    # untransformed spheres (a file of 100,000 sphere tables) in one NumPy step
     names = []
+    bulk = _sphere_stretches(scene.objects)
+    skip_to = 0
     for oi, o in enumerate(scene.objects):
+        if oi < skip_to:
+            continue
+        if oi in bulk:
+            skip_to = bulk[oi]
+            block, rb = _sphere_stretch(scene.objects, oi, skip_to, n_sph, mat_index, names)
+            sph_blocks.append((len(sph), block))
+            run_blocks.append(np.asarray(runs, np.int64).reshape(-1, 6))
+            run_blocks.append(rb)
+            runs.clear()
+            n_sph += len(block)
+            continue
         names.append(o.name or f"{o.kind}[{oi}]")
         mi = mat_index[o.material]
         xf = o.transform.matrix() if o.transform is not None and not o.transform.is_identity \
