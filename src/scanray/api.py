@@ -129,8 +129,7 @@ def run_with_progress(job, img: np.ndarray, aov: np.ndarray, tiles: np.ndarray |
     # in the order given (scanline): a batch is a band of neighbouring tiles, handed to
     # the threads one at a time (Job.run_tiles), so no thread's share needs balancing;
     # the golden-ratio stride of schedule.py put each tile far from the one before, and
-    # 1920x1080 traces 13-26 % faster without it (docs/accel.md, "Tiles in scanline
-    # order")
+    # 1920x1080 traces faster without it (docs/accel.md, "Tiles in scanline order")
     tiles = job.tiles if tiles is None else tiles
     # few, large batches: each kernel launch waits for its slowest thread
     batch = max(8 * numba.get_num_threads(), -(-len(tiles) // BATCHES), 1)
