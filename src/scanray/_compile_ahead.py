@@ -174,9 +174,6 @@ class _Shared:
             return False
         return True
 
-    def claimed(self, name: str) -> bool:
-        return (self.folder / f"{name}.claim").exists()
-
     def done(self, name: str) -> bool:
         return (self.folder / f"{name}.done").exists()
 
@@ -193,7 +190,7 @@ class _Shared:
                 continue
             name = ready[0]
             todo.remove(name)
-            if self.claimed(name) or not self._claim(name):
+            if not self._claim(name):
                 continue
             module, per_kind, argtys = self.calls[name]
             try:

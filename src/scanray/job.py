@@ -95,7 +95,7 @@ class Job:
                                                    render_tiles)
         self.ahead = None
         self.info["compile_helper"] = ahead.finish(tile, args) if ahead else {"helper": False}
-        self.run_tiles(*none)  # loads what is not loaded yet
+        _launch(tile, args)  # loads what is not loaded yet
         self.info["kernel_seconds"] = time.perf_counter() - t0
         return self.info["kernel_seconds"]
 
@@ -116,8 +116,7 @@ class Job:
         [., spp) leave ``image`` bit for bit what one call with all samples leaves
         (stratified sampling; an adaptive job traces whole pixels each call)."""
         tile, args, counters = self._tile_call(tile_rows, image, aov, samples=samples, acc=acc)
-        with one_at_a_time():  # tiles differ in cost
-            render_tiles(address(tile, args), *args)
+        _launch(tile, args)
         return counters
 
     def _tile_call(self, tile_rows: np.ndarray, image: np.ndarray, aov: np.ndarray, *,
@@ -152,6 +151,13 @@ class Job:
                 np.ascontiguousarray(tile_rows, dtype=np.int64), image, aov, acc, counters,
                 *scr)
         return tile, args, counters
+
+
+def _launch(tile, args: tuple) -> None:
+    """Run tile loop ``tile`` on the tiles of ``args`` (:meth:`Job._tile_call`'s), one tile
+    at a time to a free thread."""
+    with one_at_a_time():  # tiles differ in cost
+        render_tiles(address(tile, args), *args)
 
 
 def _no_tiles() -> tuple:

@@ -227,7 +227,8 @@ class Renderer:
 
         name = f"raytrace/{o['accel']}"
         ahead = None if name in self._kernels else begin_compile(sc, self.packed, o)
-        A, build_s = self.accelerator(o)  # the hybrid's tables change no primitive: the same
+        # the hybrid's tables change no primitive: the same accelerator serves it
+        A, build_s = self.accelerator(o)
         job = job_for(sc, self.traced_scene(sc, o), o, A, build_s)
         job.ahead = ahead
         job.info["kernel_seconds"] = self.kernels(name, job.load_kernel)

@@ -292,6 +292,11 @@ def pack(scene: m.Scene) -> PackedScene:
         return _pack(scene)
 
 
+def object_name(o: m.Object, oi: int) -> str:
+    """Object ``oi``'s name in the packed scene: its own, else its kind and index."""
+    return o.name or f"{o.kind}[{oi}]"
+
+
 #: untransformed spheres in a row from which pack() takes them in one step
 STRETCH_MIN = 64
 
@@ -313,7 +318,7 @@ def _sphere_stretch(objects: list, first: int, end: int, n_sph: int, mat_index: 
     appended to ``names``."""
     run = objects[first:end]
     k = len(run)
-    names.extend([o.name or f"{o.kind}[{i}]" for i, o in enumerate(run, first)])
+    names.extend([object_name(o, i) for i, o in enumerate(run, first)])
     block = np.empty((k, 4))
     block[:, :3] = [o.center for o in run]
     block[:, 3] = np.fromiter((o.radius for o in run), np.float64, k)
@@ -372,6 +377,12 @@ def _pack(scene: m.Scene) -> PackedScene:
     def add(kind, ref, mat, obj, flag=0, count=1):
         runs.append((kind, ref, count, mat, obj, flag))
 
+    def add_block(block):
+        """Runs made in bulk ((k, 6)), after those added one at a time so far."""
+        run_blocks.append(np.asarray(runs, np.int64).reshape(-1, 6))
+        run_blocks.append(block)
+        runs.clear()
+
     # every object into its kind's rows, and one run of primitive ids; a long stretch of
     # untransformed spheres (a file of 100,000 sphere tables) in one NumPy step
     names = []
@@ -384,12 +395,10 @@ def _pack(scene: m.Scene) -> PackedScene:
             skip_to = bulk[oi]
             block, rb = _sphere_stretch(scene.objects, oi, skip_to, n_sph, mat_index, names)
             sph_blocks.append((len(sph), block))
-            run_blocks.append(np.asarray(runs, np.int64).reshape(-1, 6))
-            run_blocks.append(rb)
-            runs.clear()
+            add_block(rb)
             n_sph += len(block)
             continue
-        names.append(o.name or f"{o.kind}[{oi}]")
+        names.append(object_name(o, oi))
         mi = mat_index[o.material]
         xf = o.transform.matrix() if o.transform is not None and not o.transform.is_identity \
             else None
@@ -422,9 +431,7 @@ def _pack(scene: m.Scene) -> PackedScene:
                 block[:, 3] = mats[first]
                 block[:, 4] = oi
                 block[:, 5] = L.FLAG_CLOSED
-                run_blocks.append(np.asarray(runs, np.int64).reshape(-1, 6))
-                run_blocks.append(block)
-                runs.clear()
+                add_block(block)
             n_sph += k
         elif isinstance(o, m.Plane):
             p = _xform_points(xf, np.array([o.point]))[0]
