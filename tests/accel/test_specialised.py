@@ -32,7 +32,10 @@ def test_copies_call_their_accelerator_only(packed, name):
     assert traverse.specialised(kernel.render_tiles, A) is kernel.render_tiles
     trace = _globals(rt)["trace"]
     shadow = _globals(_globals(trace)["direct_light"])["shadow_transmittance"]
+    filtered = _globals(shadow)["filtered_transmittance"]
     assert trace is not integrator.trace and shadow is not integrator.shadow_transmittance
+    assert filtered is not integrator.filtered_transmittance
+    assert _globals(_globals(trace)["direct_light"])["filtered_transmittance"] is filtered
     # inlined by LLVM into the tile loop; the adaptive loop calls the same copy
     # through trace_call, a function of its own
     assert _llvm_inline.is_marked(trace.py_func) and _llvm_inline.is_marked(shadow.py_func)
@@ -43,12 +46,22 @@ def test_copies_call_their_accelerator_only(packed, name):
     mod = MODULES[name]
     # the queries themselves, as copies named for the kind that LLVM inlines
     for fn, key, query in ((trace, "closest_hit", mod.closest),
-                           (shadow, "closest_hit", mod.closest),
+                           (filtered, "closest_hit", mod.closest),
                            (shadow, "any_hit", mod.any_hit)):
         twin = _globals(fn)[key].py_func
         assert twin.__code__ is query.py_func.__code__
         assert twin.__qualname__ == f"{query.py_func.__qualname__}__{name}"
         assert _llvm_inline.is_marked(twin) and not _llvm_inline.is_marked(query.py_func)
+    # the packet queries: the BVH's own, a stub that walks nothing for the others
+    pk = _globals(_globals(rt)["block_packets"])
+    for key, bvh_query, stub in (("closest_packet", traverse._bvh_closest_packet,
+                                  traverse._no_closest_packet),
+                                 ("any_packet", traverse._bvh_any_packet,
+                                  traverse._no_any_packet)):
+        twin = pk[key].py_func
+        query = bvh_query if name == "bvh" else stub
+        assert twin.__code__ is query.py_func.__code__
+        assert _llvm_inline.is_marked(twin)
     # functions that never reach a query are not copied
     assert _globals(trace)["offset_scale"] is integrator.offset_scale
 

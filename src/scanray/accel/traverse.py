@@ -24,6 +24,7 @@ and the run-time dispatch calls all of them (grid, octree, bvh ... alike), so th
 accelerator benchmarks compare equal call costs.
 """
 
+import numpy as np
 from numba import config
 from numba.core.dispatcher import Dispatcher
 
@@ -38,6 +39,7 @@ from scanray.accel import (
     brute,
     bsphere,
     bvh,
+    bvh_packet,
     grid,
     module,
     octree,
@@ -83,6 +85,50 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     return brute.any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt)
 
 
+@jit(inline="always")
+def closest_packet(A, S, R, pid, live, tmin, tmax, cull, cnt):
+    """The closest hits of the rays of a packet (:func:`scanray.accel.bvh_packet.closest`:
+    ray buffer ``R``, lanes ``live``) where the accelerator walks packets (the BVH);
+    returns whether it did. Where not, the caller traces the rays one by one."""
+    if A[0] == BVH:
+        bvh_packet.closest(A, S, R, pid, live, tmin, tmax, cull, cnt)
+        return True
+    return False
+
+
+@jit(inline="always")
+def any_packet(A, S, R, live, tmin, opaque_only, cnt):
+    """(done, blocked): the shadow tests of a packet's rays
+    (:func:`scanray.accel.bvh_packet.any_hit`) where the accelerator walks packets, else
+    (False, 0) and the caller traces them one by one."""
+    if A[0] == BVH:
+        return True, bvh_packet.any_hit(A, S, R, live, tmin, opaque_only, cnt)
+    return False, np.uint64(0)
+
+
+@jit
+def _no_closest_packet(A, S, R, pid, live, tmin, tmax, cull, cnt):
+    """:func:`closest_packet` of an accelerator that walks no packets."""
+    return False
+
+
+@jit
+def _no_any_packet(A, S, R, live, tmin, opaque_only, cnt):
+    """:func:`any_packet` of an accelerator that walks no packets."""
+    return False, np.uint64(0)
+
+
+@jit
+def _bvh_closest_packet(A, S, R, pid, live, tmin, tmax, cull, cnt):
+    bvh_packet.closest(A, S, R, pid, live, tmin, tmax, cull, cnt)
+    return True
+
+
+@jit
+def _bvh_any_packet(A, S, R, live, tmin, opaque_only, cnt):
+    return True, bvh_packet.any_hit(A, S, R, live, tmin, opaque_only, cnt)
+
+
 def build(packed, kind: str = "bvh", **options) -> tuple:
     """Build the accelerator ``kind`` (one of scanray.accel.NAMES) over ``packed``."""
     if kind not in NAMES:
@@ -92,7 +138,13 @@ def build(packed, kind: str = "bvh", **options) -> tuple:
 
 # ---------------------------------------------------------------- per-accelerator kernels
 
-_QUERIES = {closest_hit: "closest", any_hit: "any_hit"}
+_QUERIES = {closest_hit: "closest", any_hit: "any_hit", closest_packet: "closest_packet",
+            any_packet: "any_packet"}
+#: the packet queries of each kind (traverse's own: only the BVH walks packets)
+_PACKET_QUERIES = {
+    "closest_packet": lambda kind: _bvh_closest_packet if kind == BVH else _no_closest_packet,
+    "any_packet": lambda kind: _bvh_any_packet if kind == BVH else _no_any_packet,
+}
 _twins: dict = {}  # (kind, query name) -> the query as an inline="llvm" dispatcher
 _copies: dict = {}  # (kernel, kind) -> its copy for that kind
 _reaches: dict = {}  # kernel -> whether it calls closest_hit / any_hit, maybe indirectly
@@ -134,7 +186,9 @@ def _copy(fn, kind: int):
     if fn in _QUERIES:
         key = (kind, _QUERIES[fn])
         if key not in _twins:
-            query = getattr(_MODULES[kind], _QUERIES[fn])
+            name = _QUERIES[fn]
+            query = (_PACKET_QUERIES[name](kind) if name in _PACKET_QUERIES
+                     else getattr(_MODULES[kind], name))
             # a copy named for the kind: inlined by LLVM into the specialised kernels,
             # while the run-time dispatch keeps calling the query itself
             _twins[key] = jit(inline="llvm")(renamed(query.py_func, _NAMES[kind]))

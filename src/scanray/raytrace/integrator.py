@@ -11,6 +11,8 @@ whose weight falls below the cut-off, or at ``max_depth``, spawns no children.
 
 import math
 
+import numpy as np
+
 from scanray import stats
 from scanray._jit import jit
 from scanray.accel.traverse import any_hit, closest_hit
@@ -58,13 +60,20 @@ def shadow_transmittance(A, S, st, o, l, tmax, cnt):
     shadows), found by successive closest hits along the same ray.
     """
     cnt[stats.RAYS_SHADOW] += 1
-    transmissive = st[SET_TRANSMISSIVE] > 0.0
-    blk = any_hit(A, S, o, l, 0.0, tmax, transmissive, cnt)
+    blk = any_hit(A, S, o, l, 0.0, tmax, st[SET_TRANSMISSIVE] > 0.0, cnt)
     if blk >= 0:
         return (0.0, 0.0, 0.0), blk
+    return filtered_transmittance(A, S, st, o, l, tmax, cnt)
+
+
+@jit(inline="llvm")
+def filtered_transmittance(A, S, st, o, l, tmax, cnt):
+    """:func:`shadow_transmittance` of a shadow ray no opaque blocker stops (found by its
+    own any-hit, or by a packet's): (1, 1, 1), or with transmissive materials in the scene
+    what their surfaces let through; and the first of them."""
     tr = (1.0, 1.0, 1.0)
     first = -1
-    if transmissive:
+    if st[SET_TRANSMISSIVE] > 0.0:
         M = S[L.S_MAT]
         tcur = 0.0
         t_in = 0.0
@@ -101,15 +110,18 @@ def shadow_transmittance(A, S, st, o, l, tmax, cnt):
 
 @jit(inline="always")
 def direct_light(A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hybrid, rec,
-                 nrec, row, depth, w, cnt):
+                 nrec, row, depth, w, known, blocked, cnt):
     """Whitted's sum over the lights a shadow ray reaches, at the point p_out (just off the
     surface) with geometric normal ng and shading normal ns, both facing the viewer: the
     first n_lights light rows (an area light's grid of lights each), then n_emitters
     emitters as area lights (light_samples shadow rays each). With ``hybrid`` the diffuse
-    terms are left to the radiosity solution. Returns (diffuse rgb, specular rgb, the
-    record count). Inlined into ``trace``: as a call (it passes the scene tuple and a
-    dozen values) the 720p Whitted render took 48% longer on one thread (0.424 s against
-    0.286 s before the area lights); inlined, 6% (0.315 s), for ~5 s more of compiling."""
+    terms are left to the radiosity solution. ``known`` / ``blocked`` (uint64, bit li light
+    li): the one-light rows whose shadow ray from this point was already tested, in a
+    packet (:mod:`scanray.raytrace.packets`), and of those the ones an opaque blocker
+    stops. Returns (diffuse rgb, specular rgb, the record count). Inlined into
+    ``trace``: as a call (it passes the scene tuple and a dozen values) the 720p Whitted
+    render took 48% longer on one thread (0.424 s against 0.286 s before the area
+    lights); inlined, 6% (0.315 s), for ~5 s more of compiling."""
     M = S[L.S_MAT]
     lights = S[L.S_LIGHTS]
     emitters = S[L.S_EMITTERS]
@@ -138,6 +150,11 @@ def direct_light(A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hyb
                     nrec += 1
             if lights[li, L.LIGHT_SHADOWLESS] > 0.0:
                 tr, blk = (1.0, 1.0, 1.0), -1
+            elif li < 64 and known >> np.uint64(li) & _ONE:
+                if blocked >> np.uint64(li) & _ONE:
+                    tr, blk = (0.0, 0.0, 0.0), -1
+                else:
+                    tr, blk = filtered_transmittance(A, S, st, p_out, ldir, dist, cnt)
             else:
                 tr, blk = shadow_transmittance(A, S, st, p_out, ldir, dist, cnt)
             if srow >= 0:
@@ -197,6 +214,27 @@ def _add_terms(diff, spec, dif, spe, hybrid):
     if not hybrid:
         diff = (diff[0] + dif[0], diff[1] + dif[1], diff[2] + dif[2])
     return diff, (spec[0] + spe[0], spec[1] + spe[1], spec[2] + spe[2])
+
+
+#: ``trace``'s ``first`` when the camera ray is still to be traced
+UNKNOWN = (math.inf, -2, 0.0, 0.0, np.uint64(0), np.uint64(0))
+_ONE = np.uint64(1)
+
+
+@jit(inline="always")
+def hit_frame(S, pid, o, d, t, u, v):
+    """The surface at a hit of ray (o, d) (two-phase hit): point p, geometric and shading
+    normals both facing the ray (two-sided shading), uv, whether the ray enters, the
+    origin offset eps and the point p_out just off the surface on the ray's side."""
+    p, ng, ns, uv = surface_at(S, pid, o, d, t, u, v)
+    entering = dot(d, ng) < 0.0
+    if not entering:
+        ng = (-ng[0], -ng[1], -ng[2])
+        ns = (-ns[0], -ns[1], -ns[2])
+    if dot(ns, d) > 0.0:
+        ns = ng  # interpolated normal faces away from the viewer: fall back
+    eps = offset_scale(p)
+    return p, ng, ns, uv, entering, eps, madd(p, ng, eps)
 
 
 @jit(inline="always")
@@ -261,8 +299,12 @@ def _put3(rec, row, col, v):
 
 
 @jit(inline="llvm")
-def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
+def trace(A, S, st, o0, d0, first, stk_f, stk_i, rec, cnt):
     """Colour of the camera ray (o0, d0) and its primary-hit AOVs.
+
+    ``first``: (t, pid, u, v, known, blocked), the camera ray's closest hit and the shadow
+    answers at it where a packet found them (:mod:`scanray.raytrace.packets`; the same
+    answers as the ray's own queries, bit for bit), or :data:`UNKNOWN` (pid -2).
 
     Inlined by LLVM where it is called (the render kernel's one call site): as a call,
     the scene tuple (~40 arrays, ~300 machine words) was copied for every camera sample,
@@ -316,8 +358,13 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
             if row >= 0:
                 nrec += 1
         # its closest hit; a miss sees the background, or the sky along d
-        t, pid, u, v = closest_hit(A, S, o, d, 0.0, math.inf, cull and kind == R.RAY_PRIMARY,
-                                   cnt)
+        known = np.uint64(0)
+        blocked = np.uint64(0)
+        if kind == R.RAY_PRIMARY and first[1] != UNKNOWN[1]:
+            t, pid, u, v, known, blocked = first
+        else:
+            t, pid, u, v = closest_hit(A, S, o, d, 0.0, math.inf,
+                                       cull and kind == R.RAY_PRIMARY, cnt)
         if pid < 0:
             seen = bg if sky.shape[0] == 0 else sky_color(sky, d, bg)
             r += w[0] * seen[0]
@@ -328,14 +375,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                 rec[row, R.REC_STOP] = R.STOP_MISS
             continue
         # the surface there (two-phase hit): point, normals, material
-        p, ng, ns, uv = surface_at(S, pid, o, d, t, u, v)
-        # face both normals toward the incoming ray (two-sided shading)
-        entering = dot(d, ng) < 0.0
-        if not entering:
-            ng = (-ng[0], -ng[1], -ng[2])
-            ns = (-ns[0], -ns[1], -ns[2])
-        if dot(ns, d) > 0.0:
-            ns = ng  # interpolated normal faces away from the viewer: fall back
+        p, ng, ns, uv, entering, eps, p_out = hit_frame(S, pid, o, d, t, u, v)
         mi = S[L.S_PRIM_MAT][pid]
         if not entering and kind == R.RAY_TRANSMITTED and M[mi, L.MAT_FADE_DIST] > 0.0:
             # leaving an object with POV-Ray's interior fade: t units travelled inside
@@ -346,8 +386,6 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
         ka = M[mi, L.MAT_KA]
         kr = M[mi, L.MAT_KR]
         kt = M[mi, L.MAT_KT]
-        eps = offset_scale(p)
-        p_out = madd(p, ng, eps)  # the side the ray came from
         view = (-d[0], -d[1], -d[2])
         # Whitted's local model: ambient, then each light that a shadow ray reaches
         if ext:
@@ -370,7 +408,7 @@ def trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
                 n_emitters = 0
         (ddr, ddg, ddb), (sr, sg, sb), nrec = direct_light(
             A, S, st, p_out, ng, ns, view, c, mi, n_lights, n_emitters, hybrid, rec, nrec,
-            row, depth, w, cnt)
+            row, depth, w, known, blocked, cnt)
         if not hybrid:
             dr = ddr
             dg = ddg
@@ -450,4 +488,4 @@ def trace_call(A, S, st, o0, d0, stk_f, stk_i, rec, cnt):
     """:func:`trace` as a function of its own (inlined here once), for kernels that trace
     at several sites (adaptive supersampling: six) or rarely (``explain``): each inlined
     copy of ``trace`` costs seconds of the first run's compile."""
-    return trace(A, S, st, o0, d0, stk_f, stk_i, rec, cnt)
+    return trace(A, S, st, o0, d0, UNKNOWN, stk_f, stk_i, rec, cnt)

@@ -2,7 +2,6 @@
 a tile loop (:func:`render_tile`, :func:`render_tile_adaptive`) that writes only its own
 pixels and its own counter row."""
 
-import math
 
 import numpy as np
 from numba import prange
@@ -10,8 +9,11 @@ from numba import prange
 from scanray import stats
 from scanray._jit import jit
 from scanray._native_call import NoAliasCompiler, call_at
+from scanray._stack import stack_f64, stack_i64
+from scanray.accel.packet_simd import BUFFER, LANES
 from scanray.camera import primary_ray
-from scanray.raytrace.integrator import STACK_PER_DEPTH, trace, trace_call
+from scanray.raytrace.integrator import STACK_PER_DEPTH, UNKNOWN, trace, trace_call
+from scanray.raytrace.packets import BLOCK, THREE_ROWS, block_packets
 from scanray.raytrace.record import REC_N
 from scanray.raytrace.samples import stratified_offset
 from scanray.raytrace.settings import (
@@ -184,53 +186,71 @@ def render_tile(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i, c
     want_aov = aov.shape[0] > 0
     x0, y0, x1, y1, cnt, stk_f, stk_i = _tile(tiles, counters, scr_f, scr_i, ti)
     rec = norec
-    for py in range(y0, y1):
-        for px in range(x0, x1):
-            t0 = cnt[stats.TESTS]
-            n0 = cnt[stats.NODES]
-            r = 0.0
-            g = 0.0
-            b = 0.0
-            # the range's first sample's AOVs
-            f_t = math.inf
-            f_pid = -1
-            f_n = (0.0, 0.0, 0.0)
-            f_a = (0.0, 0.0, 0.0)
-            f_dep = 0
-            # one call site: trace is inlined here (and only here, for the compile)
+    # a block's camera rays and their shadow rays as packets (raytrace/packets.py), but
+    # not where the AOVs count each pixel's own tests and nodes
+    packets = not want_aov
+    R = stack_f64(BUFFER)
+    hit = stack_f64(THREE_ROWS)
+    hit_pid = stack_i64(LANES)
+    known = stack_i64(LANES)
+    blocked = stack_i64(LANES)
+    # the block's running sums of its samples
+    sums = stack_f64(THREE_ROWS)
+    inv = 1.0 / s_end
+    for by in range(y0, y1, BLOCK):
+        for bx in range(x0, x1, BLOCK):
+            bw = min(BLOCK, x1 - bx)
+            bh = min(BLOCK, y1 - by)
             for si in range(s_begin, max(s_end, s_begin + 1)):
-                ox, oy = stratified_offset(px, py, si, spp, jitter, seed)
-                o, d = primary_ray(cam, px + ox, py + oy)
-                cnt[stats.SAMPLES] += 1
-                res = trace(A, S, st, o, d, stk_f, stk_i, rec, cnt)
-                c = res[0]
-                if si == s_begin:
-                    f_t, f_pid, f_n, f_a, f_dep = res[1], res[2], res[3], res[4], res[5]
-                    if s_begin > 0:
-                        # the same additions, in the same order, as one render of all
-                        # samples
-                        r = acc[py, px, 0] + c[0]
-                        g = acc[py, px, 1] + c[1]
-                        b = acc[py, px, 2] + c[2]
-                    else:
-                        r = c[0]
-                        g = c[1]
-                        b = c[2]
-                else:
-                    r += c[0]
-                    g += c[1]
-                    b += c[2]
-            if want_acc:
-                acc[py, px, 0] = r
-                acc[py, px, 1] = g
-                acc[py, px, 2] = b
-            inv = 1.0 / s_end
-            image[py, px, 0] = r * inv
-            image[py, px, 1] = g * inv
-            image[py, px, 2] = b * inv
-            if want_aov:
-                _write_aov(S, aov, py, px, f_t, f_pid, f_n, f_a, f_dep,
-                           cnt[stats.TESTS] - t0, cnt[stats.NODES] - n0)
+                have = packets and block_packets(A, S, cam, st, bx, by, bw, bh, si, R,
+                                                 hit_pid, hit, known, blocked, cnt)
+                packets = have  # an accelerator without packets says so once
+                for j in range(bh):
+                    for i in range(bw):
+                        p = i + BLOCK * j
+                        px = bx + i
+                        py = by + j
+                        t0 = cnt[stats.TESTS]
+                        n0 = cnt[stats.NODES]
+                        ox, oy = stratified_offset(px, py, si, spp, jitter, seed)
+                        o, d = primary_ray(cam, px + ox, py + oy)
+                        cnt[stats.SAMPLES] += 1
+                        first = UNKNOWN
+                        if have:
+                            first = (hit[p], hit_pid[p], hit[LANES + p], hit[2 * LANES + p],
+                                     np.uint64(known[p]), np.uint64(blocked[p]))
+                        # one call site: trace is inlined here (and only here, for the
+                        # compile)
+                        res = trace(A, S, st, o, d, first, stk_f, stk_i, rec, cnt)
+                        c = res[0]
+                        if si == s_begin:
+                            if s_begin > 0:
+                                # the same additions, in the same order, as one render
+                                # of all samples
+                                for k in range(3):
+                                    sums[k * LANES + p] = acc[py, px, k] + c[k]
+                            else:
+                                for k in range(3):
+                                    sums[k * LANES + p] = c[k]
+                            if want_aov:
+                                # the range's first sample's AOVs
+                                _write_aov(S, aov, py, px, res[1], res[2], res[3], res[4],
+                                           res[5], 0, 0)
+                        else:
+                            for k in range(3):
+                                sums[k * LANES + p] += c[k]
+                        if want_aov:
+                            # the tests and nodes of all the pixel's samples
+                            aov[py, px, AOV_TESTS] += cnt[stats.TESTS] - t0
+                            aov[py, px, AOV_NODES] += cnt[stats.NODES] - n0
+            for j in range(bh):
+                for i in range(bw):
+                    p = i + BLOCK * j
+                    for k in range(3):
+                        v = sums[k * LANES + p]
+                        if want_acc:
+                            acc[by + j, bx + i, k] = v
+                        image[by + j, bx + i, k] = v * inv
 
 
 @jit(pipeline_class=NoAliasCompiler)
