@@ -25,8 +25,13 @@ RIM_SLACK_REL = 2.0**-44
 PLANARITY_REL = 1e-6
 #: Degenerate geometry: a polygon whose doubled area (|Newell normal|) is below this fraction
 #: of its squared size has no normal, and the scene loader refuses it (scene/load.py).
-#: Zero-area mesh triangles are kept: Moller-Trumbore's det == 0 never hits them.
 DEGENERATE_REL = 1e-12
+#: A mesh triangle whose doubled area |e1 x e2| is at most this fraction of |e1| |e2| (the
+#: sine of its angle at v0) is never hit: kept in the mesh (its pid, its vertices) but in no
+#: accelerator, brute force included (scene/pack.py). Moller-Trumbore's determinant of such
+#: a sliver is of the order of its rounding error, so its u, v and t are noise: a sliver
+#: far from the origin "hit" rays a thousand units away from it.
+FLAT_TRIANGLE_REL = 1e-8
 #: The camera's up vector is parallel to the viewing direction (no image plane can be
 #: built) when |forward x up| is below this fraction of |forward| |up| (scene/load.py).
 CAMERA_PARALLEL_REL = 1e-9

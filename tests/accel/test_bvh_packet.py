@@ -1,9 +1,8 @@
 """Ray packets through the BVH (accel/bvh_packet.py) give every ray the answer of its own
-walk (bvh.closest / bvh.any_hit, which tests/accel/test_accel_equivalence.py holds to brute
-force's): the same closest hit (pid and t bit for bit) and the same
-blocked-or-not, for packets of any rays (random directions: mixed signs, so one packet
-walks as several), any lanes left out, and coherent packets (a camera's block of rays,
-which share the walk)."""
+walk (bvh.closest / bvh.any_hit) and brute force's: the same closest hit (pid and t bit
+for bit) and the same blocked-or-not, for packets of any rays (random directions: mixed
+signs, so one packet walks as several), any lanes left out, and coherent packets (a
+camera's block of rays, which share the walk)."""
 
 from __future__ import annotations
 
@@ -44,6 +43,12 @@ def _check(packed, A, O, D, lanes, tmin, tmax, cull, opaque_only):
     _, _, ref_blk = cast(A, S, O, D, np.full(n, tmin), tmax, cull, opaque_only,
                          stats.new(1)[0])
     np.testing.assert_array_equal(blk, ref_blk >= 0)
+    # and brute force's, as every accelerator's (tests/accel/test_accel_equivalence.py)
+    b_t, b_pid, _ = cast(traverse.build(packed, "none"), S, O, D, np.full(n, tmin),
+                         np.full(n, np.inf), cull, opaque_only, stats.new(1)[0])
+    np.testing.assert_array_equal(pid, b_pid)
+    np.testing.assert_array_equal(np.where(np.isinf(t), np.inf, t),
+                                  np.where(np.isinf(b_t), np.inf, b_t))
     return cnt, t, pid
 
 

@@ -7,7 +7,7 @@ import pytest
 from scanray import _llvm_inline
 from scanray.accel import KINDS, brute, bsphere, bvh, grid, octree, traverse
 from scanray.raycaster import closest_batch
-from scanray.raytrace import integrator, kernel
+from scanray.raytrace import integrator, kernel, packets
 from scanray.scene.load import default_scene
 from scanray.scene.pack import pack
 
@@ -52,16 +52,15 @@ def test_copies_call_their_accelerator_only(packed, name):
         assert twin.__code__ is query.py_func.__code__
         assert twin.__qualname__ == f"{query.py_func.__qualname__}__{name}"
         assert _llvm_inline.is_marked(twin) and not _llvm_inline.is_marked(query.py_func)
-    # the packet queries: the BVH's own, a stub that walks nothing for the others
-    pk = _globals(_globals(rt)["block_packets"])
-    for key, bvh_query, stub in (("closest_packet", traverse._bvh_closest_packet,
-                                  traverse._no_closest_packet),
-                                 ("any_packet", traverse._bvh_any_packet,
-                                  traverse._no_any_packet)):
-        twin = pk[key].py_func
-        query = bvh_query if name == "bvh" else stub
-        assert twin.__code__ is query.py_func.__code__
-        assert _llvm_inline.is_marked(twin)
+    # the packets: the BVH's own queries; the others call a stub that walks nothing
+    if name == "bvh":
+        pk = _globals(_globals(rt)["block_packets"])
+        for key, query in (("closest_packet", traverse._bvh_closest_packet),
+                           ("any_packet", traverse._bvh_any_packet)):
+            twin = pk[key].py_func
+            assert twin.__code__ is query.py_func.__code__ and _llvm_inline.is_marked(twin)
+    else:
+        assert _globals(rt)["block_packets"] is packets._no_packets
     # functions that never reach a query are not copied
     assert _globals(trace)["offset_scale"] is integrator.offset_scale
 

@@ -145,9 +145,20 @@ _PACKET_QUERIES = {
     "closest_packet": lambda kind: _bvh_closest_packet if kind == BVH else _no_closest_packet,
     "any_packet": lambda kind: _bvh_any_packet if kind == BVH else _no_any_packet,
 }
+#: functions of use only where the accelerator walks packets -> what a kind that walks
+#: none calls instead (:func:`packets_only`)
+_PACKETS_ONLY: dict = {}
 _twins: dict = {}  # (kind, query name) -> the query as an inline="llvm" dispatcher
 _copies: dict = {}  # (kernel, kind) -> its copy for that kind
 _reaches: dict = {}  # kernel -> whether it calls closest_hit / any_hit, maybe indirectly
+
+
+def packets_only(fn, stub) -> None:
+    """Let the copies of the kernels for an accelerator that walks no packets (all but the
+    BVH) call ``stub`` (a jitted function with ``fn``'s arguments and results) instead of
+    ``fn``, which works on packets only: they then compile none of it (the default
+    scene's first render, brute force: 3 s less)."""
+    _PACKETS_ONLY[fn] = stub
 
 
 def specialised(kernel, A):
@@ -193,6 +204,8 @@ def _copy(fn, kind: int):
             # while the run-time dispatch keeps calling the query itself
             _twins[key] = jit(inline="llvm")(renamed(query.py_func, _NAMES[kind]))
         return _twins[key]
+    if fn in _PACKETS_ONLY and kind != BVH:
+        return _PACKETS_ONLY[fn]
     if not _reaches_queries(fn):
         return fn
     if (fn, kind) not in _copies:

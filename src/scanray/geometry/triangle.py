@@ -3,8 +3,8 @@ intersection", J. Graphics Tools 2(1).
 
 Solves o + t d = (1-u-v) v0 + u v1 + v v2 by Cramer's rule with two cross products.
 Edges are inclusive (u >= 0, v >= 0, u+v <= 1) so a ray through a shared edge of a mesh
-hits at least one of the two triangles. Degenerate (zero-area) triangles give det == 0
-for every ray and never hit.
+hits at least one of the two triangles. Degenerate triangles (zero area, or slivers flat to
+rounding, whose det is noise) are held by no accelerator (scene/pack.py bounded_pids).
 """
 
 import math

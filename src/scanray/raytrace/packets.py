@@ -23,7 +23,7 @@ from scanray import stats
 from scanray._jit import jit
 from scanray._stack import stack_f64
 from scanray.accel.packet_simd import LANES, ROW_D, ROW_O, ROW_T, ROW_U, ROW_V, lowest_bit
-from scanray.accel.traverse import any_packet, closest_packet
+from scanray.accel.traverse import any_packet, closest_packet, packets_only
 from scanray.camera import primary_ray
 from scanray.geometry.vec import dot
 from scanray.raytrace.integrator import hit_frame
@@ -135,3 +135,12 @@ def block_packets(A, S, cam, st, bx, by, bw, bh, si, R, hit_pid, hit, known, blo
             if hit_mask >> np.uint64(p) & _ONE:
                 blocked[p] |= bit
     return True
+
+
+@jit
+def _no_packets(A, S, cam, st, bx, by, bw, bh, si, R, hit_pid, hit, known, blocked, cnt):
+    """:func:`block_packets` of an accelerator that walks no packets."""
+    return False
+
+
+packets_only(block_packets, _no_packets)

@@ -11,7 +11,7 @@ from scanray.geometry.axial import axial_boxes
 from scanray.scene import layout as L
 from scanray.scene import model as m
 from scanray.scene.nogc import gc_paused
-from scanray.tolerances import CIRCLE_REL
+from scanray.tolerances import CIRCLE_REL, FLAT_TRIANGLE_REL
 
 
 def newell_normal(verts: np.ndarray) -> np.ndarray:
@@ -565,7 +565,6 @@ def _pack(scene: m.Scene) -> PackedScene:
     S[L.S_PRIM_OBJ] = np.repeat(r[:, 4], counts).astype(np.int32)
     S[L.S_PRIM_FLAGS] = np.repeat(r[:, 5], counts).astype(np.int8)
     S[L.S_UNBOUNDED] = np.flatnonzero(prim_kind == L.PLANE).astype(np.int32)
-    S[L.S_BOUNDED] = np.flatnonzero(prim_kind != L.PLANE).astype(np.int32)
     S[L.S_MAT] = cat(mat_rows, L.MAT_N)
     S[L.S_LIGHTS] = np.ascontiguousarray(light_rows)
     S[L.S_TRI_NORMALS] = cat(tri_n, 3)
@@ -576,6 +575,7 @@ def _pack(scene: m.Scene) -> PackedScene:
     S[L.S_CONE] = cat(cones, L.CONE_N)
     S[L.S_DISC] = cat(discs, L.DISC_N)
     S[L.S_VERTS] = cat(verts, 3)
+    S[L.S_BOUNDED] = bounded_pids(prim_kind, prim_ref, S[L.S_TRI], S[L.S_VERTS])
     S[L.S_OBJ_ATTR] = obj_attr
     S[L.S_EMIT] = np.zeros((0, L.EMIT_N))
     S[L.S_EMITTERS] = np.zeros((0, L.EMITTERS_N))
@@ -621,6 +621,23 @@ def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
         np.add.at(vn, f[:, k], fn)
     ln = np.linalg.norm(vn, axis=1, keepdims=True)
     return np.where(ln > 0, vn / np.where(ln > 0, ln, 1.0), 0.0)
+
+
+def bounded_pids(kind: np.ndarray, ref: np.ndarray, tri: np.ndarray,
+                 verts: np.ndarray) -> np.ndarray:
+    """The pids the accelerators hold (S_BOUNDED): every primitive but the planes and the
+    triangles flat to rounding (tolerances.FLAT_TRIANGLE_REL), which are never hit."""
+    keep = kind != L.PLANE
+    if len(tri):
+        v0 = verts[tri[:, 0]]
+        e1 = verts[tri[:, 1]] - v0
+        e2 = verts[tri[:, 2]] - v0
+        n2 = (np.cross(e1, e2) ** 2).sum(axis=1)
+        flat = n2 <= FLAT_TRIANGLE_REL**2 * (e1 * e1).sum(axis=1) * (e2 * e2).sum(axis=1)
+        if flat.any():
+            is_tri = kind == L.TRIANGLE
+            keep[np.flatnonzero(is_tri)[flat[ref[is_tri]]]] = False
+    return np.flatnonzero(keep).astype(np.int32)
 
 
 def check_degenerate(S: tuple, source: str) -> None:
