@@ -288,21 +288,26 @@ def test_slivers_are_never_hit():
     stays, and is hit."""
     a = np.array([23005.686080330823, 10968.312095027337, -24283.1858429471])
     b = np.array([23005.051834793383, 10969.284474250919, -24282.984747480525])
-    thin = a + np.array([0.0, 0.0, 1e-3])  # a needle, but 1e-3 wide: a real triangle
-    V = np.array([a, b, (a + b) / 2, thin])
-    scene = m.Scene(materials={"default": m.Material()},
-                    objects=[m.Mesh("m", vertices=V, faces=np.array([[0, 1, 2], [0, 1, 3]]))])
-    packed = pack(scene)
-    assert packed.arrays[L.S_BOUNDED].tolist() == [1]
-    O = np.array([[20598.580404780572, 10050.958089857646, -26029.080555545523]])
-    D = np.array([[2406.7885527815306, 917.8401947814818, 1745.9952603317106]])
-    t, pid, blk = cast(traverse.build(packed, "none"), packed.arrays, O, D, np.zeros(1),
-                       np.full(1, np.inf), False, False, stats.new(1)[0])
-    assert pid[0] == -1 and blk[0] == -1
-    # the thin one is hit by a ray aimed at its centroid
-    c = (a + b + thin) / 3
-    O2 = c + np.array([[0.0, 3.0, 0.0]])
-    t, pid, _ = cast(traverse.build(packed, "none"), packed.arrays, O2,
-                     np.array([[0.0, -1.0, 0.0]]), np.zeros(1), np.full(1, np.inf), False,
-                     False, stats.new(1)[0])
-    assert pid[0] == 1
+
+    def mesh(c):
+        faces = np.array([[0, 1, 2]])
+        return pack(m.Scene(materials={"default": m.Material()},
+                            objects=[m.Mesh("m", vertices=np.array([a, b, c]), faces=faces)]))
+
+    def first_hit(packed, o, d):
+        t, pid, blk = cast(traverse.build(packed, "none"), packed.arrays, np.array([o]),
+                           np.array([d]), np.zeros(1), np.full(1, np.inf), False, False,
+                           stats.new(1)[0])
+        return t[0], pid[0], blk[0]
+
+    sliver = mesh((a + b) / 2)
+    assert len(sliver.arrays[L.S_BOUNDED]) == 0
+    o = (20598.580404780572, 10050.958089857646, -26029.080555545523)
+    d = (2406.7885527815306, 917.8401947814818, 1745.9952603317106)
+    assert first_hit(sliver, o, d) == (np.inf, -1, -1)
+    # a needle 1e-3 wide is a triangle: kept, and hit where aimed
+    thin = mesh(a + np.array([0.0, 0.0, 1e-3]))
+    assert thin.arrays[L.S_BOUNDED].tolist() == [0]
+    c = (2 * a + b + np.array([0.0, 0.0, 1e-3])) / 3
+    t, pid, blk = first_hit(thin, c + (0.0, 3.0, 0.0), (0.0, -1.0, 0.0))
+    assert pid == 0 and blk == 0 and abs(t - 3.0) < 1e-6
