@@ -120,14 +120,43 @@ def outward_f32(boxes: np.ndarray) -> np.ndarray:
     """(m, 2 w) float64 boxes, w min columns then w max columns, as float32 boxes that
     contain them: each bound rounded to nearest, then stepped one ulp outward where
     rounding moved it inward. A node box only decides which leaves are tested, so a larger
-    one never changes a hit, only its cost."""
-    with np.errstate(over="ignore"):  # beyond float32's range: +-inf, still containing
-        f = boxes.astype(np.float32)
+    one never changes a hit, only its cost. (One jitted pass: NumPy's took 18 ms of the
+    0.1 s build of 100,000 spheres.)"""
+    out = np.empty(boxes.shape, np.float32)
+    _outward_f32(np.ascontiguousarray(boxes, dtype=np.float64), out)
+    return out
+
+
+@jit
+def _outward_f32(boxes, out):
     w = boxes.shape[1] // 2
-    lo, hi = f[:, :w], f[:, w:]
-    np.copyto(lo, np.nextafter(lo, np.float32(-np.inf)), where=lo > boxes[:, :w])
-    np.copyto(hi, np.nextafter(hi, np.float32(np.inf)), where=hi < boxes[:, w:])
-    return f
+    down = np.float32(-np.inf)
+    up = np.float32(np.inf)
+    for i in range(boxes.shape[0]):
+        for k in range(2 * w):
+            x = boxes[i, k]
+            f = np.float32(x)  # nearest; beyond float32's range +-inf, still containing
+            if k < w:
+                if np.float64(f) > x:
+                    f = np.nextafter(f, down)
+            elif np.float64(f) < x:
+                f = np.nextafter(f, up)
+            out[i, k] = f
+
+
+@jit
+def _pad_boxes(boxes, rel):
+    """Grow every box by rel times the largest coordinate magnitude; returns that pad."""
+    big = 0.0
+    for i in range(boxes.shape[0]):
+        for k in range(6):
+            big = max(big, abs(boxes[i, k]))
+    pad = rel * big
+    for i in range(boxes.shape[0]):
+        for k in range(3):
+            boxes[i, k] -= pad
+            boxes[i, 3 + k] += pad
+    return pad
 
 
 def build(packed, **options) -> tuple:
@@ -150,9 +179,7 @@ def build(packed, **options) -> tuple:
         root = np.zeros(6)
     else:
         boxes = prim_boxes(S)
-        pad = BVH_PAD_REL * float(np.abs(boxes).max())
-        boxes[:, :3] -= pad
-        boxes[:, 3:] += pad
+        pad = _pad_boxes(boxes, BVH_PAD_REL)
         # (boxes end partitioned in leaf order: no longer needed)
         fa, ia, order, _ = binary_tree(boxes, int(o["bins"]), int(o["leaf_size"]),
                                        float(o["traversal_cost"]))
@@ -188,16 +215,43 @@ def leaf_records(S: tuple, pids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(n, 4) int32 leaf records of ``pids`` (leaf order): pid, and a triangle's three
     vertex rows, a sphere's SPHERE_RECORD and row in the spheres kept, or -1; and the
     spheres kept, (k, 4) float64 centre and radius in leaf order (module doc)."""
-    recs = np.full((len(pids), 4), -1, np.int32)
-    recs[:, 0] = pids
-    kind = S[L.S_PRIM_KIND][pids]
-    ref = S[L.S_PRIM_REF][pids]
-    tri = kind == L.TRIANGLE
-    recs[tri, 1:] = S[L.S_TRI][ref[tri]]
-    sph = kind == L.SPHERE
-    recs[sph, 1] = SPHERE_RECORD
-    recs[sph, 2] = np.arange(np.count_nonzero(sph))
-    return recs, np.ascontiguousarray(S[L.S_SPH][ref[sph]], dtype=np.float64)
+    kind = S[L.S_PRIM_KIND]
+    n_sph = _count_spheres(kind, pids)
+    recs = np.empty((len(pids), 4), np.int32)
+    spheres = np.empty((n_sph, 4))
+    _leaf_records(kind, S[L.S_PRIM_REF], S[L.S_TRI], S[L.S_SPH], pids, recs, spheres)
+    return recs, spheres
+
+
+@jit
+def _count_spheres(kind, pids):
+    n = 0
+    for p in pids:
+        if kind[p] == L.SPHERE:
+            n += 1
+    return n
+
+
+@jit
+def _leaf_records(kind, ref, tri, sph, pids, recs, spheres):
+    j = 0
+    for k in range(pids.shape[0]):
+        p = pids[k]
+        r = ref[p]
+        recs[k, 0] = p
+        recs[k, 1] = -1
+        recs[k, 2] = -1
+        recs[k, 3] = -1
+        if kind[p] == L.TRIANGLE:
+            recs[k, 1] = tri[r, 0]
+            recs[k, 2] = tri[r, 1]
+            recs[k, 3] = tri[r, 2]
+        elif kind[p] == L.SPHERE:
+            recs[k, 1] = SPHERE_RECORD
+            recs[k, 2] = j
+            for c in range(4):
+                spheres[j, c] = sph[r, c]
+            j += 1
 
 
 def node_rows(box32: np.ndarray, kids: np.ndarray) -> np.ndarray:
