@@ -86,13 +86,17 @@ def _callees(A, S) -> dict[str, tuple[str, bool, tuple]]:
         "primary_ray": (kt, False, (_arr(_F, 1), _F, _F)),
         "_write_aov": (kt, False, (S, _arr(nb.float32, 3), _I, _I, _F, _I, _V3, _V3, _I, _I,
                                    _I)),
+        # a block's packets (BVH only; the stub that walks none for the others)
+        "block_packets": (kt, True, (A, S, _arr(_F, 1), _arr(_F, 1), _I, _I, _I, _I, _I,
+                                     _arr(_F, 1), _arr(_I, 1), _arr(_F, 1), _arr(_I, 1),
+                                     _arr(_I, 1), cnt)),
     }
 
 
 #: the callees in the order the helper takes them; this process takes them from the end,
 #: the largest (the accelerator's ``closest``) first, while the helper starts up
-CALLEES = ("surface_color", "surface_at", "radiosity_at", "sample_emitter", "finish_terms",
-           "sky_color", "shadow_transmittance", "_record", "_record_area",
+CALLEES = ("block_packets", "surface_color", "surface_at", "radiosity_at", "sample_emitter",
+           "finish_terms", "sky_color", "shadow_transmittance", "_record", "_record_area",
            "stratified_offset", "primary_ray", "_write_aov", "closest_hit")
 #: a callee taken only once these are done (they share code that is expensive to compile)
 AFTER = {"shadow_transmittance": ("closest_hit", "surface_color")}

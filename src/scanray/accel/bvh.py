@@ -354,11 +354,12 @@ def _root_slab(fp, ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, tmax):
     return _interval(tx0, ty0, tz0, tx1, ty1, tz1, tmin, tmax)
 
 
-@jit(inline="always")
+@jit(inline="llvm")
 def _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt):
     """``(t, u, v)`` of the ray with the primitive of leaf record ``k``: a triangle from the
     vertex rows the record keeps, a sphere from the spheres kept in leaf order ``sph``
-    ((k, 4)), any other kind through its pid (module doc)."""
+    ((k, 4)), any other kind through its pid (module doc). Compiled once and inlined by
+    LLVM in the four walks that test leaves (single rays and packets, closest and any)."""
     j = rec[k, 1]
     if j >= 0:
         return intersect_triangle_prim(S, rec[k, 0], j, rec[k, 2], rec[k, 3], o, d, tmin,
