@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from test_accel_equivalence import random_rays, random_scene
 
 from scanray import stats
-from scanray.accel import KINDS, traverse
+from scanray.accel import traverse
 from scanray.accel.packet_simd import LANES
 from scanray.scene.pack import pack
 
@@ -92,9 +92,10 @@ def test_coherent_packets_share_the_walk(seed):
     assert cnt[stats.NODES] < single[stats.NODES]
 
 
-@pytest.mark.parametrize("kind", sorted(set(KINDS) - {"bvh"}))
+@pytest.mark.parametrize("kind", ["grid"])
 def test_other_accelerators_walk_no_packets(kind):
-    """They say so, and the tile loop traces their rays one by one."""
+    """They say so, and the tile loop traces their rays one by one (that every kernel of
+    theirs calls the stub is test_specialised.py's)."""
     scene, points, scale, offset, rng = random_scene(1)
     packed = pack(scene)
     O, D, _, tmax = random_rays(rng, packed, points, scale, offset, n=10)
