@@ -369,6 +369,39 @@ def _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt):
     return intersect_prim(S, rec[k, 0], o, d, tmin, tmax, cull, cnt)
 
 
+@jit(inline="always")
+def leaf_closest(S, rec, sph, code, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u,
+                 best_v):
+    """The running closest hit (t, pid, u, v) with the primitives of the leaf of walk code
+    ``code`` (< 0: records [first, first + count), bvh_simd.slab4) folded in, by the tie
+    rule (:func:`closer`)."""
+    first = (-1 - code) >> 16
+    for k in range(first, first + ((-1 - code) & 0xFFFF)):
+        pid = rec[k, 0]
+        t, u, v = _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt)
+        if t < math.inf and closer(t, pid, best_t, best_pid):
+            best_t = t
+            best_pid = pid
+            best_u = u
+            best_v = v
+    return best_t, best_pid, best_u, best_v
+
+
+@jit(inline="always")
+def leaf_blocker(S, rec, sph, code, o, d, tmin, tmax, opaque_only, cnt):
+    """pid of the first primitive of the leaf of walk code ``code`` that the ray hits in
+    (tmin, tmax) (opaque ones only if asked), else -1."""
+    first = (-1 - code) >> 16
+    for k in range(first, first + ((-1 - code) & 0xFFFF)):
+        pid = rec[k, 0]
+        if opaque_only and not is_opaque(S, pid):
+            continue
+        t, _, _ = _test_record(S, rec, sph, k, o, d, tmin, tmax, False, cnt)
+        if t < math.inf:
+            return pid
+    return -1
+
+
 @jit
 def closest(A, S, o, d, tmin, tmax, cull, cnt):
     """(t, pid, u, v) of the closest hit of (o, d) in (tmin, tmax); pid -1, t inf if none.
@@ -441,16 +474,9 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
                     cur = st_node[sp]
                     continue
             else:
-                code = -1 - cur
-                first = code >> 16
-                for k in range(first, first + (code & 0xFFFF)):
-                    pid = rec[k, 0]
-                    t, u, v = _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt)
-                    if t < math.inf and closer(t, pid, best_t, best_pid):
-                        best_t = t
-                        best_pid = pid
-                        best_u = u
-                        best_v = v
+                best_t, best_pid, best_u, best_v = leaf_closest(
+                    S, rec, sph, cur, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u,
+                    best_v)
             # pop the next node still worth visiting
             found = False
             while sp > 0:
@@ -514,16 +540,7 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
                 cur = nxt
                 continue
         else:
-            code = -1 - cur
-            first = code >> 16
-            for k in range(first, first + (code & 0xFFFF)):
-                pid = rec[k, 0]
-                if opaque_only and not is_opaque(S, pid):
-                    continue
-                t, _, _ = _test_record(S, rec, sph, k, o, d, tmin, tmax, False, cnt)
-                if t < math.inf:
-                    blocker = pid
-                    break
+            blocker = leaf_blocker(S, rec, sph, cur, o, d, tmin, tmax, opaque_only, cnt)
             if blocker >= 0:
                 break
         if sp == 0:

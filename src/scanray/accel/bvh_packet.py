@@ -35,7 +35,7 @@ from numba.cpython.unsafe.tuple import tuple_setitem
 
 from scanray._jit import jit
 from scanray._stack import stack_f64, stack_i64
-from scanray.accel.bvh import STACK, _ray_setup, _test_record
+from scanray.accel.bvh import STACK, _ray_setup, leaf_blocker, leaf_closest
 from scanray.accel.packet_simd import (
     LANES,
     ROW_D,
@@ -48,7 +48,7 @@ from scanray.accel.packet_simd import (
     lowest_bit,
     slab_lanes,
 )
-from scanray.accel.prims import any_unbounded, closer, closest_unbounded, is_opaque
+from scanray.accel.prims import any_unbounded, closest_unbounded
 from scanray.scene import layout as L
 from scanray.stats import NODES
 
@@ -180,25 +180,17 @@ def _walk_closest(A, S, R, pid, group, nx, ny, nz, tmin, tmax, cull, cnt):
                     st_mask[k] = np.int64(m)
                     sp += 1
         else:
-            code = -1 - cur
-            first = code >> 16
             rays = live
             while rays != 0:
                 p = lowest_bit(rays)
                 rays &= rays - _ONE
                 o, d = lane_ray(R, p)
-                best_t = R[ROW_T * LANES + p]
-                best_pid = pid[p]
-                for k in range(first, first + (code & 0xFFFF)):
-                    k_pid = rec[k, 0]
-                    t, u, v = _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt)
-                    if t < math.inf and closer(t, k_pid, best_t, best_pid):
-                        best_t = t
-                        best_pid = k_pid
-                        R[ROW_U * LANES + p] = u
-                        R[ROW_V * LANES + p] = v
-                R[ROW_T * LANES + p] = best_t
-                pid[p] = best_pid
+                t, pid[p], u, v = leaf_closest(S, rec, sph, cur, o, d, tmin, tmax, cull, cnt,
+                                               R[ROW_T * LANES + p], pid[p],
+                                               R[ROW_U * LANES + p], R[ROW_V * LANES + p])
+                R[ROW_T * LANES + p] = t
+                R[ROW_U * LANES + p] = u
+                R[ROW_V * LANES + p] = v
         if sp == 0:
             break
         sp -= 1
@@ -270,21 +262,14 @@ def _walk_any(A, S, R, group, nx, ny, nz, tmin, opaque_only, cnt):
                         st_mask[sp] = np.int64(m)
                         sp += 1
             else:
-                code = -1 - cur
-                first = code >> 16
                 rays = live
                 while rays != 0:
                     p = lowest_bit(rays)
                     rays &= rays - _ONE
                     o, d = lane_ray(R, p)
-                    tmax = R[ROW_T * LANES + p]
-                    for k in range(first, first + (code & 0xFFFF)):
-                        if opaque_only and not is_opaque(S, rec[k, 0]):
-                            continue
-                        t, _, _ = _test_record(S, rec, sph, k, o, d, tmin, tmax, False, cnt)
-                        if t < math.inf:
-                            blocked |= _ONE << np.uint64(p)
-                            break
+                    if leaf_blocker(S, rec, sph, cur, o, d, tmin, R[ROW_T * LANES + p],
+                                    opaque_only, cnt) >= 0:
+                        blocked |= _ONE << np.uint64(p)
         if sp == 0 or blocked == group:
             break
         sp -= 1
