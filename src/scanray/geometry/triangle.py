@@ -9,8 +9,10 @@ rounding, whose det is noise) are held by no accelerator (scene/pack.py bounded_
 
 import math
 
+import numpy as np
+
 from scanray._jit import jit
-from scanray.tolerances import PARALLEL_EPS
+from scanray.tolerances import FLAT_TRIANGLE_REL, PARALLEL_EPS
 
 
 @jit(inline="always")
@@ -61,3 +63,31 @@ def intersect_triangle_rows(verts, a, b, c, o, d, tmin, tmax):
     if t > tmin and t < tmax:
         return t, u, v
     return math.inf, 0.0, 0.0
+
+
+@jit(nrt=True)
+def flat_triangles(verts, tri):
+    """(n,) bool: the triangles of ``tri`` ((n, 3) rows of ``verts``) flat to rounding,
+    |e1 x e2| <= FLAT_TRIANGLE_REL |e1| |e2| (zero area included), which no accelerator
+    holds (their determinant is noise, tolerances.py). One pass, no temporaries: a mesh of
+    a million triangles is checked in milliseconds."""
+    n = tri.shape[0]
+    out = np.empty(n, np.bool_)
+    r2 = FLAT_TRIANGLE_REL * FLAT_TRIANGLE_REL
+    for i in range(n):
+        a = tri[i, 0]
+        b = tri[i, 1]
+        c = tri[i, 2]
+        e1x = verts[b, 0] - verts[a, 0]
+        e1y = verts[b, 1] - verts[a, 1]
+        e1z = verts[b, 2] - verts[a, 2]
+        e2x = verts[c, 0] - verts[a, 0]
+        e2y = verts[c, 1] - verts[a, 1]
+        e2z = verts[c, 2] - verts[a, 2]
+        nx = e1y * e2z - e1z * e2y
+        ny = e1z * e2x - e1x * e2z
+        nz = e1x * e2y - e1y * e2x
+        l1 = e1x * e1x + e1y * e1y + e1z * e1z
+        l2 = e2x * e2x + e2y * e2y + e2z * e2z
+        out[i] = nx * nx + ny * ny + nz * nz <= r2 * l1 * l2
+    return out

@@ -176,7 +176,13 @@ def render_tile(A, S, cam, st, tiles, image, aov, acc, counters, scr_f, scr_i, c
     float64, or no rows) holds each pixel's sum of the samples before the range and gets
     the sum through its end; ``image`` gets that sum over the end, the mean so far. The sum
     is taken in sample order in float64 whichever ranges it is traced in, so the last
-    range's image is bit for bit the whole render's. AOVs are the range's first sample's."""
+    range's image is bit for bit the whole render's. AOVs are the range's first sample's.
+
+    The tile is walked in blocks of BLOCK x BLOCK pixels, a sample of a whole block at a
+    time: its camera rays and their shadow rays first as packets (:mod:`scanray.raytrace.
+    packets`: the BVH only, and not when AOVs count each pixel's own work), then each
+    pixel's ray tree from their answers; a block's sums are kept per pixel, so each pixel
+    still adds its samples in sample order."""
     spp = int(st[SET_SPP])
     s_begin = int(st[SET_SAMPLE_BEGIN])
     s_end = int(st[SET_SAMPLE_END])

@@ -11,7 +11,7 @@ from scanray.geometry.axial import axial_boxes
 from scanray.scene import layout as L
 from scanray.scene import model as m
 from scanray.scene.nogc import gc_paused
-from scanray.tolerances import CIRCLE_REL, FLAT_TRIANGLE_REL
+from scanray.tolerances import CIRCLE_REL
 
 
 def newell_normal(verts: np.ndarray) -> np.ndarray:
@@ -629,11 +629,9 @@ def bounded_pids(kind: np.ndarray, ref: np.ndarray, tri: np.ndarray,
     triangles flat to rounding (tolerances.FLAT_TRIANGLE_REL), which are never hit."""
     keep = kind != L.PLANE
     if len(tri):
-        v0 = verts[tri[:, 0]]
-        e1 = verts[tri[:, 1]] - v0
-        e2 = verts[tri[:, 2]] - v0
-        n2 = (np.cross(e1, e2) ** 2).sum(axis=1)
-        flat = n2 <= FLAT_TRIANGLE_REL**2 * (e1 * e1).sum(axis=1) * (e2 * e2).sum(axis=1)
+        from scanray.geometry.triangle import flat_triangles
+
+        flat = flat_triangles(verts, tri)
         if flat.any():
             is_tri = kind == L.TRIANGLE
             keep[np.flatnonzero(is_tri)[flat[ref[is_tri]]]] = False
