@@ -4,7 +4,9 @@ Every accelerator is a module exposing ``build(packed, **options) -> Accel`` and
 queries, ``closest(A, S, o, d, tmin, tmax, cull, cnt)`` and
 ``any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt)``; ``cnt`` is the caller's counter
 row. Queries run without Numba's reference-counting runtime (see _jit.py) and so cannot
-allocate: traversal stacks live on the machine stack (_stack.py). :mod:`scanray.accel.traverse`
+allocate: traversal stacks live on the machine stack (_stack.py). The BVH also walks packets
+of up to 64 rays at once (``bvh_packet``), through ``traverse.closest_packet`` /
+``any_packet``, which the other kinds answer with "not done". :mod:`scanray.accel.traverse`
 dispatches on ``A[0]`` (pbrt's TaggedPointer idea) so the integrator is written once and
 Numba's on-disk cache keeps working (no jitted functions passed as arguments).
 

@@ -18,6 +18,11 @@ type instead (one tuple class per kind and ``numba.extending.overload``) was mea
 dropped: an overload compiles each inlined query once more on its own and types it twice,
 which doubled the compile time of every inlined query (docs/architecture.md).
 
+Packets (``closest_packet`` / ``any_packet``: up to 64 rays in one walk,
+:mod:`scanray.accel.bvh_packet`) are the BVH's alone; the copies for the other kinds get
+stubs that say they walked nothing, and a function of use only with packets is replaced
+in their copies by its stub (:func:`packets_only`), so they compile none of it.
+
 One inlining rule for every accelerator: the specialised kernels inline the queries of
 whichever kind they are for (no call passes the scene tuple, ~65 ns a call, see _jit.py),
 and the run-time dispatch calls all of them (grid, octree, bvh ... alike), so the
