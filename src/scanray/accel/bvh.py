@@ -370,13 +370,21 @@ def _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt):
 
 
 @jit(inline="always")
+def leaf_views(A):
+    """The leaf records ``A[2]`` as (n, 4) int32 and the spheres kept ``A[3]`` as (k, 4)
+    float64 (module doc), as the walks read them."""
+    return A[2].view(np.int32), A[3].view(np.float64).reshape(-1, 4)
+
+
+@jit(inline="always")
 def leaf_closest(S, rec, sph, code, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u,
                  best_v):
     """The running closest hit (t, pid, u, v) with the primitives of the leaf of walk code
     ``code`` (< 0: records [first, first + count), bvh_simd.slab4) folded in, by the tie
     rule (:func:`closer`)."""
-    first = (-1 - code) >> 16
-    for k in range(first, first + ((-1 - code) & 0xFFFF)):
+    leaf = -1 - code
+    first = leaf >> 16
+    for k in range(first, first + (leaf & 0xFFFF)):
         pid = rec[k, 0]
         t, u, v = _test_record(S, rec, sph, k, o, d, tmin, tmax, cull, cnt)
         if t < math.inf and closer(t, pid, best_t, best_pid):
@@ -391,8 +399,9 @@ def leaf_closest(S, rec, sph, code, o, d, tmin, tmax, cull, cnt, best_t, best_pi
 def leaf_blocker(S, rec, sph, code, o, d, tmin, tmax, opaque_only, cnt):
     """pid of the first primitive of the leaf of walk code ``code`` that the ray hits in
     (tmin, tmax) (opaque ones only if asked), else -1."""
-    first = (-1 - code) >> 16
-    for k in range(first, first + ((-1 - code) & 0xFFFF)):
+    leaf = -1 - code
+    first = leaf >> 16
+    for k in range(first, first + (leaf & 0xFFFF)):
         pid = rec[k, 0]
         if opaque_only and not is_opaque(S, pid):
             continue
@@ -425,8 +434,7 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     ix, iy, iz, jx, jy, jz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, best_t)
     if A[1].shape[0] > 0 and r0 <= r1:
-        rec = A[2].view(np.int32)
-        sph = A[3].view(np.float64).reshape(-1, 4)
+        rec, sph = leaf_views(A)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
         sp = 0
@@ -512,8 +520,7 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, tmax)
     if not r0 <= r1:
         return -1
-    rec = A[2].view(np.int32)
-    sph = A[3].view(np.float64).reshape(-1, 4)
+    rec, sph = leaf_views(A)
     st_node = stack_i64(STACK)
     sp = 0
     cur = np.int64(0)

@@ -35,7 +35,7 @@ from numba.cpython.unsafe.tuple import tuple_setitem
 
 from scanray._jit import jit
 from scanray._stack import stack_f64, stack_i64
-from scanray.accel.bvh import STACK, _ray_setup, leaf_blocker, leaf_closest
+from scanray.accel.bvh import STACK, _ray_setup, leaf_blocker, leaf_closest, leaf_views
 from scanray.accel.packet_simd import (
     LANES,
     ROW_D,
@@ -70,8 +70,8 @@ def _setup(R, live, code):
     while m != 0:
         p = lowest_bit(m)
         m &= m - _ONE
-        ix, iy, iz, jx, jy, jz, nx, ny, nz, _, _, _ = _ray_setup(
-            (R[ROW_D * LANES + p], R[(ROW_D + 1) * LANES + p], R[(ROW_D + 2) * LANES + p]))
+        _, d = lane_ray(R, p)
+        ix, iy, iz, jx, jy, jz, nx, ny, nz, _, _, _ = _ray_setup(d)
         R[ROW_INV * LANES + p] = ix
         R[(ROW_INV + 1) * LANES + p] = iy
         R[(ROW_INV + 2) * LANES + p] = iz
@@ -143,8 +143,7 @@ def _walk_closest(A, S, R, pid, group, nx, ny, nz, tmin, tmax, cull, cnt):
     gives every ray its exact closest hit)."""
     nodes32 = A[1].view(np.float32)
     kids32 = A[1].view(np.int32)
-    rec = A[2].view(np.int32)
-    sph = A[3].view(np.float64).reshape(-1, 4)
+    rec, sph = leaf_views(A)
     q = _middle(group)
     qo, _ = lane_ray(R, q)
     qix = R[ROW_INV * LANES + q]
@@ -239,8 +238,7 @@ def _walk_any(A, S, R, group, nx, ny, nz, tmin, opaque_only, cnt):
     blocks within (tmin, R[ROW_T]), as a mask; a ray found blocked leaves the walk."""
     nodes32 = A[1].view(np.float32)
     kids32 = A[1].view(np.int32)
-    rec = A[2].view(np.int32)
-    sph = A[3].view(np.float64).reshape(-1, 4)
+    rec, sph = leaf_views(A)
     st_node = stack_i64(STACK)
     st_mask = stack_i64(STACK)
     sp = 0

@@ -10,7 +10,7 @@ from scanray.geometry.disc import intersect_disc
 from scanray.geometry.plane import intersect_plane
 from scanray.geometry.polygon import intersect_polygon
 from scanray.geometry.sphere import intersect_sphere
-from scanray.geometry.triangle import intersect_triangle_rows
+from scanray.geometry.triangle import edges_and_normal, intersect_triangle_rows
 from scanray.scene import layout as L
 from scanray.stats import CULLED, TEST_HITS, TESTS
 
@@ -63,16 +63,8 @@ def intersect_triangle_prim(S, pid, a, b, c, o, d, tmin, tmax, cull, cnt):
     cnt[TESTS] += 1
     vt = S[L.S_VERTS]
     if cull and (S[L.S_PRIM_FLAGS][pid] & L.FLAG_CLOSED) != 0:
-        e1x = vt[b, 0] - vt[a, 0]
-        e1y = vt[b, 1] - vt[a, 1]
-        e1z = vt[b, 2] - vt[a, 2]
-        e2x = vt[c, 0] - vt[a, 0]
-        e2y = vt[c, 1] - vt[a, 1]
-        e2z = vt[c, 2] - vt[a, 2]
-        nx = e1y * e2z - e1z * e2y
-        ny = e1z * e2x - e1x * e2z
-        nz = e1x * e2y - e1y * e2x
-        if d[0] * nx + d[1] * ny + d[2] * nz >= 0.0:
+        _, _, n = edges_and_normal(vt, a, b, c)
+        if d[0] * n[0] + d[1] * n[1] + d[2] * n[2] >= 0.0:
             cnt[CULLED] += 1
             return math.inf, 0.0, 0.0
     t, u, v = intersect_triangle_rows(vt, a, b, c, o, d, tmin, tmax)

@@ -90,27 +90,6 @@ def any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt):
     return brute.any_hit(A, S, o, d, tmin, tmax, opaque_only, cnt)
 
 
-@jit(inline="always")
-def closest_packet(A, S, R, pid, live, tmin, tmax, cull, cnt):
-    """The closest hits of the rays of a packet (:func:`scanray.accel.bvh_packet.closest`:
-    ray buffer ``R``, lanes ``live``) where the accelerator walks packets (the BVH);
-    returns whether it did. Where not, the caller traces the rays one by one."""
-    if A[0] == BVH:
-        bvh_packet.closest(A, S, R, pid, live, tmin, tmax, cull, cnt)
-        return True
-    return False
-
-
-@jit(inline="always")
-def any_packet(A, S, R, live, tmin, opaque_only, cnt):
-    """(done, blocked): the shadow tests of a packet's rays
-    (:func:`scanray.accel.bvh_packet.any_hit`) where the accelerator walks packets, else
-    (False, 0) and the caller traces them one by one."""
-    if A[0] == BVH:
-        return True, bvh_packet.any_hit(A, S, R, live, tmin, opaque_only, cnt)
-    return False, np.uint64(0)
-
-
 @jit
 def _no_closest_packet(A, S, R, pid, live, tmin, tmax, cull, cnt):
     """:func:`closest_packet` of an accelerator that walks no packets."""
@@ -125,13 +104,35 @@ def _no_any_packet(A, S, R, live, tmin, opaque_only, cnt):
 
 @jit
 def _bvh_closest_packet(A, S, R, pid, live, tmin, tmax, cull, cnt):
+    """:func:`closest_packet` of the BVH."""
     bvh_packet.closest(A, S, R, pid, live, tmin, tmax, cull, cnt)
     return True
 
 
 @jit
 def _bvh_any_packet(A, S, R, live, tmin, opaque_only, cnt):
+    """:func:`any_packet` of the BVH."""
     return True, bvh_packet.any_hit(A, S, R, live, tmin, opaque_only, cnt)
+
+
+@jit(inline="always")
+def closest_packet(A, S, R, pid, live, tmin, tmax, cull, cnt):
+    """The closest hits of the rays of a packet (:func:`scanray.accel.bvh_packet.closest`:
+    ray buffer ``R``, lanes ``live``) where the accelerator walks packets (the BVH);
+    returns whether it did. Where not, the caller traces the rays one by one."""
+    if A[0] == BVH:
+        return _bvh_closest_packet(A, S, R, pid, live, tmin, tmax, cull, cnt)
+    return _no_closest_packet(A, S, R, pid, live, tmin, tmax, cull, cnt)
+
+
+@jit(inline="always")
+def any_packet(A, S, R, live, tmin, opaque_only, cnt):
+    """(done, blocked): the shadow tests of a packet's rays
+    (:func:`scanray.accel.bvh_packet.any_hit`) where the accelerator walks packets, else
+    (False, 0) and the caller traces them one by one."""
+    if A[0] == BVH:
+        return _bvh_any_packet(A, S, R, live, tmin, opaque_only, cnt)
+    return _no_any_packet(A, S, R, live, tmin, opaque_only, cnt)
 
 
 def build(packed, kind: str = "bvh", **options) -> tuple:

@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from scanray._jit import jit
+from scanray.geometry.vec import dot
 from scanray.tolerances import FLAT_TRIANGLE_REL, PARALLEL_EPS
 
 
@@ -65,6 +66,21 @@ def intersect_triangle_rows(verts, a, b, c, o, d, tmin, tmax):
     return math.inf, 0.0, 0.0
 
 
+@jit(inline="always")
+def edges_and_normal(verts, a, b, c):
+    """(e1, e2, n) of the triangle whose v0, v1, v2 are rows a, b, c of ``verts``: its
+    edges v1 - v0 and v2 - v0 and their cross product e1 x e2, the normal as wound
+    (unnormalised: twice the area)."""
+    e1x = verts[b, 0] - verts[a, 0]
+    e1y = verts[b, 1] - verts[a, 1]
+    e1z = verts[b, 2] - verts[a, 2]
+    e2x = verts[c, 0] - verts[a, 0]
+    e2y = verts[c, 1] - verts[a, 1]
+    e2z = verts[c, 2] - verts[a, 2]
+    return ((e1x, e1y, e1z), (e2x, e2y, e2z),
+            (e1y * e2z - e1z * e2y, e1z * e2x - e1x * e2z, e1x * e2y - e1y * e2x))
+
+
 @jit(nrt=True)
 def flat_triangles(verts, tri):
     """(n,) bool: the triangles of ``tri`` ((n, 3) rows of ``verts``) flat to rounding,
@@ -75,19 +91,6 @@ def flat_triangles(verts, tri):
     out = np.empty(n, np.bool_)
     r2 = FLAT_TRIANGLE_REL * FLAT_TRIANGLE_REL
     for i in range(n):
-        a = tri[i, 0]
-        b = tri[i, 1]
-        c = tri[i, 2]
-        e1x = verts[b, 0] - verts[a, 0]
-        e1y = verts[b, 1] - verts[a, 1]
-        e1z = verts[b, 2] - verts[a, 2]
-        e2x = verts[c, 0] - verts[a, 0]
-        e2y = verts[c, 1] - verts[a, 1]
-        e2z = verts[c, 2] - verts[a, 2]
-        nx = e1y * e2z - e1z * e2y
-        ny = e1z * e2x - e1x * e2z
-        nz = e1x * e2y - e1y * e2x
-        l1 = e1x * e1x + e1y * e1y + e1z * e1z
-        l2 = e2x * e2x + e2y * e2y + e2z * e2z
-        out[i] = nx * nx + ny * ny + nz * nz <= r2 * l1 * l2
+        e1, e2, nm = edges_and_normal(verts, tri[i, 0], tri[i, 1], tri[i, 2])
+        out[i] = dot(nm, nm) <= r2 * dot(e1, e1) * dot(e2, e2)
     return out

@@ -22,6 +22,7 @@ import numpy as np
 from scanray import stats
 from scanray._jit import jit
 from scanray._stack import stack_f64
+from scanray.accel.bvh_packet import lane_ray
 from scanray.accel.packet_simd import LANES, ROW_D, ROW_O, ROW_T, ROW_U, ROW_V, lowest_bit
 from scanray.accel.traverse import any_packet, closest_packet, packets_only
 from scanray.camera import primary_ray
@@ -98,7 +99,7 @@ def block_packets(A, S, cam, st, bx, by, bw, bh, si, R, hit_pid, hit, known, blo
     while m != 0:
         p = lowest_bit(m)
         m &= m - _ONE
-        o, d = _get(R, ROW_O, p), _get(R, ROW_D, p)
+        o, d = lane_ray(R, p)
         _, ng, _, _, _, _, p_out = hit_frame(S, hit_pid[p], o, d, hit[p], hit[LANES + p],
                                              hit[2 * LANES + p])
         _put(F, 0, p, p_out)
