@@ -34,6 +34,9 @@ MAX_PIXELS = 16384 * 16384
 IMAGE_BYTES_PER_PIXEL = 12
 MAX_SIDE = 65536
 MAX_DEPTH = 64
+#: TOML files this long or longer have their long arrays of numbers read by a kernel
+#: (scene/toml_arrays.py); shorter ones parse in under ~20 ms as they are
+MIN_TOML_ARRAYS_BYTES = 256 * 1024
 MAX_SPP = 4096
 MAX_LIGHT_SAMPLES = 4096
 INDIRECT = ("none", "radiosity")
@@ -757,23 +760,26 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None
 
 def parse_toml(text: str, source: str) -> dict[str, Any]:
     """TOML text to a dict: rtoml (compiled, ~3.5x faster than tomllib on a 10 MB scene,
-    benchmarks/scenefile.py) where it is installed, else the standard library's tomllib."""
+    benchmarks/scenefile.py) where it is installed, else the standard library's tomllib.
+    In a big file, long arrays of numbers come back as NumPy arrays, read by a kernel
+    (scene/toml_arrays.py: 4.5 MB of sphere centres and radii in ~15 ms instead of ~0.25 s)."""
     try:
         import rtoml
+
+        loads = rtoml.loads
     except ImportError:
-        rtoml = None
-    if rtoml is not None:
         try:
-            return rtoml.loads(text)
-        except (ValueError, RecursionError) as e:  # rtoml.TomlParsingError is a ValueError
-            raise SceneError(f"invalid TOML: {' '.join(str(e).split())}", source) from None
+            import tomllib
+        except ModuleNotFoundError:  # Python 3.10
+            import tomli as tomllib
+        loads = tomllib.loads
     try:
-        import tomllib
-    except ModuleNotFoundError:  # Python 3.10
-        import tomli as tomllib
-    try:
-        return tomllib.loads(text)
-    except (ValueError, RecursionError) as e:  # TOMLDecodeError is a ValueError
+        if len(text) < MIN_TOML_ARRAYS_BYTES:
+            return loads(text)
+        from scanray.scene import toml_arrays
+
+        return toml_arrays.parse(text, loads)
+    except (ValueError, RecursionError) as e:  # rtoml's and tomllib's errors are ValueErrors
         raise SceneError(f"invalid TOML: {' '.join(str(e).split())}", source) from None
 
 
