@@ -1,6 +1,7 @@
 """Where a first render's compile time goes: CPU seconds per compiled function.
 
     SCANRAY_CACHE_DIR=$(mktemp -d) python benchmarks/compile_times.py [--accel bvh] [--width 64]
+    SCANRAY_CACHE_DIR=$(mktemp -d) python benchmarks/compile_times.py --renderer raster
 
 Renders the default scene once (an empty kernel cache compiles everything it needs) while
 listening to Numba's ``numba:compile`` events: for every function compiled, its CPU
@@ -49,6 +50,8 @@ class CompileTimes(event.Listener):
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--accel", default="bvh")
+    ap.add_argument("--renderer", default="raytrace", choices=("raytrace", "raster",
+                                                               "radiosity"))
     ap.add_argument("--width", type=int, default=64)
     ap.add_argument("--height", type=int, default=48)
     ap.add_argument("--top", type=int, default=25, help="rows to print")
@@ -62,8 +65,10 @@ def main(argv: list[str] | None = None) -> int:
     c0, w0 = time.process_time(), time.perf_counter()
     import scanray
 
-    r = scanray.render(accel=a.accel, width=a.width, height=a.height, quiet=True)
-    print(f"render of the default scene ({a.accel}): {time.process_time() - c0:.1f} s CPU, "
+    r = scanray.render(renderer=a.renderer, accel=a.accel, width=a.width, height=a.height,
+                       quiet=True)
+    what = a.accel if a.renderer == "raytrace" else a.renderer
+    print(f"render of the default scene ({what}): {time.process_time() - c0:.1f} s CPU, "
           f"{time.perf_counter() - w0:.1f} s wall, kernel load/compile "
           f"{r.stats['kernel_seconds']:.1f} s wall; compiled functions: {len(times.excl)}, "
           f"{sum(times.excl.values()):.1f} s CPU")

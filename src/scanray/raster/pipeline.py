@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from scanray import camera as cm
+from scanray._native_call import address
 from scanray.raster.draw import draw
 from scanray.raster.options import resolve
 from scanray.raster.shade import (
@@ -34,6 +35,7 @@ from scanray.raster.shade import (
     ShadeView,
     ShadowLookup,
     shade,
+    shade_block,
     soup_normals,
     vertex_terms,
 )
@@ -229,12 +231,14 @@ def draw_frame(prep: Prepared, camera, aovs: bool = True,
     blocks = prep.ws.get(("blocks", H))
     if blocks is None:
         blocks = prep.ws[("blocks", H)] = spread_order(-(-H // ROW_BLOCK))
-    shade(S, camarr, ShadeSoup(soup.P, soup.N, soup.UV, soup.PID, prep.NG, prep.MI, prep.OID),
-          ShadeView(view.tri, view.QP, view.SRC), LocalModel(S[L.S_LIGHTS], S[L.S_MAT],
-                                                             ambient, background),
-          ShadowLookup(sm.maps, bounds, sm.mats, sm.info, KB, bias, slope, r),
-          ShadeSettings(mode, G, blocks, SHADE_RUN_MIN),
-          ShadeTargets(img, depth, normal, ids, vis, covered, aovs))
+    args = (S, camarr, ShadeSoup(soup.P, soup.N, soup.UV, soup.PID, prep.NG, prep.MI,
+                                 prep.OID),
+            ShadeView(view.tri, view.QP, view.SRC),
+            LocalModel(S[L.S_LIGHTS], S[L.S_MAT], ambient, background),
+            ShadowLookup(sm.maps, bounds, sm.mats, sm.info, KB, bias, slope, r),
+            ShadeSettings(mode, G, blocks, SHADE_RUN_MIN),
+            ShadeTargets(img, depth, normal, ids, vis, covered, aovs))
+    shade(address(shade_block, args), *args)
     if len(S[L.S_SKY]):  # a sky: empty pixels see it along their centre's camera ray
         fill_sky(S[L.S_SKY], camarr, view.tri, background, img)
     add_emission(S, soup.PID, view.tri, view.SRC, img)

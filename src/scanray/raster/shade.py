@@ -35,6 +35,7 @@ import numpy as np
 from numba import prange
 
 from scanray._jit import jit
+from scanray._native_call import NoAliasCompiler, call_at
 from scanray._stack import stack_f64, stack_i64
 from scanray.camera import (
     CAM_ASPECT,
@@ -625,14 +626,14 @@ def soup_normals(P, NG):
         NG[s, 2] = g[2]
 
 
-@jit
+@jit(inline="always")
 def shade_row(y, S, cam, soup, view, lm, sh, how, out):
     """Shade image row y of the visibility buffer (see :func:`shade` for the arguments).
 
     A row walks its runs of pixels showing one triangle: Phong runs of classic materials
     (at least ``how.run_min`` long) are set out in lanes and shaded CHUNK pixels at a time
-    (:func:`shade_lanes`); the others, a pixel at a time here. One call a row, so that
-    the loops over lanes are compiled outside the parallel loop, where they vectorise.
+    (:func:`shade_lanes`, called from one place: inlined twice, it was compiled twice,
+    ~17 s of a first raster render); the others, a pixel at a time here.
 
     A plain material's colour is read from the table here; only patterned ones go through
     ``surface_color``, a call that passes the scene tuple (~65 ns each when not inlined,
@@ -666,7 +667,13 @@ def shade_row(y, S, cam, soup, view, lm, sh, how, out):
     m = 0  # lanes filled
     x = 0
     nbg = 0
-    while x < W:
+    while True:
+        # the lanes are shaded when full, and at the row's end
+        if m == CHUNK or (x >= W and m > 0):
+            shade_lanes(m, y, B, I, lm, sh, out, eye)
+            m = 0
+        if x >= W:
+            break
         t = tri[y, x]
         if t < 0:  # no triangle: the background, and the AOVs' empty values
             x2 = x + 1
@@ -705,9 +712,6 @@ def shade_row(y, S, cam, soup, view, lm, sh, how, out):
         if mode == PHONG and classic and x2 - x >= run_min:
             lanes_run(B, I, m, x, x2, row, qp, nn, g, s, mi, OID[s], S, UV)
             m += x2 - x
-            if m == CHUNK:
-                shade_lanes(m, y, B, I, lm, sh, out, eye)
-                m = 0
             x = x2
             continue
         pat = int(M[mi, L.MAT_PATTERN])
@@ -770,14 +774,23 @@ def shade_row(y, S, cam, soup, view, lm, sh, how, out):
                 normal[y, xp, 2] = n[2]
                 ids[y, xp] = OID[s]
         x = x2
-    if m > 0:
-        shade_lanes(m, y, B, I, lm, sh, out, eye)
     covered[y] = W - nbg
 
 
+@jit(pipeline_class=NoAliasCompiler)
+def shade_block(S, cam, soup, view, lm, sh, how, out, kb):
+    """Shade the rows of block ``how.blocks[kb]`` (:func:`shade`'s loop body, called by
+    address; its array arguments ``noalias``, as Numba compiles a ``prange`` body whose
+    arrays it found not to alias: a block writes only its own rows)."""
+    y0 = how.blocks[kb] * ROW_BLOCK
+    for y in range(y0, min(y0 + ROW_BLOCK, view.tri.shape[0])):
+        shade_row(y, S, cam, soup, view, lm, sh, how, out)
+
+
 @jit(parallel=True)
-def shade(S, cam, soup, view, lm, sh, how, out):
-    """Shade every pixel of the visibility buffer.
+def shade(body, S, cam, soup, view, lm, sh, how, out):
+    """Shade every pixel of the visibility buffer: ``body`` is the
+    :func:`scanray._native_call.address` of :func:`shade_block` for these arguments.
 
     S : the scene tuple;  cam : packed camera (camera.pack_camera);  soup : ShadeSoup;
     view : ShadeView (raster/draw.py's pass);  lm : LocalModel;  sh : ShadowLookup;
@@ -795,13 +808,12 @@ def shade(S, cam, soup, view, lm, sh, how, out):
     most of a pixel's arithmetic, so the loop keeps them to one each for the depth, the
     view vector and the normal.
 
-    The bundles go on whole to :func:`shade_row`: Numba 0.68 loses writes through a named
-    tuple's array field inside a ``prange`` body (measured: the image stayed unwritten),
-    and a call that passes the bundle is fine.
+    The loop body is called by address, as the ray tracer's tile loop is
+    (raytrace/kernel.render_tiles): Numba makes four code libraries of a ``prange`` loop,
+    and each optimised and generated the whole inlined shading again (~13 s of a first
+    raster render's compile); they now hold a call. The bundles go on whole to the body:
+    Numba 0.68 loses writes through a named tuple's array field inside a ``prange`` body
+    (measured: the image stayed unwritten), and a call that passes the bundle is fine.
     """
-    blocks = how.blocks
-    H = view.tri.shape[0]
-    for kb in prange(blocks.shape[0]):
-        y0 = blocks[kb] * ROW_BLOCK
-        for y in range(y0, min(y0 + ROW_BLOCK, H)):
-            shade_row(y, S, cam, soup, view, lm, sh, how, out)
+    for kb in prange(how.blocks.shape[0]):
+        call_at(body, (S, cam, soup, view, lm, sh, how, out), kb)
