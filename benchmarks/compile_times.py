@@ -70,8 +70,8 @@ def main(argv: list[str] | None = None) -> int:
     what = a.accel if a.renderer == "raytrace" else a.renderer
     print(f"render of the default scene ({what}): {time.process_time() - c0:.1f} s CPU, "
           f"{time.perf_counter() - w0:.1f} s wall, kernel load/compile "
-          f"{r.stats['kernel_seconds']:.1f} s wall; compiled functions: {len(times.excl)}, "
-          f"{sum(times.excl.values()):.1f} s CPU")
+          f"{r.stats.get('kernel_seconds', float('nan')):.1f} s wall; compiled functions: "
+          f"{len(times.excl)}, {sum(times.excl.values()):.1f} s CPU")
     if "compile_helper" in r.stats:
         print("helper process:", r.stats["compile_helper"])
     print(f"{'excl s':>7} {'incl s':>7}  n  function")
