@@ -5,8 +5,10 @@
 
 Rows (issue #16, "Big scene files"):
 
-* ``parse``: the 10 MB TOML of spheres-100,000 (one ``[[objects]]`` table a sphere) parsed
-  by tomllib (the standard library), rtoml and pytomlpp, where installed, in this process.
+* ``parse``: the 10 MB TOML of spheres-100,000 (one ``[[objects]]`` table a sphere) and the
+  4.5 MB of its array form parsed by tomllib (the standard library), rtoml and pytomlpp,
+  where installed, and by scanray's reading (rtoml, long arrays of numbers read by a
+  kernel: scene/toml_arrays.py), in this process.
 * ``whole process``: ``python -m scanray render FILE -o out.png`` for spheres-100 and
   spheres-100,000 (same camera, light and materials; benchmarks/scenes/spheres.py), timed
   whole and alternated A B A B; the median of ``--runs`` and the ratio 100,000 / 100 (the
@@ -69,24 +71,39 @@ def write_files(work: Path, width: int, height: int) -> dict[str, Path]:
     return out
 
 
-def parse_rows(path: Path) -> list[list[str]]:
-    """Seconds to parse ``path`` with each TOML library installed here."""
+def parse_rows(paths: dict[str, Path]) -> list[list[str]]:
+    """Seconds to parse each file of ``paths`` (name: path) with each TOML library
+    installed here, and with scanray's own reading (``scene.load.parse_toml``: rtoml, with
+    long arrays of numbers read by a kernel), best of three."""
     import importlib
 
-    text = path.read_text()
-    rows, base = [], None
-    for name in ("tomllib", "rtoml", "pytomlpp"):
-        try:
-            mod = importlib.import_module(name)
-        except ImportError:
-            rows.append([name, "-", f"not installed (pip install {name})"])
-            continue
-        t0 = time.perf_counter()
-        mod.loads(text)
-        dt = time.perf_counter() - t0
-        base = base or dt
-        rows.append([name, fmt(dt), fmt(base / dt, ".2f") + "x tomllib's speed"])
+    sys.path.insert(0, str(SRC))
+    from scanray.scene.load import parse_toml
+
+    rows = []
+    for label, path in paths.items():
+        text = path.read_text()
+        parse_toml(text, str(path))  # the kernel compiled or loaded, untimed
+        base = None
+        for name in ("tomllib", "rtoml", "pytomlpp", "scanray"):
+            if name == "scanray":
+                loads = lambda t, p=str(path): parse_toml(t, p)  # noqa: E731
+            else:
+                try:
+                    loads = importlib.import_module(name).loads
+                except ImportError:
+                    rows.append([label, name, "-", f"not installed (pip install {name})"])
+                    continue
+            dt = min(_seconds(loads, text) for _ in range(3))
+            base = base or dt
+            rows.append([label, name, fmt(dt), fmt(base / dt, ".2f") + "x tomllib's speed"])
     return rows
+
+
+def _seconds(loads, text: str) -> float:
+    t0 = time.perf_counter()
+    loads(text)
+    return time.perf_counter() - t0
 
 
 def render(scene: Path, work: Path, src: Path) -> dict:
@@ -126,7 +143,9 @@ def measure(work: Path, runs: int, width: int, height: int,
     rows = [[name, fmt(r["seconds"]), fmt(r["ratio"], ".2f") + "x"] if "seconds" in r
             else [name, "-", r["error"]]
             for name, r in whole_process(work, runs, width, height, before).items()]
-    return parse_rows(write_files(work, width, height)[f"spheres-{BIG} (tables)"]), rows
+    files = write_files(work, width, height)
+    return parse_rows({k: files[k] for k in (f"spheres-{BIG} (tables)",
+                                             f"spheres-{BIG} (array form)")}), rows
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -139,8 +158,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="another checkout's src/ folder, timed in the same rounds")
     a = ap.parse_args(argv)
     parse, whole = measure(a.work, a.runs, a.width, a.height, a.before)
-    print(f"parse spheres-{BIG} TOML ({a.width}x{a.height}), this process:")
-    print(common.table(["parser", "seconds", "speed"], parse)[0])
+    print(f"parse spheres-{BIG} TOML ({a.width}x{a.height}), this process, best of 3:")
+    print(common.table(["file", "parser", "seconds", "speed"], parse)[0])
     print(f"\nwhole process, median of {a.runs} ({a.width}x{a.height}); ratio to spheres-{SMALL}"
           " of the same sources:")
     print(common.table(["scene", "seconds", f"/ spheres-{SMALL}"], whole)[0])

@@ -762,7 +762,7 @@ def parse_toml(text: str, source: str) -> dict[str, Any]:
     """TOML text to a dict: rtoml (compiled, ~3.5x faster than tomllib on a 10 MB scene,
     benchmarks/scenefile.py) where it is installed, else the standard library's tomllib.
     In a big file, long arrays of numbers come back as NumPy arrays, read by a kernel
-    (scene/toml_arrays.py: 4.5 MB of sphere centres and radii in ~15 ms instead of ~0.25 s)."""
+    (scene/toml_arrays.py: 4.5 MB of sphere centres and radii in ~25 ms instead of ~0.25 s)."""
     try:
         import rtoml
 

@@ -3,8 +3,9 @@
 A 100,000-sphere scene in the array form (``centers = [[x, y, z], ...]``, ``radii = [...]``)
 is 4.5 MB of numbers; rtoml spends ~0.25 s turning them into 400,000 Python floats and
 100,000 lists, which the loader then turns into two NumPy arrays. Here each such array is
-read straight into its NumPy array (~15 ms), and the TOML parser reads the rest of the file,
-in which the array's text is replaced by a placeholder string (:func:`parse`).
+read straight into its NumPy array (~25 ms for the two), and the TOML parser reads the rest
+of the file, in which the array's text is replaced by a placeholder string (:func:`parse`):
+the whole file in 0.06 s instead of 0.26 s.
 
 What is taken: a value at the start of a line, ``key = [...]`` (a bare key), at least
 :data:`MIN_ARRAY_BYTES` long, that is a list of numbers or a list of equally long lists of
