@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from scanray.scene import layout as L
@@ -30,6 +30,8 @@ point = st.tuples(coord, coord, coord)
 
 @settings(max_examples=200, deadline=None)
 @given(pos=point, p=point, falloff=st.booleans())
+# a distance that is itself subnormal: the direction still has every bit
+@example(pos=(0.0, 0.0, 0.0), p=(0.0, 2.2250738585e-313, 2.2250738585e-313), falloff=False)
 def test_point_light_direction_distance_and_falloff(pos, p, falloff):
     d = np.subtract(pos, p)
     dist = math.dist(pos, p)  # scaled, so exact where the squares would be subnormal
@@ -38,7 +40,8 @@ def test_point_light_direction_distance_and_falloff(pos, p, falloff):
         assert ldir == (0.0, 0.0, 0.0) and got_dist == 0.0 and atten == 0.0
         return
     assert math.isclose(got_dist, dist, rel_tol=1e-12)
-    np.testing.assert_allclose(ldir, d / dist, rtol=1e-12, atol=1e-15)
+    u = d / np.abs(d).max()  # the direction from the scaled way (dist may be subnormal)
+    np.testing.assert_allclose(ldir, u / np.linalg.norm(u), rtol=1e-12, atol=1e-15)
     assert math.isclose(np.linalg.norm(ldir), 1.0, rel_tol=1e-12)
     square = dist * dist
     want = (1.0 / square if square > 0 else math.inf) if falloff else 1.0  # inf: underflow

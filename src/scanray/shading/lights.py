@@ -84,15 +84,23 @@ def _toward(light, x, y, z, p):
     ly = y - p[1]
     lz = z - p[2]
     dist = math.sqrt(lx * lx + ly * ly + lz * lz)
-    if dist < TINY_DIST:  # the squares were subnormal (or zero): measure it scaled
-        s = max(abs(lx), abs(ly), abs(lz))
-        if s == 0.0:
+    scale = 1.0
+    if dist < TINY_DIST:
+        # the squares were subnormal (or zero): the way to the light scaled by its largest
+        # component, so that its length and direction keep every bit (the distance itself
+        # may be subnormal, with fewer)
+        scale = max(abs(lx), abs(ly), abs(lz))
+        if scale == 0.0:
             return (0.0, 0.0, 0.0), 0.0, 0.0
-        dist = s * math.sqrt((lx / s) ** 2 + (ly / s) ** 2 + (lz / s) ** 2)
+        lx /= scale
+        ly /= scale
+        lz /= scale
+        dist = math.sqrt(lx * lx + ly * ly + lz * lz)
+    far = dist * scale  # the distance (dist itself where it was not scaled)
     if light[L.LIGHT_FALLOFF] > 0.0:
-        atten = 1.0 / (dist * dist)
+        atten = 1.0 / (far * far)
     elif light[L.LIGHT_FADE_DIST] > 0.0:  # POV-Ray's fade (reference 3.4.6.4.1)
-        atten = 2.0 / (1.0 + (dist / light[L.LIGHT_FADE_DIST]) ** light[L.LIGHT_FADE_POW])
+        atten = 2.0 / (1.0 + (far / light[L.LIGHT_FADE_DIST]) ** light[L.LIGHT_FADE_POW])
     else:
         atten = 1.0
     if light[L.LIGHT_LOBE] > 0.0 or light[L.LIGHT_SPOT] > 0.0:
@@ -103,7 +111,7 @@ def _toward(light, x, y, z, p):
             atten *= max(cos, 0.0)
         else:
             atten *= spot_factor(light, cos)
-    return (lx / dist, ly / dist, lz / dist), dist, atten
+    return (lx / dist, ly / dist, lz / dist), far, atten
 
 
 @jit(inline="always")
