@@ -67,18 +67,28 @@ def intersect_triangle_rows(verts, a, b, c, o, d, tmin, tmax):
 
 
 @jit(inline="always")
-def edges_and_normal(verts, a, b, c):
-    """(e1, e2, n) of the triangle whose v0, v1, v2 are rows a, b, c of ``verts``: its
-    edges v1 - v0 and v2 - v0 and their cross product e1 x e2, the normal as wound
-    (unnormalised: twice the area)."""
-    e1x = verts[b, 0] - verts[a, 0]
-    e1y = verts[b, 1] - verts[a, 1]
-    e1z = verts[b, 2] - verts[a, 2]
-    e2x = verts[c, 0] - verts[a, 0]
-    e2y = verts[c, 1] - verts[a, 1]
-    e2z = verts[c, 2] - verts[a, 2]
+def corner_edges_and_normal(v0, v1, v2):
+    """(e1, e2, n) of the triangle with corners v0, v1, v2 (3-tuples): its edges v1 - v0
+    and v2 - v0 and their cross product e1 x e2, the normal as wound (unnormalised: twice
+    the area). The one arithmetic for every layout of corners (:func:`edges_and_normal`,
+    the rasteriser's soup)."""
+    e1x = v1[0] - v0[0]
+    e1y = v1[1] - v0[1]
+    e1z = v1[2] - v0[2]
+    e2x = v2[0] - v0[0]
+    e2y = v2[1] - v0[1]
+    e2z = v2[2] - v0[2]
     return ((e1x, e1y, e1z), (e2x, e2y, e2z),
             (e1y * e2z - e1z * e2y, e1z * e2x - e1x * e2z, e1x * e2y - e1y * e2x))
+
+
+@jit(inline="always")
+def edges_and_normal(verts, a, b, c):
+    """:func:`corner_edges_and_normal` of the triangle whose v0, v1, v2 are rows a, b, c
+    of ``verts``."""
+    return corner_edges_and_normal((verts[a, 0], verts[a, 1], verts[a, 2]),
+                                   (verts[b, 0], verts[b, 1], verts[b, 2]),
+                                   (verts[c, 0], verts[c, 1], verts[c, 2]))
 
 
 @jit(nrt=True)

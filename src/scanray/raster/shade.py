@@ -47,6 +47,7 @@ from scanray.camera import (
     CAM_UP,
     CAM_WIDTH,
 )
+from scanray.geometry.triangle import corner_edges_and_normal
 from scanray.raster.shadowmap import (
     BOUNDS_SHIFT,
     SI_FACE,
@@ -187,13 +188,9 @@ def _unit(x, y, z):
 @jit
 def geometric_normal(P, s):
     """Unit (v1 - v0) x (v2 - v0) of soup triangle s."""
-    e1x = P[s, 3] - P[s, 0]
-    e1y = P[s, 4] - P[s, 1]
-    e1z = P[s, 5] - P[s, 2]
-    e2x = P[s, 6] - P[s, 0]
-    e2y = P[s, 7] - P[s, 1]
-    e2z = P[s, 8] - P[s, 2]
-    return _unit(e1y * e2z - e1z * e2y, e1z * e2x - e1x * e2z, e1x * e2y - e1y * e2x)
+    _, _, n = corner_edges_and_normal((P[s, 0], P[s, 1], P[s, 2]), (P[s, 3], P[s, 4], P[s, 5]),
+                                      (P[s, 6], P[s, 7], P[s, 8]))
+    return _unit(n[0], n[1], n[2])
 
 
 @jit(inline="always")
