@@ -7,8 +7,9 @@ Rows (issue #16, "Big scene files"):
 
 * ``parse``: the 10 MB TOML of spheres-100,000 (one ``[[objects]]`` table a sphere) and the
   4.5 MB of its array form parsed by tomllib (the standard library), rtoml and pytomlpp,
-  where installed, and by scanray's reading (rtoml, long arrays of numbers read by a
-  kernel: scene/toml_arrays.py), in this process.
+  where installed, and by scanray's reading as the loader asks for it (rtoml; long arrays
+  of numbers read by a kernel, scene/toml_arrays.py; runs of plain sphere tables read as
+  columns by a kernel, scene/toml_tables.py), in this process.
 * ``whole process``: ``python -m scanray render FILE -o out.png`` for spheres-100 and
   spheres-100,000 (same camera, light and materials; benchmarks/scenes/spheres.py), timed
   whole and alternated A B A B; the median of ``--runs`` and the ratio 100,000 / 100 (the
@@ -73,8 +74,9 @@ def write_files(work: Path, width: int, height: int) -> dict[str, Path]:
 
 def parse_rows(paths: dict[str, Path]) -> list[list[str]]:
     """Seconds to parse each file of ``paths`` (name: path) with each TOML library
-    installed here, and with scanray's own reading (``scene.load.parse_toml``: rtoml, with
-    long arrays of numbers read by a kernel), best of three."""
+    installed here, and with scanray's own reading as the loader asks for it
+    (``scene.load.parse_toml(..., sphere_runs=True)``: rtoml, with long arrays of numbers
+    and runs of plain sphere tables read by kernels), best of three."""
     import importlib
 
     sys.path.insert(0, str(SRC))
@@ -83,11 +85,11 @@ def parse_rows(paths: dict[str, Path]) -> list[list[str]]:
     rows = []
     for label, path in paths.items():
         text = path.read_text()
-        parse_toml(text, str(path))  # the kernel compiled or loaded, untimed
+        parse_toml(text, str(path), sphere_runs=True)  # kernels compiled or loaded, untimed
         base = None
         for name in ("tomllib", "rtoml", "pytomlpp", "scanray"):
             if name == "scanray":
-                loads = lambda t, p=str(path): parse_toml(t, p)  # noqa: E731
+                loads = lambda t, p=str(path): parse_toml(t, p, True)  # noqa: E731
             else:
                 try:
                     loads = importlib.import_module(name).loads

@@ -25,6 +25,7 @@ from scanray.scene import builtin
 from scanray.scene import model as m
 from scanray.scene.meshfiles.base import MESH_SUFFIXES
 from scanray.scene.nogc import gc_paused
+from scanray.scene.sphere_run import SphereRun
 from scanray.tolerances import CAMERA_PARALLEL_REL, DEGENERATE_REL, PLANARITY_REL
 
 #: Largest image a render may ask for (width * height): 16384^2 pixels, 3 GiB of float32
@@ -701,19 +702,43 @@ def _plain_spheres(group: list[dict], materials: dict) -> list[m.Sphere] | None:
     try:
         if set(map(len, centers)) != {3} or not set(map(type, chain.from_iterable(centers))) \
                 <= {int, float} or not set(map(type, radii)) <= {int, float} \
-                or not set(map(type, names)) <= {str} \
-                or not set(names) <= set(materials) | {"default"}:
+                or not set(map(type, names)) <= {str}:
             return None
         c = np.array(centers, dtype=np.float64)
         r = np.array(radii, dtype=np.float64)
     except (TypeError, ValueError, OverflowError):
         return None
-    if c.shape != (len(group), 3) or not np.isfinite(c).all() or not np.isfinite(r).all() \
-            or not (r > 0).all():
+    return _sphere_objects(names, c, r, materials)
+
+
+def _sphere_objects(names: list[str], c: np.ndarray, r: np.ndarray,
+                    materials: dict) -> list[m.Sphere] | None:
+    """Spheres of material ``names``, centres c ((k, 3) float64) and radii r ((k,)), or None
+    if any name is not a material, any number is not finite or any radius is not > 0."""
+    if not set(names) <= set(materials) | {"default"} or c.shape != (len(names), 3) \
+            or not np.isfinite(c).all() or not np.isfinite(r).all() or not (r > 0).all():
         return None
     # positional: kind, material, name, transform, center, radius
     return [m.Sphere("sphere", mt, None, None, tuple(cc), rr)
             for mt, cc, rr in zip(names, c.tolist(), r.tolist(), strict=True)]
+
+
+class _RunFailed(Exception):
+    """A run of sphere tables read as columns failed a check: load_scene parses the file
+    again as written, for the per-object validator's message."""
+
+
+def _run_spheres(run: SphereRun, materials: dict) -> list[m.Sphere]:
+    """The spheres of a run of plain sphere tables (scene/toml_tables.py), as
+    :func:`_plain_spheres` makes them of the tables; raises _RunFailed where one fails."""
+    default = m.Sphere("sphere")
+    c = np.where(run.has_center[:, None], run.centers, np.array(default.center, float))
+    r = np.where(run.has_radius, run.radii, float(default.radius))
+    palette = np.array(run.palette + ["default"], dtype=object)
+    spheres = _sphere_objects(palette[run.index].tolist(), c, r, materials)
+    if spheres is None:
+        raise _RunFailed
+    return spheres
 
 
 def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None = None) -> m.Scene:
@@ -743,11 +768,17 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None
     bulk = iter(_plain_spheres([x for x, p in zip(objs, plain, strict=True) if p],
                                sc.materials) or ())
     sc.objects = []
-    for i, x in enumerate(objs):
-        o = next(bulk, None) if plain[i] else None
+    i = 0  # the object's index in the file: a run of sphere tables read as columns is many
+    for k, x in enumerate(objs):
+        if type(x) is SphereRun:
+            sc.objects.extend(_run_spheres(x, sc.materials))
+            i += len(x)
+            continue
+        o = next(bulk, None) if plain[k] else None
         if o is None:  # everything else, and plain spheres the bulk check did not pass
             o = _object(ctx, i, x, sc.materials)
         sc.objects.extend(o if isinstance(o, list) else [o])
+        i += 1
     if "radiosity" in d:
         sc.radiosity = _radiosity(ctx, d["radiosity"])
     if not sc.objects:
@@ -758,11 +789,14 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None
     return sc
 
 
-def parse_toml(text: str, source: str) -> dict[str, Any]:
+def parse_toml(text: str, source: str, sphere_runs: bool = False) -> dict[str, Any]:
     """TOML text to a dict: rtoml (compiled, ~3.5x faster than tomllib on a 10 MB scene,
     benchmarks/scenefile.py) where it is installed, else the standard library's tomllib.
     In a big file, long arrays of numbers come back as NumPy arrays, read by a kernel
-    (scene/toml_arrays.py: 4.5 MB of sphere centres and radii in ~25 ms instead of ~0.25 s)."""
+    (scene/toml_arrays.py: 4.5 MB of sphere centres and radii in ~25 ms instead of ~0.25 s),
+    and with ``sphere_runs`` each run of plain sphere tables as one
+    :class:`~scanray.scene.sphere_run.SphereRun` in ``objects``, for scene_from_dict
+    (scene/toml_tables.py)."""
     try:
         import rtoml
 
@@ -776,15 +810,19 @@ def parse_toml(text: str, source: str) -> dict[str, Any]:
     try:
         if len(text) < MIN_TOML_ARRAYS_BYTES:
             return loads(text)
-        from scanray.scene import toml_arrays
+        from scanray.scene import toml_arrays, toml_tables
 
-        return toml_arrays.parse(text, loads)
+        def with_arrays(t: str) -> dict[str, Any]:
+            return toml_arrays.parse(t, loads)
+
+        return toml_tables.parse(text, with_arrays) if sphere_runs else with_arrays(text)
     except (ValueError, RecursionError) as e:  # rtoml's and tomllib's errors are ValueErrors
         raise SceneError(f"invalid TOML: {' '.join(str(e).split())}", source) from None
 
 
-def read_scene_file(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML or JSON file into a dict; parse errors name the file and line."""
+def read_scene_file(path: str | Path, sphere_runs: bool = False) -> dict[str, Any]:
+    """Parse a TOML or JSON file into a dict; parse errors name the file and line.
+    ``sphere_runs``: see :func:`parse_toml`."""
     p = Path(path)
     src = str(path)
     try:
@@ -803,7 +841,7 @@ def read_scene_file(path: str | Path) -> dict[str, Any]:
         except (ValueError, RecursionError) as e:  # a number past int's digit limit; nesting
             raise SceneError(f"invalid JSON: {' '.join(str(e).split())}", src) from None
     elif suffix == ".toml":
-        d = parse_toml(text, src)
+        d = parse_toml(text, src, sphere_runs)
     else:
         raise SceneError(f"unknown scene format {suffix!r} (expected .toml or .json)", src)
     if not isinstance(d, dict):
@@ -833,8 +871,12 @@ def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
 
         return scene_for_mesh_file(path)
     with gc_paused():  # a file of 100,000 tables: see scene/nogc.py
-        d = read_scene_file(path)
-        return scene_from_dict(d, source=str(source), base=path.parent)
+        try:
+            d = read_scene_file(path, sphere_runs=True)
+            return scene_from_dict(d, source=str(source), base=path.parent)
+        except _RunFailed:  # the tables as the parser reads them, for the message
+            d = read_scene_file(path)
+            return scene_from_dict(d, source=str(source), base=path.parent)
 
 
 def default_scene() -> m.Scene:
