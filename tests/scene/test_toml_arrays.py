@@ -5,8 +5,6 @@ parser; the loader's messages still name the element."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -16,6 +14,8 @@ try:
     import tomllib
 except ModuleNotFoundError:  # Python 3.10: the loader's fallback parser, a dependency there
     import tomli as tomllib
+
+from toml_numbers import float_token, int_token
 
 from scanray.errors import SceneError
 from scanray.scene import toml_arrays as ta
@@ -37,33 +37,6 @@ def _parse(text: str) -> dict:
     return ta.parse(text, tomllib.loads, min_bytes=0)
 
 
-def _plus(x: float) -> str:
-    return ("+" if math.copysign(1.0, x) > 0 else "") + repr(x)
-
-
-def _exp_zeros(x: float) -> str:  # TOML allows leading zeros in an exponent
-    return f"{x:.4E}".replace("E-", "E-0").replace("E+", "e+00")
-
-
-# how a float may be written in TOML: repr, fixed and exponent forms, signs, exponent zeros
-_FORMS = [repr, _plus, _exp_zeros, "{:.3f}".format, "{:.17e}".format, "{:.1e}".format,
-          "{:.20f}".format]
-_numbers = st.one_of(
-    st.floats(allow_nan=False, allow_infinity=False),
-    st.floats(min_value=-1e4, max_value=1e4, allow_nan=False),
-    st.floats(min_value=-1e-300, max_value=1e-300, allow_nan=False, allow_subnormal=True),
-    st.sampled_from([0.0, -0.0, 1e22, 1e23, 9007199254740993.0, 2.0 ** 53, 0.1, 5e-324]))
-
-
-@st.composite
-def _float_token(draw) -> str:
-    x = draw(_numbers)
-    s = draw(st.sampled_from(_FORMS))(x)
-    return s if any(c in s for c in ".eE") else s + ".0"
-
-
-_int_token = st.integers(-10 ** 18 + 1, 10 ** 18 - 1).map(
-    lambda k: f"+{k}" if k > 0 and k % 3 == 0 else str(k))
 _sep = st.sampled_from([", ", ",", " , ", ",\n  ", ",\r\n", "\t,\t"])
 
 
@@ -71,8 +44,8 @@ _sep = st.sampled_from([", ", ",", " , ", ",\n  ", ",\r\n", "\t,\t"])
 def _array_text(draw) -> tuple[str, bool]:
     """(the text of an array of numbers, whether it is nested)."""
     token = draw(st.sampled_from(["float", "int", "mixed"]))
-    tok = {"float": _float_token(), "int": _int_token,
-           "mixed": st.one_of(_float_token(), _int_token)}[token]
+    tok = {"float": float_token(), "int": int_token,
+           "mixed": st.one_of(float_token(), int_token)}[token]
     sep, trail = draw(_sep), draw(st.sampled_from(["", ",", ", ", ",\n"]))
     nested = draw(st.booleans())
     if not nested:

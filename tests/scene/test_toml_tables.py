@@ -16,7 +16,8 @@ try:
 except ModuleNotFoundError:  # Python 3.10: the loader's fallback parser
     import tomli as tomllib
 
-from tests.scene.test_toml_arrays import _float_token, _int_token
+
+from toml_numbers import float_token, int_token
 
 from scanray.errors import SceneError
 from scanray.scene import toml_tables as tt
@@ -83,7 +84,7 @@ def _same_as_tomllib(text: str) -> dict:
     return {"objects": objs}
 
 
-_number = st.one_of(_float_token(), _int_token)
+_number = st.one_of(float_token(), int_token)
 _blank = st.sampled_from(["", " ", "\t", "  "])
 _comment = st.sampled_from(["", " # a comment", "# x [[objects]] = 1", " #\t\u00e9"])
 _name = st.text(st.characters(min_codepoint=32, max_codepoint=126,
