@@ -718,9 +718,11 @@ def _sphere_objects(names: list[str], c: np.ndarray, r: np.ndarray,
     if not set(names) <= set(materials) | {"default"} or c.shape != (len(names), 3) \
             or not np.isfinite(c).all() or not np.isfinite(r).all() or not (r > 0).all():
         return None
-    # positional: kind, material, name, transform, center, radius
-    return [m.Sphere("sphere", mt, None, None, tuple(cc), rr)
-            for mt, cc, rr in zip(names, c.tolist(), r.tolist(), strict=True)]
+    # positional: kind, material, name, transform, center, radius; zip makes the centres'
+    # tuples (100,000 spheres: 52 ms against 69 ms for a tuple() of each row)
+    centres = zip(*c.T.tolist(), strict=True)
+    return [m.Sphere("sphere", mt, None, None, cc, rr)
+            for mt, cc, rr in zip(names, centres, r.tolist(), strict=True)]
 
 
 class _RunFailed(Exception):
