@@ -176,14 +176,8 @@ def test_many_distinct_material_names_are_numbered_in_python(monkeypatch):
     "objects = 1\n" + _run_file(3),
 ])
 def test_a_placeholder_that_does_not_come_back_leaves_the_file_to_the_parser(text):
-    try:
-        want = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        with pytest.raises(tomllib.TOMLDecodeError) as got:
-            _parse(text)
-        assert str(got.value) == str(e)
-        return
-    assert _parse(text) == want
+    objs = _same_as_tomllib(text)["objects"]
+    assert not any(type(x) is SphereRun for x in objs or [])
 
 
 def test_a_key_written_twice_gets_the_parsers_error():
