@@ -86,17 +86,21 @@ def _line_end(b, i):
 
 
 @jit
-def _rest_ok(b, i, eol) -> bool:
-    """From b[i] to the line's end ``eol``: nothing but blanks and a comment of characters
-    TOML allows in one (tab, printable ASCII, UTF-8), then an LF or a CRLF."""
+def _next_line(b, i):
+    """Where the next line starts if, from b[i], the line holds nothing but blanks and a
+    comment of characters TOML allows in one (tab, printable ASCII, UTF-8) before its LF or
+    CRLF (len(b) on the last line), else -1."""
+    n = len(b)
     i = _blank(b, i)
-    if i < eol and b[i] == 35:  # '#'
+    if i < n and b[i] == 35:  # '#'
         i += 1
-        while i < eol and (b[i] == 9 or 32 <= b[i] <= 126 or b[i] >= 128):
+        while i < n and (b[i] == 9 or 32 <= b[i] <= 126 or b[i] >= 128):
             i += 1
-    if i < eol and b[i] == 13 and i + 1 == eol and eol < len(b):  # CRLF
+    if i < n and b[i] == 13 and i + 1 < n and b[i + 1] == 10:  # CRLF
         i += 1
-    return i == eol
+    if i == n:
+        return n
+    return i + 1 if b[i] == 10 else -1
 
 
 @jit
@@ -116,13 +120,14 @@ def _string(b, i):
 
 @jit
 def _table(b, h, pow10, t, row, nums, slow, n_slow):
-    """The table whose ``[[objects]]`` header starts at b[h] (its line checked): its ``row``
+    """The table whose body starts at b[h] (the line after its ``[[objects]]`` header; the
+    header's start is ``row[START]``, set by the caller): its ``row``
     (start, end, flags, material span) and ``nums`` (centre, radius); returns (index where
     the table ends, count of slow numbers so far). A number the fast reader leaves to
     Python's ``float`` is counted, and noted in ``slow`` as (table, column, start, end)
     while there is room."""
     n = len(b)
-    i = _line_end(b, h) + 1
+    i = h
     flags = 0
     ok = True
     cx, cy, cz, r = 0.0, 0.0, 0.0, 0.0
@@ -131,9 +136,12 @@ def _table(b, h, pow10, t, row, nums, slow, n_slow):
         j = _blank(b, i)
         if j < n and b[j] == 91:  # '[': the next header ends the table
             break
-        eol = _line_end(b, j)
-        if not ok or _rest_ok(b, j, eol):  # blank or comment (or the table already lost)
-            i = eol + 1
+        nxt = _next_line(b, j)
+        if nxt >= 0:  # a blank line or a comment
+            i = nxt
+            continue
+        if not ok:  # the table is lost already: on to its end
+            i = _line_end(b, j) + 1
             continue
         key = 0
         if _at(b, j, _KIND):
@@ -147,7 +155,7 @@ def _table(b, h, pow10, t, row, nums, slow, n_slow):
         j = _blank(b, j)
         if key == 0 or flags & key or j >= n or b[j] != 61:  # '='
             ok = False
-            i = eol + 1
+            i = _line_end(b, j) + 1
             continue
         flags |= key
         j = _blank(b, j + 1)
@@ -194,11 +202,12 @@ def _table(b, h, pow10, t, row, nums, slow, n_slow):
                     ok = False
             ok = ok and j < n and b[j] == 93  # ']'
             j += 1
-        ok = ok and _rest_ok(b, j, eol)
-        i = eol + 1
+        nxt = _next_line(b, j) if ok else -1
+        ok = nxt >= 0
+        i = nxt if ok else _line_end(b, j) + 1
     i = min(i, n)
     taken = ok and flags & HAS_KIND
-    row[START], row[END] = h, i
+    row[END] = i
     row[FLAGS] = flags | (TAKEN if taken else 0)
     row[MAT_START], row[MAT_END] = ms, me
     nums[0], nums[1], nums[2], nums[3] = cx, cy, cz, r
@@ -229,9 +238,10 @@ def _tables(b, pow10, rows, nums, slow, names):
     i, t, n_slow, n_names = 0, 0, 0, 0
     while i < n:
         j = _blank(b, i)
-        eol = _line_end(b, j)
-        if _at(b, j, _HEADER) and _rest_ok(b, j + len(_HEADER), eol):
-            i, n_slow = _table(b, i, pow10, t, rows[t], nums[t], slow, n_slow)
+        body = _next_line(b, j + len(_HEADER)) if _at(b, j, _HEADER) else -1
+        if body >= 0:
+            rows[t, START] = i
+            i, n_slow = _table(b, body, pow10, t, rows[t], nums[t], slow, n_slow)
             ms, me = rows[t, MAT_START], rows[t, MAT_END]
             k = 0
             while k < n_names and not _same(b, names[k, 0], names[k, 1], ms, me):
@@ -242,7 +252,7 @@ def _tables(b, pow10, rows, nums, slow, names):
             rows[t, NAME] = k if k < n_names else -1
             t += 1
         else:
-            i = eol + 1
+            i = _line_end(b, j) + 1
     return t, n_slow, n_names
 
 
