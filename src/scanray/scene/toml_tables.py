@@ -54,8 +54,6 @@ HAS_CENTER, HAS_RADIUS, HAS_MATERIAL, HAS_KIND, TAKEN = 1, 2, 4, 8, 16
 START, END, FLAGS, MAT_START, MAT_END, NAME = range(6)
 #: distinct material names numbered by the kernel (past them, in Python)
 MAX_NAMES = 256
-#: the shortest ``[[objects]]`` table: its header line
-_MIN_TABLE_BYTES = len(b"[[objects]]\n")
 
 
 @jit
@@ -290,9 +288,12 @@ def parse(text: str, loads: Callable[[str], dict]) -> dict:
     doc); exactly ``loads(text)`` when there is none, or when a placeholder does not come
     back as told (and ``loads``'s error for the text as written when it fails)."""
     b = text.encode("utf-8")
+    # every table the kernel finds has this header: a bound for its rows, and no kernel at
+    # all for a file with too few (bytes.count: ~2 ms for 10 MB)
+    cap = b.count(b"[[objects]]")
+    if cap < MIN_RUN:
+        return loads(text)
     buf = np.frombuffer(b, np.uint8)
-    # room for as many tables as the file could hold: np.zeros maps pages as they are used
-    cap = len(b) // _MIN_TABLE_BYTES + 1
     rows = np.zeros((cap, 6), np.int64)
     nums = np.zeros((cap, 4))
     slow = np.zeros((1024, 4), np.int64)
