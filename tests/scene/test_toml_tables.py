@@ -135,11 +135,12 @@ def test_runs_read_as_tomllib_reads_them(data):
     _same_as_tomllib("".join(parts))
 
 
-def _run_file(n: int, **edits: str) -> str:
+def _run_file(n: int, edits: dict[int, str] | None = None) -> str:
+    """n plain sphere tables after a camera table, table i replaced by edits[i]."""
     tables = [f'[[objects]]\nkind = "sphere"\ncenter = [{i}.5, 0.25, -1e-3]\nradius = 0.{i + 1}\n'
               f'material = "m{i % 3}"\n' for i in range(n)]
-    for k, text in edits.items():
-        tables[int(k[1:])] = text
+    for i, text in (edits or {}).items():
+        tables[i] = text
     return "[camera]\nfov = 40.0\n\n" + "".join(tables)
 
 
@@ -153,7 +154,7 @@ def test_a_run_is_one_entry_of_columns():
 
 
 def test_a_table_the_kernel_does_not_take_cuts_the_run():
-    text = _run_file(7, t3='[[objects]]\nkind = "sphere"\nname = "odd"\nradius = 2\n')
+    text = _run_file(7, {3: '[[objects]]\nkind = "sphere"\nname = "odd"\nradius = 2\n'})
     objs = _same_as_tomllib(text)["objects"]
     assert [type(x).__name__ for x in objs] == ["SphereRun", "dict", "SphereRun"]
     assert [len(objs[0]), len(objs[2])] == [3, 3]
@@ -181,7 +182,7 @@ def test_a_placeholder_that_does_not_come_back_leaves_the_file_to_the_parser(tex
 
 
 def test_a_key_written_twice_gets_the_parsers_error():
-    text = _run_file(4, t2='[[objects]]\nkind = "sphere"\nradius = 1\nradius = 2\n')
+    text = _run_file(4, {2: '[[objects]]\nkind = "sphere"\nradius = 1\nradius = 2\n'})
     with pytest.raises(tomllib.TOMLDecodeError) as got:
         _parse(text)
     with pytest.raises(tomllib.TOMLDecodeError) as want:

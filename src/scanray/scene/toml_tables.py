@@ -117,13 +117,26 @@ def _string(b, i):
 
 
 @jit
+def _read_number(b, i, pow10, t, col, slow, n_slow):
+    """The number token at b[i], column ``col`` of table t: (ok, index past it, its value,
+    count of slow numbers so far). A number the fast reader leaves to Python's ``float`` is
+    counted, and noted in ``slow`` as (table, column, start, end) while there is room."""
+    st, j, is_float, iv, fv, exact = _number(b, i, pow10)
+    ok = st == OK
+    if ok and not exact:
+        if n_slow < len(slow):
+            slow[n_slow, 0], slow[n_slow, 1] = t, col
+            slow[n_slow, 2], slow[n_slow, 3] = i, j
+        n_slow += 1
+    return ok, j, fv if is_float else float(iv), n_slow
+
+
+@jit
 def _table(b, h, pow10, t, row, nums, slow, n_slow):
     """The table whose body starts at b[h] (the line after its ``[[objects]]`` header; the
     header's start is ``row[START]``, set by the caller): its ``row``
     (start, end, flags, material span) and ``nums`` (centre, radius); returns (index where
-    the table ends, count of slow numbers so far). A number the fast reader leaves to
-    Python's ``float`` is counted, and noted in ``slow`` as (table, column, start, end)
-    while there is room."""
+    the table ends, count of slow numbers so far: :func:`_read_number`)."""
     n = len(b)
     i = h
     flags = 0
@@ -164,35 +177,19 @@ def _table(b, h, pow10, t, row, nums, slow, n_slow):
                 ok = good and e - s == 6 and _at(b, s, _SPHERE)
             ms, me = (s, e) if key == HAS_MATERIAL else (ms, me)
         elif key == HAS_RADIUS:
-            s = j
-            st, j, is_float, iv, fv, exact = _number(b, j, pow10)
-            ok = st == OK
-            r = fv if is_float else float(iv)
-            if ok and not exact:
-                if n_slow < len(slow):
-                    slow[n_slow, 0], slow[n_slow, 1] = t, 3
-                    slow[n_slow, 2], slow[n_slow, 3] = s, j
-                n_slow += 1
+            ok, j, r, n_slow = _read_number(b, j, pow10, t, 3, slow, n_slow)
         else:  # '[' x ',' y ',' z (',')? ']' on one line
             ok = j < n and b[j] == 91
             j += 1
             for c in range(3):
-                j = _blank(b, j)
-                s = j
-                st, j, is_float, iv, fv, exact = _number(b, j, pow10)
-                v = fv if is_float else float(iv)
+                good, j, v, n_slow = _read_number(b, _blank(b, j), pow10, t, c, slow, n_slow)
                 if c == 0:
                     cx = v
                 elif c == 1:
                     cy = v
                 else:
                     cz = v
-                ok = ok and st == OK
-                if ok and not exact:
-                    if n_slow < len(slow):
-                        slow[n_slow, 0], slow[n_slow, 1] = t, c
-                        slow[n_slow, 2], slow[n_slow, 3] = s, j
-                    n_slow += 1
+                ok = ok and good
                 j = _blank(b, j)
                 if j < n and b[j] == 44:  # ','
                     j = _blank(b, j + 1)
@@ -226,7 +223,7 @@ def _same(b, s0, e0, s1, e1) -> bool:
 @jit
 def _tables(b, pow10, rows, nums, slow, names):
     """Every ``[[objects]]`` table of the file, its row of ``rows`` and ``nums`` (see
-    :func:`_table`; ``rows`` has room for every header a file of len(b) bytes can hold),
+    :func:`_table`; ``rows`` has a row for every ``[[objects]]`` the file holds),
     and the span of its material's first table in ``rows[t, MAT_START:MAT_END + 1]``
     replaced by its number among the distinct names, whose spans go to ``names`` (-1 when
     there are more than ``len(names)``: the caller numbers them). Returns (count of tables,
