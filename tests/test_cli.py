@@ -82,3 +82,35 @@ def test_exr_multilayer_and_16bit_png(tmp_path):
     assert main(["render", "-o", str(tmp_path / "b.png"), "--bits", "16", "--quiet", *SMALL]) == 0
     with Image.open(tmp_path / "b.png") as im:
         assert im.mode.startswith("I;16") or im.mode in ("RGB", "I") and im.size == (32, 24)
+
+
+def test_render_of_many_sphere_tables_is_the_image_of_the_tables(tmp_path, monkeypatch):
+    """`scanray render` reads a big file's sphere tables as columns (load_scene's
+    compact): the same picture and object ids as the tables read one by one."""
+    import numpy as np
+    from PIL import Image
+
+    from scanray.image.io import read_pfm
+    from scanray.scene import toml_tables
+
+    lines = ["[camera]\nposition = [0, 0, -6]\nlook_at = [0, 0, 0]\n",
+             '[[lights]]\nkind = "point"\nposition = [0, 5, -5]\n',
+             "[materials.red]\ncolor = [0.9, 0.1, 0.1]\n",
+             '[[objects]]\nkind = "plane"\npoint = [0, 0, 1]\nnormal = [0, 0, -1]\n']
+    for i in range(6000):  # > MIN_TOML_ARRAYS_BYTES of tables, objects 1..6000
+        x, y = divmod(i, 80)
+        lines.append(f'[[objects]]\nkind = "sphere"\ncenter = [{x * 0.05 - 1.8!r}, '
+                     f'{y * 0.05 - 2!r}, 0]\nradius = 0.03\n'
+                     + ('material = "red"\n' if i % 3 else ""))
+    scene = tmp_path / "many.toml"
+    scene.write_text("".join(lines))
+    images = []
+    for min_run in (toml_tables.MIN_RUN, 10 ** 9):  # columns, then no runs at all
+        monkeypatch.setattr(toml_tables, "MIN_RUN", min_run)
+        out = tmp_path / f"r{min_run}.png"
+        assert main(["render", str(scene), "-o", str(out), "--aov", "id", "--quiet",
+                     *SMALL]) == 0
+        images.append((np.asarray(Image.open(out)), read_pfm(out.with_suffix(".id.pfm"))))
+    (a, ida), (b, idb) = images
+    assert np.array_equal(a, b) and np.array_equal(ida, idb)
+    assert len(np.unique(ida)) > 20  # many spheres in view, each its own id

@@ -219,15 +219,57 @@ def test_a_big_scene_loads_as_the_parser_would_read_it(tmp_path):
     assert sc.objects == want.objects and len(sc.objects) == 3001
 
 
+#: after the run: a mesh with normals (a row of S_OBJ_ATTR), a named sphere, then a run
+#: whose tables name no material
+_AFTER = """
+[[objects]]
+kind = "mesh"
+vertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+faces = [[0, 1, 2]]
+normals = [[0, 0, 1], [0, 0, 1], [0, 0, 1]]
+
+[[objects]]
+kind = "sphere"
+name = "ball"
+center = [0, 1, 0]
+radius = 0.5
+""" + "".join(f'[[objects]]\nkind = "sphere"\ncenter = [{k}, 2, 0]\n' for k in range(5))
+
+
+def test_a_compact_load_packs_the_same_scene(tmp_path):
+    path = _big_file(tmp_path, 3000)
+    with open(path, "a") as f:
+        f.write(_AFTER)
+    from scanray.scene.model import Spheres
+    from scanray.scene.pack import pack
+
+    plain = load_scene(path)
+    sc = load_scene(path, compact=True)
+    kinds = [type(o).__name__ for o in sc.objects]
+    assert kinds == ["Spheres", "Plane", "Mesh", "Sphere", "Spheres"], kinds
+    assert all(o.separate for o in sc.objects if isinstance(o, Spheres))
+    assert len(plain.objects) == 3000 + 3 + 5
+    a, b = pack(plain), pack(sc)
+    assert a.object_names == b.object_names and a.material_names == b.material_names
+    assert b.object_names[2999:3003] == ["sphere[2999]", "plane[3000]", "mesh[3001]", "ball"]
+    for x, y in zip(a.arrays, b.arrays, strict=True):
+        if isinstance(x, np.ndarray):
+            assert x.dtype == y.dtype and x.shape == y.shape and np.array_equal(x, y)
+        else:
+            assert x == y
+
+
+@pytest.mark.parametrize("compact", [False, True])
 @pytest.mark.parametrize("lines, message", [
     ("radius = -1.0", r"objects\[2041\]\.radius: must be > 0"),
     ("radius = 1e400", r"line 10219|objects\[2041\]\.radius"),  # rtoml refuses it
     ('radius = 1.0\nmaterial = "nowhere"', r"objects\[2041\]\.material"),
 ])
-def test_a_bad_sphere_in_a_run_is_named_as_before(tmp_path, monkeypatch, lines, message):
+def test_a_bad_sphere_in_a_run_is_named_as_before(tmp_path, monkeypatch, lines, message,
+                                                   compact):
     path = _big_file(tmp_path, 3000, {2041: lines})
     with pytest.raises(SceneError, match=message) as got:
-        load_scene(path)
+        load_scene(path, compact=compact)
     monkeypatch.setattr(tt, "MIN_RUN", 10 ** 9)  # no runs: the tables as the parser reads them
     with pytest.raises(SceneError) as want:
         load_scene(path)

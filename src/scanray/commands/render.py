@@ -100,8 +100,9 @@ def options_from_args(args: argparse.Namespace) -> dict:
     return opts
 
 
-def scene_from_args(args: argparse.Namespace):
-    """Load SCENE (or the default), honouring --floor / --auto-light / --smooth."""
+def scene_from_args(args: argparse.Namespace, compact: bool = False):
+    """Load SCENE (or the default), honouring --floor / --auto-light / --smooth;
+    ``compact``: for a command that only renders it (load_scene's)."""
     from scanray.scene.load import MESH_SUFFIXES, load_scene
     from scanray.scene.model import Mesh
 
@@ -121,7 +122,7 @@ def scene_from_args(args: argparse.Namespace):
     else:
         if args.floor:
             raise SceneError("--floor applies to mesh files only", path or "<default scene>")
-        scene = load_scene(path)
+        scene = load_scene(path, compact=compact)
     if args.smooth:
         for o in scene.objects:
             if isinstance(o, Mesh):
@@ -233,7 +234,8 @@ def run(args: argparse.Namespace) -> int:
     heat, aov = requested(args.aov, getattr(args, "heatmap", ""))
     if aov:
         opts["aov"] = aov
-    scene = scene_from_args(args)
+    # the scene goes to the renderer only: sphere tables may stay columns (load_scene)
+    scene = scene_from_args(args, compact=True)
     out = Path(args.output)
     from scanray.image.io import FORMATS
 

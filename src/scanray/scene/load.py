@@ -711,12 +711,18 @@ def _plain_spheres(group: list[dict], materials: dict) -> list[m.Sphere] | None:
     return _sphere_objects(names, c, r, materials)
 
 
+def _spheres_ok(names, c: np.ndarray, r: np.ndarray, materials: dict) -> bool:
+    """Whether every one of the material ``names`` is a material, every centre (c) and
+    radius (r) finite and every radius > 0."""
+    return set(names) <= set(materials) | {"default"} and bool(np.isfinite(c).all()) \
+        and bool(np.isfinite(r).all()) and bool((r > 0).all())
+
+
 def _sphere_objects(names: list[str], c: np.ndarray, r: np.ndarray,
                     materials: dict) -> list[m.Sphere] | None:
     """Spheres of material ``names``, centres c ((k, 3) float64) and radii r ((k,)), or None
-    if any name is not a material, any number is not finite or any radius is not > 0."""
-    if not set(names) <= set(materials) | {"default"} or c.shape != (len(names), 3) \
-            or not np.isfinite(c).all() or not np.isfinite(r).all() or not (r > 0).all():
+    where :func:`_spheres_ok` fails."""
+    if c.shape != (len(names), 3) or not _spheres_ok(names, c, r, materials):
         return None
     # positional: kind, material, name, transform, center, radius; zip makes the centres'
     # tuples (100,000 spheres: 52 ms against 69 ms for a tuple() of each row)
@@ -730,21 +736,35 @@ class _RunFailed(Exception):
     again as written, for the per-object validator's message."""
 
 
-def _run_spheres(run: SphereRun, materials: dict) -> list[m.Sphere]:
+def _run_spheres(run: SphereRun, materials: dict, compact: bool) -> list[m.Object]:
     """The spheres of a run of plain sphere tables (scene/toml_tables.py), as
-    :func:`_plain_spheres` makes them of the tables; raises _RunFailed where one fails."""
+    :func:`_plain_spheres` makes them of the tables, or with ``compact`` as one
+    :class:`~scanray.scene.model.Spheres` that keeps each its own object (``separate``);
+    raises _RunFailed where one fails."""
     default = m.Sphere("sphere")
     c = np.where(run.has_center[:, None], run.centers, np.array(default.center, float))
     r = np.where(run.has_radius, run.radii, float(default.radius))
-    palette = np.array(run.palette + ["default"], dtype=object)
-    spheres = _sphere_objects(palette[run.index].tolist(), c, r, materials)
+    palette = run.palette + ["default"]
+    if compact:
+        # the names the tables use, in the palette's order (a table without one: default)
+        used, index = np.unique(np.where(run.index < 0, len(run.palette), run.index),
+                                return_inverse=True)
+        names = [palette[k] for k in used]
+        if not _spheres_ok(names, c, r, materials):
+            raise _RunFailed
+        return [m.Spheres("spheres", centers=c, radii=r, palette=names,
+                          material_index=index.astype(np.int64), separate=True)]
+    spheres = _sphere_objects(np.array(palette, dtype=object)[run.index].tolist(), c, r,
+                              materials)
     if spheres is None:
         raise _RunFailed
     return spheres
 
 
-def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None = None) -> m.Scene:
-    """Validate a scene given as a plain dict (the TOML/JSON schema) and build it."""
+def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None = None,
+                    compact: bool = False) -> m.Scene:
+    """Validate a scene given as a plain dict (the TOML/JSON schema) and build it.
+    ``compact``: see :func:`load_scene`."""
     ctx = _Ctx(source, base)
     _table(ctx, "", d, TOP_KEYS)
     sc = m.Scene(source=source)
@@ -773,7 +793,7 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>", base: Path | None
     i = 0  # the object's index in the file: a run of sphere tables read as columns is many
     for k, x in enumerate(objs):
         if type(x) is SphereRun:
-            sc.objects.extend(_run_spheres(x, sc.materials))
+            sc.objects.extend(_run_spheres(x, sc.materials, compact))
             i += len(x)
             continue
         o = next(bulk, None) if plain[k] else None
@@ -853,9 +873,17 @@ def read_scene_file(path: str | Path, sphere_runs: bool = False) -> dict[str, An
 
 
 
-def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
+def load_scene(source: str | Path | dict | m.Scene | None = None,
+               compact: bool = False) -> m.Scene:
     """A scene from a TOML/JSON file, a POV-Ray scene (.pov, docs/povray.md), a mesh file,
-    a dict, or (None) the built-in default."""
+    a dict, or (None) the built-in default.
+
+    ``compact``: for a caller that renders the scene and does not look at its objects one
+    by one (``scanray render``). A run of plain sphere tables that the reader took in as
+    columns (scene/toml_tables.py: a big TOML file) then becomes one
+    :class:`~scanray.scene.model.Spheres` with ``separate`` set, which packs in a few NumPy
+    steps, instead of a :class:`~scanray.scene.model.Sphere` a table. The packed scene,
+    and so every picture, id and name, is the same either way."""
     if source is None:
         return default_scene()
     if isinstance(source, m.Scene):
@@ -875,7 +903,7 @@ def load_scene(source: str | Path | dict | m.Scene | None = None) -> m.Scene:
     with gc_paused():  # a file of 100,000 tables: see scene/nogc.py
         try:
             d = read_scene_file(path, sphere_runs=True)
-            return scene_from_dict(d, source=str(source), base=path.parent)
+            return scene_from_dict(d, source=str(source), base=path.parent, compact=compact)
         except _RunFailed:  # the tables as the parser reads them, for the message
             d = read_scene_file(path)
             return scene_from_dict(d, source=str(source), base=path.parent)

@@ -171,6 +171,11 @@ class Spheres(Object):
     radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
     palette: list[str] = field(default_factory=list)  # material names material_index picks
     material_index: np.ndarray | None = None  # (n,) int64 into palette; None: all `material`
+    #: each sphere an object of its own, as the sphere tables it was read from (a run of
+    #: them, load_scene(..., compact=True)): in the packed scene each has its own object
+    #: index and name (``sphere[i]``), so the picture, its ids and `explain` are those of
+    #: the tables. Counts as len(radii) objects.
+    separate: bool = False
 
 
 @dataclass

@@ -311,25 +311,33 @@ def _sphere_stretches(objects: list) -> dict[int, int]:
             if b - a >= STRETCH_MIN}
 
 
-def _sphere_stretch(objects: list, first: int, end: int, n_sph: int, mat_index: dict,
-                    names: list) -> tuple[np.ndarray, np.ndarray]:
-    """Objects [first, end) (untransformed spheres) as the (k, 4) rows of S_SPH and the
-    (k, 6) runs of _pack, one run a sphere as the loop would make them; their names are
-    appended to ``names``."""
+def _sphere_stretch(objects: list, first: int, end: int, oi: int, n_sph: int,
+                    mat_index: dict, names: list) -> tuple[np.ndarray, np.ndarray]:
+    """Objects [first, end) of the list (untransformed spheres; objects oi.. of the scene)
+    as the (k, 4) rows of S_SPH and the (k, 6) runs of _pack, one run a sphere as the loop
+    would make them; their names are appended to ``names``."""
     run = objects[first:end]
     k = len(run)
-    names.extend([object_name(o, i) for i, o in enumerate(run, first)])
+    names.extend([object_name(o, i) for i, o in enumerate(run, oi)])
     block = np.empty((k, 4))
     block[:, :3] = [o.center for o in run]
     block[:, 3] = np.fromiter((o.radius for o in run), np.float64, k)
+    mats = np.fromiter((mat_index[o.material] for o in run), np.int64, k)
+    return block, _sphere_each(n_sph, mats, oi)
+
+
+def _sphere_each(n_sph: int, mats: np.ndarray, oi: int) -> np.ndarray:
+    """The (k, 6) runs of _pack of k spheres from row ``n_sph`` on, each its own object
+    from ``oi`` on, of materials ``mats``."""
+    k = len(mats)
     rb = np.empty((k, 6), np.int64)
     rb[:, 0] = L.SPHERE
     rb[:, 1] = np.arange(n_sph, n_sph + k)
     rb[:, 2] = 1
-    rb[:, 3] = np.fromiter((mat_index[o.material] for o in run), np.int64, k)
-    rb[:, 4] = np.arange(first, end)
+    rb[:, 3] = mats
+    rb[:, 4] = np.arange(oi, oi + k)
     rb[:, 5] = L.FLAG_CLOSED
-    return block, rb
+    return rb
 
 
 def _pack(scene: m.Scene) -> PackedScene:
@@ -363,7 +371,7 @@ def _pack(scene: m.Scene) -> PackedScene:
     # meshes: vertices once each, faces as rows of vertex indices; normals and uvs only for
     # the meshes that have them (S_OBJ_ATTR maps a vertex row to their rows)
     verts, tri, tri_n, tri_uv = [], [], [], []
-    obj_attr = np.zeros((len(scene.objects), 2), np.int64)
+    attr: list[tuple[int, int, int]] = []  # (object, S_OBJ_ATTR column, value)
     n_verts = n_normals = n_uvs = 0
     poly_verts, poly_info, poly_plane = [], [], []
     # one run of primitives per object: (kind, first row, count, material, object, flags);
@@ -388,17 +396,25 @@ def _pack(scene: m.Scene) -> PackedScene:
     names = []
     bulk = _sphere_stretches(scene.objects)
     skip_to = 0
-    for oi, o in enumerate(scene.objects):
-        if oi < skip_to:
+    shift = 0  # objects so far beyond the list's entries (Spheres.separate: k an entry)
+    for li, o in enumerate(scene.objects):
+        if li < skip_to:
             continue
-        if oi in bulk:
-            skip_to = bulk[oi]
-            block, rb = _sphere_stretch(scene.objects, oi, skip_to, n_sph, mat_index, names)
+        oi = li + shift  # the object's index in the scene
+        if li in bulk:
+            skip_to = bulk[li]
+            block, rb = _sphere_stretch(scene.objects, li, skip_to, oi, n_sph, mat_index,
+                                        names)
             sph_blocks.append((len(sph), block))
             add_block(rb)
             n_sph += len(block)
             continue
-        names.append(object_name(o, oi))
+        if isinstance(o, m.Spheres) and o.separate:
+            names.extend([o.name] * len(o.radii) if o.name else
+                         [f"sphere[{j}]" for j in range(oi, oi + len(o.radii))])
+            shift += len(o.radii) - 1
+        else:
+            names.append(object_name(o, oi))
         mi = mat_index[o.material]
         xf = o.transform.matrix() if o.transform is not None and not o.transform.is_identity \
             else None
@@ -416,8 +432,12 @@ def _pack(scene: m.Scene) -> PackedScene:
             block[:, :3] = _xform_points(xf, o.centers)
             block[:, 3] = o.radii * (abs(o.transform.scale[0]) if xf is not None else 1.0)
             sph_blocks.append((len(sph), block))
-            # one run per stretch of spheres sharing a material
-            if o.material_index is None:
+            if o.separate:  # one run a sphere, as its tables would make
+                mats = np.full(k, mi) if o.material_index is None else \
+                    np.array([mat_index[p] for p in o.palette], np.int64)[o.material_index]
+                add_block(_sphere_each(n_sph, mats, oi))
+            # else one run per stretch of spheres sharing a material
+            elif o.material_index is None:
                 add(L.SPHERE, n_sph, mi, oi, L.FLAG_CLOSED, count=k)
             else:
                 mats = np.array([mat_index[p] for p in o.palette], np.int64)[o.material_index]
@@ -476,12 +496,12 @@ def _pack(scene: m.Scene) -> PackedScene:
                     vn = vertex_normals(o.vertices, o.faces)
                 if vn is not None:
                     tri_n.append(_xform_normals(xf, vn))
-                    obj_attr[oi, 0] = n_normals - n_verts
+                    attr.append((oi, 0, n_normals - n_verts))
                     n_normals += len(vn)
                     fl |= L.FLAG_SMOOTH
                 if o.uvs is not None:
                     tri_uv.append(o.uvs)
-                    obj_attr[oi, 1] = n_uvs - n_verts
+                    attr.append((oi, 1, n_uvs - n_verts))
                     n_uvs += len(o.uvs)
                     fl |= L.FLAG_UV
             add(L.TRIANGLE, n_tris, mi, oi, fl, count=len(f))
@@ -576,6 +596,9 @@ def _pack(scene: m.Scene) -> PackedScene:
     S[L.S_DISC] = cat(discs, L.DISC_N)
     S[L.S_VERTS] = cat(verts, 3)
     S[L.S_BOUNDED] = bounded_pids(prim_kind, prim_ref, S[L.S_TRI], S[L.S_VERTS])
+    obj_attr = np.zeros((len(scene.objects) + shift, 2), np.int64)
+    for oi, col, value in attr:
+        obj_attr[oi, col] = value
     S[L.S_OBJ_ATTR] = obj_attr
     S[L.S_EMIT] = np.zeros((0, L.EMIT_N))
     S[L.S_EMITTERS] = np.zeros((0, L.EMITTERS_N))
