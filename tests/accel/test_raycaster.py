@@ -97,6 +97,37 @@ def test_empty_mesh():
     assert t[0] == np.inf and p[0] == -1
 
 
+@pytest.mark.parametrize("shared_origin", [False, True])
+def test_the_bvh_batch_walk_is_the_query_ray_by_ray(sphere, rays, shared_origin):
+    """RayCaster's flat walk over a block's rays (closest_batch_bvh) gives every ray the
+    hit, barycentrics and counts of closest_batch, which calls the BVH's query a ray."""
+    from scanray.accel.traverse import specialised
+    from scanray.raycaster import BLOCK, closest_batch
+
+    v, f = sphere
+    o, d = rays
+    rng = np.random.default_rng(5)
+    if shared_origin:  # a camera's rays: one origin, aimed around the sphere
+        o = np.array([[0.0, 0.5, -4.0]])
+        d = rng.normal(size=(700, 3)) * 0.4 - o
+    else:
+        o = np.concatenate([o, o[::-1], o[:BLOCK // 3]])
+        d = np.concatenate([d, -d[::-1], d[:BLOCK // 3]])
+    lo = rng.uniform(0, 0.5, len(d)) * (rng.random(len(d)) < 0.5)
+    hi = np.where(rng.random(len(d)) < 0.3, lo + rng.uniform(0, 3, len(d)), np.inf)
+    c = RayCaster(v, f)
+    got = c.closest(o, d, lo, hi, return_uv=True)
+    sh, n, oo, dd, l1, h1 = c._rays(o, d, lo, hi)
+    want = [np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(n)]
+    counts = np.zeros_like(c.counters)
+    specialised(closest_batch, c.accelerator)(c.accelerator, c._packed.arrays, oo, dd, l1, h1,
+                                              False, *want, counts)
+    assert (want[1] >= 0).any() and (want[1] < 0).any()
+    for x, y in zip(got, want, strict=True):
+        np.testing.assert_array_equal(x, y)
+    np.testing.assert_array_equal(c.counters, counts)
+
+
 def test_counters(sphere, rays):
     v, f = sphere
     c = RayCaster(v, f)

@@ -411,6 +411,83 @@ def leaf_blocker(S, rec, sph, code, o, d, tmin, tmax, opaque_only, cnt):
     return -1
 
 
+@jit(inline="always")
+def walk_start(A, S, o, d, tmin, tmax, cull, cnt):
+    """The start of a closest-hit walk: ``(live, R, best_t, best_pid, best_u, best_v)``, the
+    running hit after the planes (first: a near floor or wall tightens best_t for the whole
+    walk), ``R`` the ray's :func:`_ray_setup` and ``live`` whether the root is to be
+    visited (the ray meets the root's box before best_t)."""
+    best_t = tmax
+    best_pid = -1
+    best_u = 0.0
+    best_v = 0.0
+    # (the guard skips a call that LLVM does not inline and that passes the whole scene)
+    if S[L.S_UNBOUNDED].shape[0] > 0:
+        best_t, best_pid, best_u, best_v = closest_unbounded(S, o, d, tmin, tmax, cull, cnt,
+                                                             best_t, best_pid, best_u, best_v)
+    R = _ray_setup(d)
+    ix, iy, iz, jx, jy, jz, _, _, _, _, _, _ = R
+    r0, r1 = _root_slab(A[4], o[0], o[1], o[2], ix, iy, iz, jx, jy, jz, tmin, best_t)
+    return A[1].shape[0] > 0 and r0 <= r1, R, best_t, best_pid, best_u, best_v
+
+
+@jit(inline="always")
+def walk_step(A, S, rec, sph, st_node, st_t, o, d, R, tmin, tmax, cull, cnt, cur, sp, best_t,
+              best_pid, best_u, best_v):
+    """One visit of a closest-hit walk, counted: node or leaf ``cur`` (a walk code), the
+    stack (``st_node``, ``st_t``, ``sp`` entries) and the running hit in; the next
+    ``(cur, sp, best_t, best_pid, best_u, best_v, done)`` out, ``done`` when nothing is left
+    worth visiting. A node's four slab tests are one vector test, then the children hit,
+    nearest entry first: one hit goes straight on (a branch on its slot, predicted:
+    bvh_simd's doc); more are pushed kept in order (nearest on top, ties in slot order) and
+    the top one taken. After a leaf, the next entry whose entry t is not beyond the best
+    hit is popped."""
+    cnt[NODES] += 1
+    ix, iy, iz, jx, jy, jz, nx, ny, nz, fx, fy, fz = R
+    if cur >= 0:
+        mask, te, codes = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, o[0], o[1], o[2], ix, iy,
+                                iz, jx, jy, jz, tmin, best_t)
+        if mask != 0:
+            if mask & (mask - 1) == 0:
+                if mask == 1:
+                    cur = codes[0]
+                elif mask == 2:
+                    cur = codes[1]
+                elif mask == 4:
+                    cur = codes[2]
+                else:
+                    cur = codes[3]
+                return cur, sp, best_t, best_pid, best_u, best_v, False
+            base = sp
+            for c in range(4):
+                if mask >> c & 1:
+                    t0 = te[c]
+                    k = sp
+                    while k > base and st_t[k - 1] <= t0:
+                        st_t[k] = st_t[k - 1]
+                        st_node[k] = st_node[k - 1]
+                        k -= 1
+                    st_t[k] = t0
+                    nxt = codes[c]
+                    st_node[k] = nxt
+                    sp += 1
+                    # on its way while the nearer ones are walked
+                    if nxt >= 0:
+                        prefetch_row(A[1], nxt, 2)
+                    else:
+                        prefetch_row(A[2], (-1 - nxt) >> 16, 1)
+            sp -= 1
+            return st_node[sp], sp, best_t, best_pid, best_u, best_v, False
+    else:
+        best_t, best_pid, best_u, best_v = leaf_closest(
+            S, rec, sph, cur, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u, best_v)
+    while sp > 0:
+        sp -= 1
+        if st_t[sp] <= best_t:
+            return st_node[sp], sp, best_t, best_pid, best_u, best_v, False
+    return cur, sp, best_t, best_pid, best_u, best_v, True
+
+
 @jit
 def closest(A, S, o, d, tmin, tmax, cull, cnt):
     """(t, pid, u, v) of the closest hit of (o, d) in (tmin, tmax); pid -1, t inf if none.
@@ -419,83 +496,18 @@ def closest(A, S, o, d, tmin, tmax, cull, cnt):
     a node is skipped only when its entry t is strictly beyond the best hit, and
     :func:`closer` breaks ties by pid whatever the visiting order.
     """
-    best_t = tmax
-    best_pid = -1
-    best_u = 0.0
-    best_v = 0.0
-    # planes first: a near floor or wall tightens best_t for the whole walk. (The guard
-    # skips a call that LLVM does not inline and that passes the whole scene tuple.)
-    if S[L.S_UNBOUNDED].shape[0] > 0:
-        best_t, best_pid, best_u, best_v = closest_unbounded(S, o, d, tmin, tmax, cull, cnt,
-                                                             best_t, best_pid, best_u, best_v)
-    ox = o[0]
-    oy = o[1]
-    oz = o[2]
-    ix, iy, iz, jx, jy, jz, nx, ny, nz, fx, fy, fz = _ray_setup(d)
-    r0, r1 = _root_slab(A[4], ox, oy, oz, ix, iy, iz, jx, jy, jz, tmin, best_t)
-    if A[1].shape[0] > 0 and r0 <= r1:
+    live, R, best_t, best_pid, best_u, best_v = walk_start(A, S, o, d, tmin, tmax, cull, cnt)
+    if live:
         rec, sph = leaf_views(A)
         st_node = stack_i64(STACK)
         st_t = stack_f64(STACK)
-        sp = 0
+        sp = np.int64(0)
         cur = np.int64(0)
-        visited = 0
-        while True:
-            visited += 1
-            if cur >= 0:
-                # the four slab tests as one vector test, then the children hit, nearest
-                # entry first: one hit goes straight on (a branch on its slot, predicted:
-                # bvh_simd's doc); more are pushed kept in order (nearest on top, ties in
-                # slot order) and the top one taken
-                mask, te, codes = slab4(A[1], cur, nx, ny, nz, fx, fy, fz, ox, oy, oz, ix, iy,
-                                        iz, jx, jy, jz, tmin, best_t)
-                if mask != 0:
-                    if mask & (mask - 1) == 0:
-                        if mask == 1:
-                            cur = codes[0]
-                        elif mask == 2:
-                            cur = codes[1]
-                        elif mask == 4:
-                            cur = codes[2]
-                        else:
-                            cur = codes[3]
-                        continue
-                    base = sp
-                    for c in range(4):
-                        if mask >> c & 1:
-                            t0 = te[c]
-                            k = sp
-                            while k > base and st_t[k - 1] <= t0:
-                                st_t[k] = st_t[k - 1]
-                                st_node[k] = st_node[k - 1]
-                                k -= 1
-                            st_t[k] = t0
-                            nxt = codes[c]
-                            st_node[k] = nxt
-                            sp += 1
-                            # on its way while the nearer ones are walked
-                            if nxt >= 0:
-                                prefetch_row(A[1], nxt, 2)
-                            else:
-                                prefetch_row(A[2], (-1 - nxt) >> 16, 1)
-                    sp -= 1
-                    cur = st_node[sp]
-                    continue
-            else:
-                best_t, best_pid, best_u, best_v = leaf_closest(
-                    S, rec, sph, cur, o, d, tmin, tmax, cull, cnt, best_t, best_pid, best_u,
-                    best_v)
-            # pop the next node still worth visiting
-            found = False
-            while sp > 0:
-                sp -= 1
-                if st_t[sp] <= best_t:
-                    cur = st_node[sp]
-                    found = True
-                    break
-            if not found:
-                break
-        cnt[NODES] += visited
+        while live:
+            cur, sp, best_t, best_pid, best_u, best_v, done = walk_step(
+                A, S, rec, sph, st_node, st_t, o, d, R, tmin, tmax, cull, cnt, cur, sp,
+                best_t, best_pid, best_u, best_v)
+            live = not done
     if best_pid < 0:
         best_t = math.inf
     return best_t, best_pid, best_u, best_v
