@@ -9,7 +9,8 @@ The public face of the accelerators for users who want hits, not images (trimesh
 
 Every face is one primitive and ``prim`` indexes ``faces`` as given. t is in units of the
 given direction (the hit point is ``o + t d``, directions need not be unit). Rays run in
-parallel (``prange`` over blocks of rays, each block with its own counter row).
+parallel (``prange`` over blocks of rays, each block with its own counter row); on a BVH a
+block's rays are walked in one flat loop of visits (:func:`_bvh_rays`).
 
 The batch kernels :func:`closest_batch` and :func:`occluded_batch` take any packed scene and
 accelerator tuple; the tests use them to hold every accelerator to brute force.
