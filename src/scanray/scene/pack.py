@@ -432,15 +432,14 @@ def _pack(scene: m.Scene) -> PackedScene:
             block[:, :3] = _xform_points(xf, o.centers)
             block[:, 3] = o.radii * (abs(o.transform.scale[0]) if xf is not None else 1.0)
             sph_blocks.append((len(sph), block))
+            mats = None if o.material_index is None else \
+                np.array([mat_index[p] for p in o.palette], np.int64)[o.material_index]
             if o.separate:  # one run a sphere, as its tables would make
-                mats = np.full(k, mi) if o.material_index is None else \
-                    np.array([mat_index[p] for p in o.palette], np.int64)[o.material_index]
-                add_block(_sphere_each(n_sph, mats, oi))
+                add_block(_sphere_each(n_sph, np.full(k, mi) if mats is None else mats, oi))
             # else one run per stretch of spheres sharing a material
-            elif o.material_index is None:
+            elif mats is None:
                 add(L.SPHERE, n_sph, mi, oi, L.FLAG_CLOSED, count=k)
             else:
-                mats = np.array([mat_index[p] for p in o.palette], np.int64)[o.material_index]
                 cut = np.flatnonzero(np.diff(mats)) + 1
                 first = np.concatenate([[0], cut])
                 size = np.diff(np.concatenate([first, [k]]))
