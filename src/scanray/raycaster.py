@@ -116,11 +116,11 @@ def _bvh_rays(A, S, O, D, tmin, tmax, cull, t_out, pid_out, u_out, v_out, c, fir
     w = (False, np.int64(-1), z3, z3, 0.0, 0.0, bvh._ray_setup(z3), np.int64(0), np.int64(0),
          0.0, np.int64(-1), 0.0, 0.0)
     nxt = np.int64(first)
-    nxt, w = _next_ray(A, S, O, D, tmin, tmax, cull, t_out, pid_out, u_out, v_out, c, rec, sph,
-                       st_node, st_t, nxt, end, w)
-    while w[0]:
+    while True:  # the first call begins the first walk; a walk not live: no rays are left
         nxt, w = _next_ray(A, S, O, D, tmin, tmax, cull, t_out, pid_out, u_out, v_out, c, rec,
                            sph, st_node, st_t, nxt, end, w)
+        if not w[0]:
+            break
 
 
 @jit(parallel=True)
